@@ -1,0 +1,64 @@
+//! The command line: argument definitions and the headless `adaptune run` command.
+//!
+//! Owns argument parsing, the printed tables, `--csv` and `--json` output and progress on
+//! stderr. `main.rs` only dispatches; errors propagate here as `anyhow` for exit codes.
+
+mod progress;
+mod run;
+mod table;
+
+pub use run::{RunOutcome, run_command, run_scenario, scenario_for};
+pub use table::format_report;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// adaptune: tune the finite-time robust adaptive arm controller at the bench.
+#[derive(Debug, Parser)]
+#[command(name = "adaptune", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario headless and print the paper's E_IAE table with extra metrics.
+    Run(RunArgs),
+}
+
+/// Which algorithms `run` simulates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum AlgoChoice {
+    Novel,
+    Gradient,
+    Ls,
+    /// All three, side by side.
+    All,
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// A shipped scenario (table3, table4, table5) or a scenario .toml file.
+    #[arg(long, default_value = "table4")]
+    pub scenario: String,
+    /// The adaptation law(s) to run; defaults to the scenario's own.
+    #[arg(long, value_enum)]
+    pub algo: Option<AlgoChoice>,
+    /// Override the disturbance seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Override the controller rate (Hz).
+    #[arg(long)]
+    pub rate_hz: Option<f64>,
+    /// Override the run length (s).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Write one CSV row per control sample here (with several algorithms, one file each,
+    /// named PATH-<algo>.csv).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Print the metrics as JSON on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}

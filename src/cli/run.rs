@@ -1,0 +1,127 @@
+//! `adaptune run`: load a scenario, apply overrides, run each algorithm, report.
+
+use super::progress::Progress;
+use super::{AlgoChoice, RunArgs};
+use crate::config::{ConfigError, load_scenario_file};
+use crate::control::{Algorithm, GainWarning};
+use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::record::CsvWriter;
+use crate::sample::Sample;
+use crate::scenario::Scenario;
+use crate::sim::Simulation;
+use anyhow::Context;
+use serde::Serialize;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+/// One algorithm's run of a scenario.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunOutcome {
+    pub algorithm: Algorithm,
+    pub metrics: Metrics,
+    #[serde(serialize_with = "warnings_as_text")]
+    pub warnings: Vec<GainWarning>,
+}
+
+fn warnings_as_text<S: serde::Serializer>(w: &[GainWarning], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(w.iter().map(|w| w.to_string()))
+}
+
+/// Runs a scenario to its end, handing every sample to `sink`, and returns its metrics.
+pub fn run_scenario<const N: usize>(
+    scenario: &Scenario<N>,
+    mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+) -> anyhow::Result<RunOutcome> {
+    let (mut sim, warnings) = Simulation::new(scenario)?;
+    let mut acc = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
+    for _ in 0..scenario.sample_count() {
+        let sample = sim
+            .step()
+            .with_context(|| format!("{} run stopped at sample {}", scenario.algorithm, sim.k()))?;
+        acc.push(&sample);
+        sink(&sample)?;
+    }
+    Ok(RunOutcome {
+        algorithm: scenario.algorithm,
+        metrics: acc.finish(),
+        warnings,
+    })
+}
+
+/// Loads the scenario named on the command line with its overrides applied.
+pub fn scenario_for(args: &RunArgs) -> Result<Scenario<2>, ConfigError> {
+    let (mut file, origin) = load_scenario_file(&args.scenario)?;
+    if let Some(seed) = args.seed {
+        file.seed = seed;
+    }
+    if let Some(rate_hz) = args.rate_hz {
+        file.rate_hz = rate_hz;
+    }
+    if let Some(duration) = args.duration {
+        file.duration_s = duration;
+    }
+    file.validate(&origin)
+}
+
+fn csv_path(base: &Path, algo: Algorithm, several: bool) -> PathBuf {
+    if !several {
+        return base.to_path_buf();
+    }
+    let stem = base
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    base.with_file_name(format!("{stem}-{algo}.csv"))
+}
+
+/// The whole `adaptune run` command.
+pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
+    let scenario = scenario_for(args)?;
+    let algorithms: Vec<Algorithm> = match args.algo {
+        None => vec![scenario.algorithm],
+        Some(AlgoChoice::Novel) => vec![Algorithm::Novel],
+        Some(AlgoChoice::Gradient) => vec![Algorithm::Gradient],
+        Some(AlgoChoice::Ls) => vec![Algorithm::Ls],
+        Some(AlgoChoice::All) => Algorithm::ALL.to_vec(),
+    };
+    let mut outcomes = Vec::new();
+    for &algorithm in &algorithms {
+        let mut s = scenario.clone();
+        s.algorithm = algorithm;
+        let mut csv = match &args.csv {
+            Some(base) => {
+                let path = csv_path(base, algorithm, algorithms.len() > 1);
+                let file = File::create(&path)
+                    .with_context(|| format!("cannot create the CSV file {}", path.display()))?;
+                Some((CsvWriter::new(BufWriter::new(file), s.arm.masses_kg)?, path))
+            }
+            None => None,
+        };
+        let mut progress = Progress::new(algorithm.name(), s.duration_s);
+        let outcome = run_scenario(&s, |sample| {
+            if sample.k % 1000 == 0 {
+                progress.update(sample.t_s);
+            }
+            if let Some((w, path)) = csv.as_mut() {
+                w.write(sample)
+                    .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
+            }
+            Ok(())
+        });
+        progress.finish();
+        let outcome = outcome?;
+        if let Some((w, path)) = csv {
+            w.finish()
+                .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
+            eprintln!("wrote {}", path.display());
+        }
+        outcomes.push(outcome);
+    }
+    if args.json {
+        println!("{}", super::table::report_json(&scenario, &outcomes));
+    } else {
+        print!("{}", super::format_report(&scenario, &outcomes));
+    }
+    Ok(())
+}

@@ -1,0 +1,120 @@
+//! The paper's performance index E_IAE (63) and the bench figures: time to enter 2%,
+//! max cond(W) after 5 s, peak torque and chattering. Pure; fed one sample at a time.
+
+use crate::model::VecN;
+use crate::sample::Sample;
+use serde::Serialize;
+
+/// The band an estimate must enter and stay in, as a fraction of the truth.
+pub const CONVERGENCE_BAND: f64 = 0.02;
+/// cond(W) is judged after this time, once W has forgotten W(0).
+pub const COND_W_AFTER_S: f64 = 5.0;
+
+/// Running sums over a run.
+#[derive(Debug, Clone)]
+pub struct MetricsAccumulator<const N: usize> {
+    dt_secs: f64,
+    theta_true: VecN<N>,
+    samples: u64,
+    iae_mass: VecN<N>,
+    iae_q: VecN<N>,
+    /// Time of the first sample of the current in-band stretch, per parameter.
+    in_band_since: [Option<f64>; N],
+    max_cond_w_after: Option<f64>,
+    peak_tau: VecN<N>,
+    total_variation: VecN<N>,
+    previous_tau: Option<VecN<N>>,
+    last_theta: VecN<N>,
+}
+
+/// The figures of one run (JSON-friendly).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    pub duration_s: f64,
+    pub samples: u64,
+    /// E_IAE per mass (kg).
+    pub iae_mass_kg: Vec<f64>,
+    /// E_IAE per joint (rad).
+    pub iae_q_rad: Vec<f64>,
+    /// Time each estimate entered and then stayed within 2% of the truth (s); `None` if it
+    /// was outside at the end.
+    pub time_to_2pct_s: Vec<Option<f64>>,
+    pub max_cond_w_after_5s: Option<f64>,
+    pub peak_tau_nm: Vec<f64>,
+    /// Mean absolute torque change per second (total variation per second), per joint.
+    pub chattering_nm_per_s: Vec<f64>,
+    pub final_theta_hat_kg: Vec<f64>,
+    pub theta_true_kg: Vec<f64>,
+}
+
+impl<const N: usize> MetricsAccumulator<N> {
+    pub fn new(dt_secs: f64, theta_true: VecN<N>) -> Self {
+        Self {
+            dt_secs,
+            theta_true,
+            samples: 0,
+            iae_mass: VecN::<N>::zeros(),
+            iae_q: VecN::<N>::zeros(),
+            in_band_since: [None; N],
+            max_cond_w_after: None,
+            peak_tau: VecN::<N>::zeros(),
+            total_variation: VecN::<N>::zeros(),
+            previous_tau: None,
+            last_theta: VecN::<N>::zeros(),
+        }
+    }
+
+    /// Adds one control sample (rectangle rule over its period).
+    pub fn push(&mut self, s: &Sample<N>) {
+        self.samples += 1;
+        let mass_err = (self.theta_true - s.theta_hat_kg).abs();
+        self.iae_mass += mass_err * self.dt_secs;
+        self.iae_q += s.error_rad().abs() * self.dt_secs;
+        for i in 0..N {
+            let inside = mass_err[i] <= CONVERGENCE_BAND * self.theta_true[i].abs();
+            match (inside, self.in_band_since[i]) {
+                (true, None) => self.in_band_since[i] = Some(s.t_s),
+                (false, _) => self.in_band_since[i] = None,
+                _ => {}
+            }
+        }
+        if s.t_s >= COND_W_AFTER_S {
+            let m = self.max_cond_w_after.get_or_insert(s.cond_w);
+            *m = m.max(s.cond_w);
+        }
+        self.peak_tau = self.peak_tau.zip_map(&s.tau_nm, |p, t| p.max(t.abs()));
+        if let Some(prev) = self.previous_tau {
+            self.total_variation += (s.tau_nm - prev).abs();
+        }
+        self.previous_tau = Some(s.tau_nm);
+        self.last_theta = s.theta_hat_kg;
+    }
+
+    /// The figures so far.
+    pub fn finish(&self) -> Metrics {
+        let duration_s = self.samples as f64 * self.dt_secs;
+        let per_time = |v: &VecN<N>| -> Vec<f64> {
+            v.iter()
+                .map(|x| {
+                    if duration_s > 0.0 {
+                        x / duration_s
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        };
+        Metrics {
+            duration_s,
+            samples: self.samples,
+            iae_mass_kg: per_time(&self.iae_mass),
+            iae_q_rad: per_time(&self.iae_q),
+            time_to_2pct_s: self.in_band_since.to_vec(),
+            max_cond_w_after_5s: self.max_cond_w_after,
+            peak_tau_nm: self.peak_tau.iter().copied().collect(),
+            chattering_nm_per_s: per_time(&self.total_variation),
+            final_theta_hat_kg: self.last_theta.iter().copied().collect(),
+            theta_true_kg: self.theta_true.iter().copied().collect(),
+        }
+    }
+}

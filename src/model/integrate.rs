@@ -1,0 +1,55 @@
+//! Forward dynamics and the fixed-step RK4 integrator of the arm, with τ and Td held.
+
+use super::{ArmModel, LinkTerms, VecN};
+
+/// Joint positions (rad) and velocities (rad/s) of the arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmState<const N: usize> {
+    pub q_rad: VecN<N>,
+    pub qdot_rad_s: VecN<N>,
+}
+
+impl<const N: usize> ArmModel<N> {
+    /// Joint accelerations q̈ = M⁻¹ (τ − Td − V q̇ − G), or `None` when M is not positive
+    /// definite (which a physical chain never is, but a corrupted state may be).
+    pub fn acceleration(
+        &self,
+        state: &ArmState<N>,
+        tau_nm: &VecN<N>,
+        td_nm: &VecN<N>,
+    ) -> Option<VecN<N>> {
+        let terms = LinkTerms::new(&self.geometry, &state.q_rad);
+        let m = terms.mass_matrix(&self.masses_kg);
+        let v = terms.coriolis(&self.masses_kg, &state.qdot_rad_s);
+        let rhs = tau_nm - td_nm - v * state.qdot_rad_s - terms.gravity(&self.masses_kg);
+        m.cholesky().map(|c| c.solve(&rhs))
+    }
+}
+
+/// Advances the arm by one classical RK4 step of `dt_secs`, holding `tau_nm` and the
+/// disturbance `td_nm` constant over the step (zero-order hold, SPEC §7 step 6).
+/// Returns `None` if the mass matrix stopped being positive definite.
+pub fn rk4_step<const N: usize>(
+    arm: &ArmModel<N>,
+    state: &ArmState<N>,
+    tau_nm: &VecN<N>,
+    td_nm: &VecN<N>,
+    dt_secs: f64,
+) -> Option<ArmState<N>> {
+    let deriv = |s: &ArmState<N>| -> Option<(VecN<N>, VecN<N>)> {
+        Some((s.qdot_rad_s, arm.acceleration(s, tau_nm, td_nm)?))
+    };
+    let offset = |d: &(VecN<N>, VecN<N>), h: f64| ArmState {
+        q_rad: state.q_rad + d.0 * h,
+        qdot_rad_s: state.qdot_rad_s + d.1 * h,
+    };
+    let k1 = deriv(state)?;
+    let k2 = deriv(&offset(&k1, 0.5 * dt_secs))?;
+    let k3 = deriv(&offset(&k2, 0.5 * dt_secs))?;
+    let k4 = deriv(&offset(&k3, dt_secs))?;
+    let w = dt_secs / 6.0;
+    Some(ArmState {
+        q_rad: state.q_rad + (k1.0 + (k2.0 + k3.0) * 2.0 + k4.0) * w,
+        qdot_rad_s: state.qdot_rad_s + (k1.1 + (k2.1 + k3.1) * 2.0 + k4.1) * w,
+    })
+}

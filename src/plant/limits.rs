@@ -1,0 +1,206 @@
+//! Safety as a decorator: [`Limited`] wraps any plant with a per-joint torque clamp,
+//! joint-range and velocity limits that fault, and a latched e-stop.
+
+use super::{Lifecycle, Plant, PlantError};
+use crate::control::Measurement;
+use crate::model::VecN;
+
+/// The safety limits of an arm, per joint (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits<const N: usize> {
+    /// |τ| is clamped to this (N·m).
+    pub tau_max_nm: [f64; N],
+    /// q outside [q_min, q_max] faults (rad).
+    pub q_min_rad: [f64; N],
+    pub q_max_rad: [f64; N],
+    /// |q̇| above this faults (rad/s).
+    pub qdot_max_rad_s: [f64; N],
+}
+
+/// Limits that cannot be used, naming the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct LimitsError {
+    pub field: String,
+    pub message: String,
+}
+
+impl<const N: usize> Limits<N> {
+    /// Checks that every limit is finite, positive and that each joint range is non-empty.
+    pub fn validate(&self) -> Result<(), LimitsError> {
+        for i in 0..N {
+            let positive = [
+                ("tau_max_nm", self.tau_max_nm[i]),
+                ("qdot_max_deg_s", self.qdot_max_rad_s[i]),
+            ];
+            for (name, v) in positive {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(LimitsError {
+                        field: format!("limits.{name}[{i}]"),
+                        message: format!("{v} must be a finite number above 0"),
+                    });
+                }
+            }
+            let (lo, hi) = (self.q_min_rad[i], self.q_max_rad[i]);
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(LimitsError {
+                    field: format!("limits.q_min_deg[{i}]"),
+                    message: format!(
+                        "the range [{}, {}] deg must be finite with min below max",
+                        lo.to_degrees(),
+                        hi.to_degrees()
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A plant behind the safety limits. Torque beyond the limit is never passed on.
+#[derive(Debug, Clone)]
+pub struct Limited<P, const N: usize> {
+    inner: P,
+    limits: Limits<N>,
+    estop: bool,
+    /// Whether the last write clamped any joint.
+    saturated: bool,
+}
+
+impl<P: Plant<N>, const N: usize> Limited<P, N> {
+    pub fn new(inner: P, limits: Limits<N>) -> Self {
+        Self {
+            inner,
+            limits,
+            estop: false,
+            saturated: false,
+        }
+    }
+
+    pub fn limits(&self) -> &Limits<N> {
+        &self.limits
+    }
+
+    pub fn inner(&self) -> &P {
+        &self.inner
+    }
+
+    /// Latches the e-stop: zero torque now, and every write refused until cleared.
+    pub fn estop(&mut self) {
+        self.estop = true;
+        self.inner.halt();
+    }
+
+    /// Releases the e-stop latch (the deliberate "clear fault").
+    pub fn clear_estop(&mut self) {
+        self.estop = false;
+    }
+
+    pub fn estop_active(&self) -> bool {
+        self.estop
+    }
+
+    /// Whether the last write clamped any joint's torque.
+    pub fn saturated(&self) -> bool {
+        self.saturated
+    }
+
+    /// τ clamped per joint to ±τmax.
+    pub fn clamp(&self, tau_nm: &VecN<N>) -> VecN<N> {
+        VecN::<N>::from_fn(|i, _| {
+            let m = self.limits.tau_max_nm[i];
+            tau_nm[i].clamp(-m, m)
+        })
+    }
+
+    fn check(&self, m: &Measurement<N>) -> Result<(), PlantError> {
+        for i in 0..N {
+            let (q, qd) = (m.q_rad[i], m.qdot_rad_s[i]);
+            if !q.is_finite() || !qd.is_finite() {
+                return Err(PlantError::NonFinite("joint state"));
+            }
+            let deg = |x: f64| x.to_degrees();
+            if q < self.limits.q_min_rad[i] || q > self.limits.q_max_rad[i] {
+                let limit = if q < self.limits.q_min_rad[i] {
+                    self.limits.q_min_rad[i]
+                } else {
+                    self.limits.q_max_rad[i]
+                };
+                return Err(PlantError::LimitHit {
+                    joint: i,
+                    quantity: "position",
+                    value: deg(q),
+                    limit: deg(limit),
+                    unit: "deg",
+                });
+            }
+            if qd.abs() > self.limits.qdot_max_rad_s[i] {
+                return Err(PlantError::LimitHit {
+                    joint: i,
+                    quantity: "velocity",
+                    value: deg(qd),
+                    limit: deg(self.limits.qdot_max_rad_s[i]),
+                    unit: "deg/s",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<P: Plant<N>, const N: usize> Plant<N> for Limited<P, N> {
+    fn describe(&self) -> String {
+        self.inner.describe()
+    }
+    fn lifecycle(&self) -> Lifecycle {
+        self.inner.lifecycle()
+    }
+    fn configure(&mut self) -> Result<(), PlantError> {
+        self.inner.configure()
+    }
+    fn activate(&mut self) -> Result<(), PlantError> {
+        if self.estop {
+            return Err(PlantError::EStopActive);
+        }
+        self.inner.activate()
+    }
+    fn deactivate(&mut self) -> Result<(), PlantError> {
+        self.inner.deactivate()
+    }
+
+    /// Reads the inner plant and faults on a non-finite state or a range/velocity limit.
+    fn read(&mut self) -> Result<Measurement<N>, PlantError> {
+        let m = self.inner.read()?;
+        self.check(&m)?;
+        Ok(m)
+    }
+
+    /// Writes τ clamped to the limits; refused while the e-stop is latched or τ is not
+    /// finite (then zero torque is commanded instead).
+    fn write(&mut self, tau_nm: &VecN<N>) -> Result<(), PlantError> {
+        if self.estop {
+            self.inner.halt();
+            return Err(PlantError::EStopActive);
+        }
+        if !tau_nm.iter().all(|x| x.is_finite()) {
+            self.inner.halt();
+            return Err(PlantError::NonFinite("torque command"));
+        }
+        let clamped = self.clamp(tau_nm);
+        self.saturated = clamped != *tau_nm;
+        self.inner.write(&clamped)
+    }
+
+    fn halt(&mut self) {
+        self.inner.halt();
+    }
+    fn reset(&mut self) -> Result<(), PlantError> {
+        self.inner.reset()
+    }
+    fn disturbance_nm(&self) -> VecN<N> {
+        self.inner.disturbance_nm()
+    }
+    fn set_disturbance(&mut self, enabled: bool) -> Result<(), PlantError> {
+        self.inner.set_disturbance(enabled)
+    }
+}

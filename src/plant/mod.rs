@@ -1,0 +1,80 @@
+//! The seam between controller and hardware: the [`Plant`] trait and its lifecycle.
+//!
+//! A plant reads the joint state at the start of a period and takes the torque for it.
+//! The simulated arm ([`SimPlant`]) and the CANopen arm implement it; [`Limited`] wraps any
+//! plant with the torque clamp, joint-range and velocity limits, and the e-stop. The
+//! controller never knows which plant it drives.
+
+mod limits;
+mod sim;
+
+pub use limits::{Limited, Limits, LimitsError};
+pub use sim::SimPlant;
+
+use crate::control::Measurement;
+use crate::model::VecN;
+
+/// Where a plant is in its lifecycle (after ros2_control's hardware interfaces).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Lifecycle {
+    /// Created; not yet configured.
+    Unconfigured,
+    /// Configured (communication up, drives found) but not taking torque.
+    Inactive,
+    /// Taking torque.
+    Active,
+}
+
+/// Why a plant could not read or write.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlantError {
+    #[error("the plant is {0:?}; torque is only taken when it is active")]
+    NotActive(Lifecycle),
+    #[error("joint {joint} {quantity} = {value:.4} {unit} is beyond its limit {limit:.4} {unit}")]
+    LimitHit {
+        joint: usize,
+        quantity: &'static str,
+        value: f64,
+        limit: f64,
+        unit: &'static str,
+    },
+    #[error("the e-stop is active; clear the fault to take torque again")]
+    EStopActive,
+    #[error("the plant returned a non-finite {0}")]
+    NonFinite(&'static str),
+    #[error("{0}")]
+    Hardware(String),
+    #[error("{0} is not possible on this plant")]
+    Unsupported(&'static str),
+}
+
+/// A plant the backend can drive, one control period at a time.
+pub trait Plant<const N: usize>: Send {
+    /// A short description for status bars and session metadata.
+    fn describe(&self) -> String;
+    fn lifecycle(&self) -> Lifecycle;
+    /// Unconfigured → Inactive.
+    fn configure(&mut self) -> Result<(), PlantError>;
+    /// Inactive → Active.
+    fn activate(&mut self) -> Result<(), PlantError>;
+    /// Active → Inactive; commands zero torque.
+    fn deactivate(&mut self) -> Result<(), PlantError>;
+    /// The joint state at the start of the coming period.
+    fn read(&mut self) -> Result<Measurement<N>, PlantError>;
+    /// Applies τ over the coming period; refused unless active.
+    fn write(&mut self, tau_nm: &VecN<N>) -> Result<(), PlantError>;
+    /// Commands zero torque at once (the CAN plant maps this to a quick stop). Infallible:
+    /// it is called on faults.
+    fn halt(&mut self);
+    /// Back to the initial state, where the plant can (the simulated arm can; a real one
+    /// cannot).
+    fn reset(&mut self) -> Result<(), PlantError>;
+    /// The disturbance the plant applied over the last period, where it knows it.
+    fn disturbance_nm(&self) -> VecN<N> {
+        VecN::<N>::zeros()
+    }
+    /// Turns a simulated disturbance on or off; unsupported on a real arm.
+    fn set_disturbance(&mut self, _enabled: bool) -> Result<(), PlantError> {
+        Err(PlantError::Unsupported("a simulated disturbance"))
+    }
+}

@@ -1,0 +1,59 @@
+//! One control sample: what the loop measured, demanded, commanded and estimated.
+//!
+//! The unit of telemetry shared by the simulation, the backend, the plots and the
+//! recorders. Plain `Copy` data on fixed-size types, so the loop can emit it without
+//! allocating.
+
+use crate::model::VecN;
+
+/// Status flags carried by every sample (bit set).
+pub mod flags {
+    /// The controller was running (not paused/stopped) at this sample.
+    pub const RUNNING: u8 = 1 << 0;
+    /// The plant or loop was faulted: zero torque was commanded.
+    pub const FAULTED: u8 = 1 << 1;
+    /// The e-stop was active.
+    pub const ESTOP: u8 = 1 << 2;
+    /// At least one joint's torque was clamped to its limit.
+    pub const SATURATED: u8 = 1 << 3;
+}
+
+/// One control period's record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample<const N: usize> {
+    /// Sample index k since the run (or last reset) started.
+    pub k: u64,
+    /// Run time t_k = k·dt (s).
+    pub t_s: f64,
+    /// Measured joint positions q (rad).
+    pub q_rad: VecN<N>,
+    /// Demanded positions qd (rad).
+    pub qd_rad: VecN<N>,
+    /// Demanded velocities q̇d (rad/s).
+    pub qd_dot_rad_s: VecN<N>,
+    /// Measured velocities q̇ (rad/s).
+    pub qdot_rad_s: VecN<N>,
+    /// Commanded torque τ (N·m), after any clamp.
+    pub tau_nm: VecN<N>,
+    /// The disturbance applied over this period (N·m); zero on a real arm.
+    pub td_nm: VecN<N>,
+    /// Θ̂, the link-mass estimates (kg).
+    pub theta_hat_kg: VecN<N>,
+    pub cond_w: f64,
+    pub lambda_min_w: f64,
+    /// The sliding adaptation term R.
+    pub big_r: VecN<N>,
+    /// WΘ̂ − N.
+    pub w_err: VecN<N>,
+    /// The sliding variable r (rad/s).
+    pub r: VecN<N>,
+    /// [`flags`] bits.
+    pub flags: u8,
+}
+
+impl<const N: usize> Sample<N> {
+    /// The tracking error qd − q (rad).
+    pub fn error_rad(&self) -> VecN<N> {
+        self.qd_rad - self.q_rad
+    }
+}

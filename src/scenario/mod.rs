@@ -1,0 +1,75 @@
+//! Pure experiment definitions: demands, the disturbance, initial state and run length.
+//!
+//! Owns the typed [`Scenario`] (validated, in SI units and radians) and the paper's
+//! shipped scenarios with their published tables ([`paper`]). Files are parsed in
+//! [`crate::config`]; nothing here reads files or clocks.
+
+mod demand;
+mod disturbance;
+pub mod paper;
+
+pub use demand::{Demand, JointDemand, SineTerm, sr_demand, steps_demand};
+pub use disturbance::{BandLimitedNoise, DisturbanceSpec};
+
+use crate::config::DemandFile;
+use crate::control::{Algorithm, Gains};
+use crate::model::{ArmModel, VecN};
+
+/// Where a run starts. `q_rad = None` starts on the demand, q(0) = qd(0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InitialState<const N: usize> {
+    pub q_rad: Option<VecN<N>>,
+    pub qdot_rad_s: VecN<N>,
+    /// Θ̂(0) (kg).
+    pub theta_hat_kg: VecN<N>,
+}
+
+impl<const N: usize> Default for InitialState<N> {
+    fn default() -> Self {
+        Self {
+            q_rad: None,
+            qdot_rad_s: VecN::<N>::zeros(),
+            theta_hat_kg: VecN::<N>::zeros(),
+        }
+    }
+}
+
+/// A complete, validated experiment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario<const N: usize> {
+    pub name: String,
+    /// The paper table this scenario reproduces (3, 4 or 5), if any.
+    pub paper_table: Option<u8>,
+    /// The arm preset's name (`bert2`) and the arm with its true masses.
+    pub arm_preset: String,
+    pub arm: ArmModel<N>,
+    pub algorithm: Algorithm,
+    pub gains: Gains<N>,
+    /// The demand as written in the file (degrees), and evaluated (radians).
+    pub demand_spec: DemandFile,
+    pub demand: Demand<N>,
+    pub disturbance: DisturbanceSpec,
+    pub rate_hz: f64,
+    pub duration_s: f64,
+    pub seed: u64,
+    pub initial: InitialState<N>,
+}
+
+impl<const N: usize> Scenario<N> {
+    /// The controller period (s).
+    pub fn dt_secs(&self) -> f64 {
+        1.0 / self.rate_hz
+    }
+
+    /// The number of control samples in the run, `round(duration · rate)`.
+    pub fn sample_count(&self) -> u64 {
+        (self.duration_s * self.rate_hz).round() as u64
+    }
+
+    /// The initial joint position: as given, or on the demand.
+    pub fn initial_q_rad(&self) -> VecN<N> {
+        self.initial
+            .q_rad
+            .unwrap_or_else(|| self.demand.at(0.0).q_rad)
+    }
+}

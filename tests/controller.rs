@@ -1,0 +1,136 @@
+//! The control law against SPEC §2–5: the filtered identity, NaN-free steps, bumpless gain
+//! changes, and convergence of the finite-time estimates.
+
+use adaptune::config::load_scenario;
+use adaptune::control::{Algorithm, Controller, DemandPoint, Measurement};
+use adaptune::model::VecN;
+use adaptune::sim::{SimArm, Simulation};
+
+#[test]
+fn filtered_identity_holds_without_disturbance_from_rest() {
+    // SPEC §3: with Td = 0 and the arm starting at rest, φf Θ_true − τf stays near zero.
+    let mut s = load_scenario("table3").expect("table3");
+    s.duration_s = 5.0;
+    let (mut sim, _) = Simulation::new(&s).expect("valid");
+    let theta_true = s.arm.masses_kg;
+    let mut worst_residual: f64 = 0.0;
+    let mut largest_tau_f: f64 = 0.0;
+    for _ in 0..s.sample_count() {
+        let meas = sim.arm.measure();
+        let t = sim.k() as f64 * s.dt_secs();
+        let demand = sim.demand.at(t);
+        let out = sim.controller.clone().step(&meas, &demand).expect("finite");
+        worst_residual = worst_residual.max((out.phi_f * theta_true - out.tau_f).norm());
+        largest_tau_f = largest_tau_f.max(out.tau_f.norm());
+        sim.step().expect("finite");
+    }
+    assert!(
+        largest_tau_f > 5.0,
+        "the arm was driven: |τf| up to {largest_tau_f} N·m"
+    );
+    // Forward-Euler filters at dt = 0.1 ms leave an O(dt) error only.
+    assert!(
+        worst_residual < 0.01 * largest_tau_f,
+        "max |φfΘ − τf| = {worst_residual} N·m against |τf| up to {largest_tau_f} N·m"
+    );
+}
+
+#[test]
+fn the_first_step_from_rest_on_the_demand_is_nan_free() {
+    // At t = 0, Θ̂ = 0 and N = 0, so WΘ̂ − N = 0 and R takes the unit vector of zero.
+    let s = load_scenario("table4").expect("table4");
+    let (mut sim, _) = Simulation::new(&s).expect("valid");
+    let first = sim.step().expect("finite");
+    assert_eq!(first.w_err, VecN::<2>::zeros());
+    assert_eq!(first.big_r, VecN::<2>::zeros());
+    assert!(first.tau_nm.iter().all(|x| x.is_finite()));
+    assert!(first.cond_w.is_finite() && (first.cond_w - 1.0).abs() < 1e-12);
+    // Holding still on a hold demand, r = 0 too: r/‖r‖ is the unit vector of zero.
+    let mut hold = s.clone();
+    hold.demand = adaptune::scenario::Demand::hold([0.0, 0.0]);
+    hold.initial.q_rad = None;
+    let (mut sim, _) = Simulation::new(&hold).expect("valid");
+    let first = sim.step().expect("finite");
+    assert_eq!(first.r, VecN::<2>::zeros());
+    assert_eq!(
+        first.tau_nm,
+        VecN::<2>::zeros(),
+        "hanging at rest with Θ̂ = 0 needs no torque"
+    );
+}
+
+#[test]
+fn a_nan_measurement_is_an_error_and_leaves_the_state_alone() {
+    let s = load_scenario("table4").expect("table4");
+    let arm = SimArm::from_scenario(&s);
+    let (mut ctrl, _) = Controller::new(
+        s.arm.geometry,
+        s.gains,
+        Algorithm::Novel,
+        s.rate_hz,
+        VecN::<2>::zeros(),
+    )
+    .expect("valid");
+    let demand = s.demand.at(0.0);
+    ctrl.step(&arm.measure(), &demand).expect("finite");
+    let before = *ctrl.state();
+    let bad = Measurement {
+        q_rad: VecN::<2>::new(f64::NAN, 0.0),
+        qdot_rad_s: VecN::<2>::zeros(),
+    };
+    let err = ctrl.step(&bad, &demand).unwrap_err();
+    assert_eq!(err.what, "measurement");
+    assert_eq!(*ctrl.state(), before);
+    let bad_demand = DemandPoint {
+        qddot_rad_s2: VecN::<2>::new(0.0, f64::INFINITY),
+        ..demand
+    };
+    assert_eq!(
+        ctrl.step(&arm.measure(), &bad_demand).unwrap_err().what,
+        "demand"
+    );
+    assert_eq!(*ctrl.state(), before);
+}
+
+#[test]
+fn a_gain_change_is_bumpless() {
+    let s = load_scenario("table4").expect("table4");
+    let (mut sim, _) = Simulation::new(&s).expect("valid");
+    for _ in 0..5000 {
+        sim.step().expect("finite");
+    }
+    let before = *sim.controller.state();
+    let mut gains = *sim.controller.gains();
+    gains.kr2 = 8.0;
+    gains.gamma = [30.0, 30.0];
+    sim.controller.set_gains(gains).expect("valid");
+    assert_eq!(
+        *sim.controller.state(),
+        before,
+        "filters, W, N and Θ̂ carry over"
+    );
+    gains.kappa_s = -1.0;
+    assert!(sim.controller.set_gains(gains).is_err());
+    assert_eq!(
+        sim.controller.gains().kappa_s,
+        0.02,
+        "a rejected set keeps the old gains"
+    );
+}
+
+#[test]
+fn novel_estimates_converge_within_two_percent_in_table3() {
+    let s = load_scenario("table3").expect("table3");
+    let outcome = adaptune::cli::run_scenario(&s, |_| Ok(())).expect("runs");
+    let m = &outcome.metrics;
+    for i in 0..2 {
+        let t = m.time_to_2pct_s[i];
+        assert!(
+            t.is_some_and(|t| t < 30.0),
+            "m̂{} entered and stayed within 2% at {t:?} s; final {} kg vs true {} kg",
+            i + 1,
+            m.final_theta_hat_kg[i],
+            m.theta_true_kg[i]
+        );
+    }
+}

@@ -1,0 +1,56 @@
+//! The control step never allocates: a counting global allocator watches one thread while
+//! it runs controller and simulation steps of every algorithm.
+
+use adaptune::config::load_scenario;
+use adaptune::control::Algorithm;
+use adaptune::sim::Simulation;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+#[test]
+fn simulation_steps_do_not_allocate() {
+    for name in ["table4", "table5"] {
+        for algorithm in Algorithm::ALL {
+            let mut s = load_scenario(name).expect(name);
+            s.algorithm = algorithm;
+            let (mut sim, _) = Simulation::new(&s).expect("valid");
+            sim.step().expect("warm-up");
+            let before = allocations();
+            for _ in 0..20_000 {
+                sim.step().expect("finite");
+            }
+            let during = allocations() - before;
+            assert_eq!(
+                during, 0,
+                "{name}/{algorithm}: {during} allocations in 20,000 steps"
+            );
+        }
+    }
+}
