@@ -10,6 +10,7 @@
 //! - [`metrics`]: the paper's performance index and the extra bench figures;
 //! - [`cli`]: the headless `adaptune run` command.
 
+pub mod backend;
 pub mod cli;
 pub mod config;
 pub mod control;

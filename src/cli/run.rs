@@ -2,13 +2,16 @@
 
 use super::progress::Progress;
 use super::{AlgoChoice, RunArgs};
+use crate::backend::{
+    Backend, BackendConfig, Command, EndAction, Event, Pacing, SubscribeOptions, TelemetryBlock,
+};
 use crate::config::{ConfigError, load_scenario_file};
 use crate::control::{Algorithm, GainWarning};
 use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::plant::SimPlant;
 use crate::record::CsvWriter;
 use crate::sample::Sample;
 use crate::scenario::Scenario;
-use crate::sim::Simulation;
 use anyhow::Context;
 use serde::Serialize;
 use std::fs::File;
@@ -28,20 +31,58 @@ fn warnings_as_text<S: serde::Serializer>(w: &[GainWarning], s: S) -> Result<S::
     s.collect_seq(w.iter().map(|w| w.to_string()))
 }
 
-/// Runs a scenario to its end, handing every sample to `sink`, and returns its metrics.
+/// Runs a scenario to its end through the backend thread (as fast as possible, lossless),
+/// handing every sample to `sink`, and returns its metrics.
 pub fn run_scenario<const N: usize>(
     scenario: &Scenario<N>,
     mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
 ) -> anyhow::Result<RunOutcome> {
-    let (mut sim, warnings) = Simulation::new(scenario)?;
+    // Validate first, so bad gains are reported as such rather than as a refused spawn.
+    let warnings = scenario.gains.validate(scenario.rate_hz)?;
+    let config = BackendConfig::new(scenario.clone(), scenario.limits)
+        .with_pacing(Pacing::AsFastAsPossible)
+        .with_end_action(EndAction::Stop);
+    let mut backend = Backend::spawn(config, SimPlant::from_scenario(scenario))?;
+    let telemetry = backend.subscribe(SubscribeOptions {
+        name: "headless".into(),
+        capacity_blocks: 64,
+        lossless: true,
+    })?;
+    backend.send(Command::Start)?;
     let mut acc = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
-    for _ in 0..scenario.sample_count() {
-        let sample = sim
-            .step()
-            .with_context(|| format!("{} run stopped at sample {}", scenario.algorithm, sim.k()))?;
-        acc.push(&sample);
-        sink(&sample)?;
+    let mut take = |block: &TelemetryBlock<N>| -> anyhow::Result<()> {
+        for sample in block.samples() {
+            acc.push(sample);
+            sink(sample)?;
+        }
+        Ok(())
+    };
+    let ended = loop {
+        crossbeam_channel::select! {
+            recv(telemetry) -> block => match block {
+                Ok(block) => take(&block)?,
+                Err(_) => break Err(anyhow::anyhow!("the backend closed the telemetry stream")),
+            },
+            recv(backend.events()) -> event => match event {
+                Ok(Event::RunComplete { .. }) => break Ok(()),
+                Ok(Event::Fault { k, cause }) => {
+                    break Err(anyhow::anyhow!("{} run faulted at sample {k}: {cause}", scenario.algorithm))
+                }
+                Ok(Event::Crashed { message }) => break Err(anyhow::anyhow!("the backend crashed: {message}")),
+                Ok(Event::Refused { command, reason }) => {
+                    break Err(anyhow::anyhow!("the backend refused {command}: {reason}"))
+                }
+                Ok(_) => {}
+                Err(_) => break Err(anyhow::anyhow!("the backend stopped unexpectedly")),
+            },
+        }
+    };
+    // Every block was sent before the terminal event: drain what is left.
+    while let Ok(block) = telemetry.try_recv() {
+        take(&block)?;
     }
+    backend.shutdown()?;
+    ended?;
     Ok(RunOutcome {
         algorithm: scenario.algorithm,
         metrics: acc.finish(),

@@ -50,6 +50,8 @@ pub struct ScenarioFile {
     pub disturbance: DisturbanceFile,
     #[serde(default)]
     pub initial: InitialFile,
+    #[serde(default)]
+    pub limits: LimitsFile,
 }
 
 fn default_algorithm() -> Algorithm {
@@ -199,6 +201,16 @@ pub struct InitialFile {
     pub theta_hat_kg: Option<Vec<f64>>,
 }
 
+/// `[limits]`: the safety limits per joint; missing entries take the arm preset's.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsFile {
+    pub tau_max_nm: Option<Vec<f64>>,
+    pub q_min_deg: Option<Vec<f64>>,
+    pub q_max_deg: Option<Vec<f64>>,
+    pub qdot_max_deg_s: Option<Vec<f64>>,
+}
+
 impl ScenarioFile {
     /// The file form of a typed scenario (every gain written out).
     pub fn from_scenario<const N: usize>(s: &Scenario<N>) -> Self {
@@ -225,6 +237,18 @@ impl ScenarioFile {
                 q_deg: s.initial.q_rad.as_ref().map(deg),
                 qdot_deg_s: Some(deg(&s.initial.qdot_rad_s)),
                 theta_hat_kg: Some(s.initial.theta_hat_kg.iter().copied().collect()),
+            },
+            limits: LimitsFile {
+                tau_max_nm: Some(s.limits.tau_max_nm.to_vec()),
+                q_min_deg: Some(s.limits.q_min_rad.iter().map(|x| x.to_degrees()).collect()),
+                q_max_deg: Some(s.limits.q_max_rad.iter().map(|x| x.to_degrees()).collect()),
+                qdot_max_deg_s: Some(
+                    s.limits
+                        .qdot_max_rad_s
+                        .iter()
+                        .map(|x| x.to_degrees())
+                        .collect(),
+                ),
             },
         }
     }

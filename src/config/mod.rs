@@ -7,8 +7,8 @@ mod file;
 mod validate;
 
 pub use file::{
-    ArmFile, DemandFile, DisturbanceFile, GainsFile, InitialFile, ScenarioFile, SineJointFile,
-    SineTermFile,
+    ArmFile, DemandFile, DisturbanceFile, GainsFile, InitialFile, LimitsFile, ScenarioFile,
+    SineJointFile, SineTermFile,
 };
 pub use validate::demand_from_file;
 

@@ -1,9 +1,10 @@
 //! Raw file → typed [`Scenario`]: lengths, ranges and finiteness, each error naming its field.
 
 use super::ConfigError;
-use super::file::{DemandFile, GainsFile, ScenarioFile};
+use super::file::{DemandFile, GainsFile, LimitsFile, ScenarioFile};
 use crate::control::{GainError, Gains};
 use crate::model::{ArmGeometry, ArmModel, VecN, bert2};
+use crate::plant::Limits;
 use crate::scenario::{
     Demand, DisturbanceSpec, InitialState, JointDemand, Scenario, SineTerm, sr_demand, steps_demand,
 };
@@ -76,6 +77,52 @@ impl Ctx<'_> {
         };
         self.invalid(field, e.to_string())
     }
+}
+
+/// The BERT II preset's safety limits (project choices; SPEC gives none): τ within
+/// ±40 / ±30 N·m, shoulder −120°…200°, elbow −45°…160°, |q̇| ≤ 360 °/s.
+pub const BERT2_LIMITS_DEG: ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) = (
+    [40.0, 30.0],
+    [-120.0, -45.0],
+    [200.0, 160.0],
+    [360.0, 360.0],
+);
+
+fn preset_limits<const N: usize>(name: &str) -> Option<Limits<N>> {
+    let (tau, lo, hi, qd) = BERT2_LIMITS_DEG;
+    match name {
+        "bert2" if N == 2 => Some(Limits {
+            tau_max_nm: std::array::from_fn(|i| tau[i]),
+            q_min_rad: std::array::from_fn(|i| lo[i].to_radians()),
+            q_max_rad: std::array::from_fn(|i| hi[i].to_radians()),
+            qdot_max_rad_s: std::array::from_fn(|i| qd[i].to_radians()),
+        }),
+        _ => None,
+    }
+}
+
+fn limits_from_file<const N: usize>(
+    ctx: &Ctx,
+    preset: &str,
+    f: &LimitsFile,
+) -> Result<Limits<N>, ConfigError> {
+    let mut l = preset_limits::<N>(preset)
+        .ok_or_else(|| ctx.invalid("arm.preset", format!("no limits for preset '{preset}'")))?;
+    let deg = |a: [f64; N]| a.map(f64::to_radians);
+    if let Some(v) = &f.tau_max_nm {
+        l.tau_max_nm = ctx.array("limits.tau_max_nm", v)?;
+    }
+    if let Some(v) = &f.q_min_deg {
+        l.q_min_rad = deg(ctx.array("limits.q_min_deg", v)?);
+    }
+    if let Some(v) = &f.q_max_deg {
+        l.q_max_rad = deg(ctx.array("limits.q_max_deg", v)?);
+    }
+    if let Some(v) = &f.qdot_max_deg_s {
+        l.qdot_max_rad_s = deg(ctx.array("limits.qdot_max_deg_s", v)?);
+    }
+    l.validate().map_err(|e| ctx.invalid(e.field, e.message))?;
+    Ok(l)
 }
 
 fn arm_preset<const N: usize>(name: &str) -> Option<ArmModel<N>> {
@@ -330,7 +377,9 @@ impl ScenarioFile {
                 None => VecN::<N>::zeros(),
             },
         };
+        let limits = limits_from_file::<N>(&ctx, &self.arm.preset, &self.limits)?;
         Ok(Scenario {
+            limits,
             name: self.name.clone(),
             paper_table: self.paper_table,
             arm_preset: self.arm.preset.clone(),

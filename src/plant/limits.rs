@@ -4,6 +4,7 @@
 use super::{Lifecycle, Plant, PlantError};
 use crate::control::Measurement;
 use crate::model::VecN;
+use crate::scenario::Scenario;
 
 /// The safety limits of an arm, per joint (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -202,5 +203,8 @@ impl<P: Plant<N>, const N: usize> Plant<N> for Limited<P, N> {
     }
     fn set_disturbance(&mut self, enabled: bool) -> Result<(), PlantError> {
         self.inner.set_disturbance(enabled)
+    }
+    fn apply_scenario(&mut self, scenario: &Scenario<N>) -> Result<(), PlantError> {
+        self.inner.apply_scenario(scenario)
     }
 }

@@ -13,6 +13,7 @@ pub use sim::SimPlant;
 
 use crate::control::Measurement;
 use crate::model::VecN;
+use crate::scenario::Scenario;
 
 /// Where a plant is in its lifecycle (after ros2_control's hardware interfaces).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -76,5 +77,47 @@ pub trait Plant<const N: usize>: Send {
     /// Turns a simulated disturbance on or off; unsupported on a real arm.
     fn set_disturbance(&mut self, _enabled: bool) -> Result<(), PlantError> {
         Err(PlantError::Unsupported("a simulated disturbance"))
+    }
+    /// Takes a new scenario's arm, disturbance, seed, initial state and rate, where the
+    /// plant can (a real arm only takes the rate).
+    fn apply_scenario(&mut self, scenario: &Scenario<N>) -> Result<(), PlantError>;
+}
+
+impl<const N: usize> Plant<N> for Box<dyn Plant<N>> {
+    fn describe(&self) -> String {
+        (**self).describe()
+    }
+    fn lifecycle(&self) -> Lifecycle {
+        (**self).lifecycle()
+    }
+    fn configure(&mut self) -> Result<(), PlantError> {
+        (**self).configure()
+    }
+    fn activate(&mut self) -> Result<(), PlantError> {
+        (**self).activate()
+    }
+    fn deactivate(&mut self) -> Result<(), PlantError> {
+        (**self).deactivate()
+    }
+    fn read(&mut self) -> Result<Measurement<N>, PlantError> {
+        (**self).read()
+    }
+    fn write(&mut self, tau_nm: &VecN<N>) -> Result<(), PlantError> {
+        (**self).write(tau_nm)
+    }
+    fn halt(&mut self) {
+        (**self).halt()
+    }
+    fn reset(&mut self) -> Result<(), PlantError> {
+        (**self).reset()
+    }
+    fn disturbance_nm(&self) -> VecN<N> {
+        (**self).disturbance_nm()
+    }
+    fn set_disturbance(&mut self, enabled: bool) -> Result<(), PlantError> {
+        (**self).set_disturbance(enabled)
+    }
+    fn apply_scenario(&mut self, scenario: &Scenario<N>) -> Result<(), PlantError> {
+        (**self).apply_scenario(scenario)
     }
 }

@@ -3,6 +3,7 @@
 use super::{Lifecycle, Plant, PlantError};
 use crate::control::Measurement;
 use crate::model::VecN;
+use crate::scenario::Scenario;
 use crate::sim::{SimArm, SimError};
 
 /// The simulated arm as a plant. Each `write` integrates one period of `dt_secs`.
@@ -17,6 +18,11 @@ pub struct SimPlant<const N: usize> {
 }
 
 impl<const N: usize> SimPlant<N> {
+    /// The simulated arm of a scenario, at its initial state and rate.
+    pub fn from_scenario(scenario: &Scenario<N>) -> Self {
+        Self::new(SimArm::from_scenario(scenario), scenario.dt_secs())
+    }
+
     pub fn new(arm: SimArm<N>, dt_secs: f64) -> Self {
         Self {
             arm,
@@ -29,11 +35,6 @@ impl<const N: usize> SimPlant<N> {
 
     pub fn arm(&self) -> &SimArm<N> {
         &self.arm
-    }
-
-    /// Changes the integration period (the backend calls this when the rate changes).
-    pub fn set_dt_secs(&mut self, dt_secs: f64) {
-        self.dt_secs = dt_secs;
     }
 }
 
@@ -117,6 +118,14 @@ impl<const N: usize> Plant<N> for SimPlant<N> {
 
     fn set_disturbance(&mut self, enabled: bool) -> Result<(), PlantError> {
         self.arm.set_disturbance_enabled(enabled);
+        Ok(())
+    }
+
+    fn apply_scenario(&mut self, scenario: &Scenario<N>) -> Result<(), PlantError> {
+        self.arm = SimArm::from_scenario(scenario);
+        self.dt_secs = scenario.dt_secs();
+        self.k = 0;
+        self.last_td_nm = VecN::<N>::zeros();
         Ok(())
     }
 }

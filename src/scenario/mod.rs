@@ -14,6 +14,7 @@ pub use disturbance::{BandLimitedNoise, DisturbanceSpec};
 use crate::config::DemandFile;
 use crate::control::{Algorithm, Gains};
 use crate::model::{ArmModel, VecN};
+use crate::plant::Limits;
 
 /// Where a run starts. `q_rad = None` starts on the demand, q(0) = qd(0).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,6 +54,8 @@ pub struct Scenario<const N: usize> {
     pub duration_s: f64,
     pub seed: u64,
     pub initial: InitialState<N>,
+    /// The safety limits of the arm (torque clamp, joint range, velocity).
+    pub limits: Limits<N>,
 }
 
 impl<const N: usize> Scenario<N> {

@@ -1,0 +1,264 @@
+//! Command handling between periods: run control, gains, algorithm, scenario, e-stop.
+
+use super::messages::{Command, Event, FaultCause, GainChange, Pacing, RunState};
+use super::worker::{Consumer, Worker};
+use crate::control::{GainError, GainId, Gains};
+use crate::plant::{Lifecycle, Plant, PlantError};
+
+impl<P: Plant<N>, const N: usize> Worker<P, N> {
+    pub(super) fn handle(&mut self, cmd: Command<N>) {
+        match cmd {
+            Command::Start => self.start(),
+            Command::Pause => self.pause(),
+            Command::Resume => self.resume(),
+            Command::Stop => self.stop(),
+            Command::Reset => {
+                self.flush_block();
+                self.reset_states();
+            }
+            Command::SetGains(changes) => self.set_gains(&changes),
+            Command::SetAllGains(gains) => {
+                let changes: Vec<(GainId, f64)> = GainId::all::<N>()
+                    .into_iter()
+                    .filter_map(|id| gains.get(id).map(|v| (id, v)))
+                    .collect();
+                self.set_gains(&changes);
+                if gains.baseline_kr1 != self.controller.gains().baseline_kr1 {
+                    self.set_baseline_kr1(gains.baseline_kr1);
+                }
+            }
+            Command::SetAlgorithm(algorithm) => {
+                self.controller.set_algorithm(algorithm);
+                self.scenario.algorithm = algorithm;
+                let k = self.k;
+                self.emit(Event::AlgorithmChanged { k, algorithm });
+            }
+            Command::SetBaselineKr1(on) => self.set_baseline_kr1(on),
+            Command::SetDemand(demand, file) => {
+                self.demand = *demand;
+                self.scenario.demand = self.demand.clone();
+                self.scenario.demand_spec = (*file).clone();
+                let k = self.k;
+                self.emit(Event::DemandChanged { k, demand: file });
+            }
+            Command::SetScenario(scenario) => self.set_scenario(*scenario),
+            Command::SetDisturbance(enabled) => match self.plant.set_disturbance(enabled) {
+                Ok(()) => {
+                    self.scenario.disturbance.enabled = enabled;
+                    let k = self.k;
+                    self.emit(Event::DisturbanceChanged { k, enabled });
+                }
+                Err(e) => self.refuse("set disturbance", e.to_string()),
+            },
+            Command::SetEndAction(action) => self.end_action = action,
+            Command::EStop => {
+                self.plant.estop();
+                self.fault(FaultCause::EStop);
+            }
+            Command::ClearFault => {
+                if self.state == RunState::Faulted {
+                    self.plant.clear_estop();
+                    self.set_state(RunState::Stopped);
+                    self.emit(Event::FaultCleared);
+                } else {
+                    self.refuse("clear fault", "there is no fault to clear".into());
+                }
+            }
+            Command::Step(n) => {
+                if self.pacing != Pacing::Stepped {
+                    return self.refuse("step", "the loop is not in stepped pacing".into());
+                }
+                for _ in 0..n {
+                    if self.state != RunState::Running {
+                        break;
+                    }
+                    self.one_period();
+                }
+                self.flush_block();
+            }
+            Command::Subscribe(options, tx) => self.consumers.push(Consumer {
+                options,
+                tx,
+                dropped_samples: 0,
+                reported_at_k: None,
+            }),
+            Command::Ping(id) => {
+                self.flush_block();
+                self.emit(Event::Pong(id));
+            }
+            Command::Shutdown => self.shutdown = true,
+        }
+    }
+
+    fn refuse(&mut self, command: &str, reason: String) {
+        self.emit(Event::Refused {
+            command: command.into(),
+            reason,
+        });
+    }
+
+    fn activate_plant(&mut self) -> Result<(), PlantError> {
+        if self.plant.lifecycle() == Lifecycle::Unconfigured {
+            self.plant.configure()?;
+        }
+        self.plant.activate()
+    }
+
+    fn start(&mut self) {
+        match self.state {
+            RunState::Running => self.refuse("start", "already running".into()),
+            RunState::Faulted => self.refuse("start", "clear the fault first".into()),
+            RunState::Paused => self.resume(),
+            RunState::Idle | RunState::Stopped => {
+                if self.state == RunState::Stopped {
+                    // A fresh run, as in a simulator: back to the initial state.
+                    self.reset_states();
+                }
+                match self.activate_plant() {
+                    Ok(()) => self.set_state(RunState::Running),
+                    Err(e) => self.fault(FaultCause::Plant(e.to_string())),
+                }
+            }
+        }
+    }
+
+    fn pause(&mut self) {
+        if self.state != RunState::Running {
+            return self.refuse("pause", format!("not running ({:?})", self.state));
+        }
+        self.flush_block();
+        self.plant.halt();
+        let _ = self.plant.deactivate();
+        self.set_state(RunState::Paused);
+    }
+
+    fn resume(&mut self) {
+        if self.state != RunState::Paused {
+            return self.refuse("resume", format!("not paused ({:?})", self.state));
+        }
+        match self.activate_plant() {
+            Ok(()) => self.set_state(RunState::Running),
+            Err(e) => self.fault(FaultCause::Plant(e.to_string())),
+        }
+    }
+
+    fn stop(&mut self) {
+        match self.state {
+            RunState::Running | RunState::Paused => {
+                self.flush_block();
+                self.plant.halt();
+                let _ = self.plant.deactivate();
+                self.set_state(RunState::Stopped);
+            }
+            other => self.refuse("stop", format!("not running ({other:?})")),
+        }
+    }
+
+    /// Estimates, filters and the plant back to their initial values; a new epoch.
+    pub(super) fn reset_states(&mut self) {
+        self.controller.reset();
+        let plant_note = match self.plant.reset() {
+            Ok(()) => None,
+            Err(e) => Some(e.to_string()),
+        };
+        self.k = 0;
+        self.epoch += 1;
+        let epoch = self.epoch;
+        self.emit(Event::Reset { epoch });
+        if let Some(reason) = plant_note {
+            self.refuse("reset the plant", reason);
+        }
+    }
+
+    fn set_gains(&mut self, changes: &[(GainId, f64)]) {
+        let mut gains: Gains<N> = *self.controller.gains();
+        let mut applied = Vec::with_capacity(changes.len());
+        for &(id, value) in changes {
+            let old = gains.get(id).unwrap_or(f64::NAN);
+            if let Err(e) = gains.set(id, value) {
+                return self.reject(e);
+            }
+            if old != value {
+                applied.push(GainChange {
+                    id,
+                    old,
+                    new: value,
+                });
+            }
+        }
+        match self.controller.set_gains(gains) {
+            Ok(warnings) => {
+                self.scenario.gains = gains;
+                if applied.is_empty() {
+                    return;
+                }
+                let (k, epoch) = (self.k, self.epoch);
+                self.emit(Event::GainsApplied {
+                    k,
+                    epoch,
+                    changes: applied,
+                    warnings: warnings.iter().map(|w| w.to_string()).collect(),
+                });
+            }
+            Err(e) => self.reject(e),
+        }
+    }
+
+    fn reject(&mut self, e: GainError) {
+        let field = match &e {
+            GainError::NonFinite { field, .. }
+            | GainError::OutOfRange { field, .. }
+            | GainError::NoSuchElement { field, .. }
+            | GainError::TooFastForRate { field, .. } => field.clone(),
+        };
+        self.emit(Event::GainsRejected {
+            field,
+            reason: e.to_string(),
+        });
+    }
+
+    fn set_baseline_kr1(&mut self, on: bool) {
+        let mut gains = *self.controller.gains();
+        gains.baseline_kr1 = on;
+        if self.controller.set_gains(gains).is_ok() {
+            self.scenario.gains = gains;
+            let (k, epoch) = (self.k, self.epoch);
+            self.emit(Event::GainsApplied {
+                k,
+                epoch,
+                changes: Vec::new(),
+                warnings: vec![format!(
+                    "baseline Kr1 switch {}",
+                    if on { "on" } else { "off" }
+                )],
+            });
+        }
+    }
+
+    fn set_scenario(&mut self, scenario: crate::scenario::Scenario<N>) {
+        let built = crate::control::Controller::new(
+            scenario.arm.geometry,
+            scenario.gains,
+            scenario.algorithm,
+            scenario.rate_hz,
+            scenario.initial.theta_hat_kg,
+        );
+        let controller = match built {
+            Ok((c, _)) => c,
+            Err(e) => return self.reject(e),
+        };
+        if let Err(e) = self.plant.apply_scenario(&scenario) {
+            return self.refuse("set scenario", e.to_string());
+        }
+        self.flush_block();
+        self.controller = controller;
+        self.demand = scenario.demand.clone();
+        let (name, rate_hz) = (scenario.name.clone(), scenario.rate_hz);
+        self.scenario = scenario;
+        self.k = 0;
+        self.epoch += 1;
+        let epoch = self.epoch;
+        self.emit(Event::ScenarioChanged { name, rate_hz });
+        self.emit(Event::Reset { epoch });
+    }
+}

@@ -1,0 +1,216 @@
+//! The control thread: runs the controller against a plant, takes live commands, and
+//! streams telemetry without ever blocking on its consumers.
+//!
+//! Owns the thread's lifecycle, pacing and channels. It knows no egui or rerun types: the
+//! GUI, the recorder and headless runs all talk to it through [`BackendHandle`] (bounded
+//! crossbeam channels only). The loop is read → step → write on a [`Limited`] plant, so
+//! the torque clamp, limits and e-stop apply to every plant alike.
+
+mod clock;
+mod commands;
+mod messages;
+mod stats;
+mod worker;
+
+pub use clock::{Clock, ManualClock, SystemClock};
+pub use messages::{
+    BLOCK_CAPACITY, Command, EndAction, Event, FaultCause, GainChange, LoopStats, Pacing, RunState,
+    SubscribeOptions, TelemetryBlock,
+};
+
+use crate::plant::{Limited, Limits, Plant};
+use crate::scenario::Scenario;
+use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError, bounded};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+/// How long a shutdown waits for the thread before giving up on it.
+pub const SHUTDOWN_TIMEOUT: Duration = Duration::from_secs(3);
+
+/// Everything the backend needs besides the plant.
+pub struct BackendConfig<const N: usize> {
+    pub scenario: Scenario<N>,
+    pub limits: Limits<N>,
+    pub pacing: Pacing,
+    pub end_action: EndAction,
+    /// The clock for real-time pacing.
+    pub clock: Arc<dyn Clock>,
+    /// Fault when more deadlines than this are missed within one second (real time only).
+    pub overrun_storm_per_s: Option<u64>,
+    /// Samples per telemetry block (at most [`BLOCK_CAPACITY`]); `None` = 10 ms worth.
+    pub block_samples: Option<usize>,
+    pub command_capacity: usize,
+    pub event_capacity: usize,
+    /// Called after each telemetry block is sent (e.g. to request a GUI repaint).
+    pub on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
+}
+
+impl<const N: usize> BackendConfig<N> {
+    /// Defaults: real time, stop at the end, system clock, storm at 10% missed deadlines.
+    pub fn new(scenario: Scenario<N>, limits: Limits<N>) -> Self {
+        let storm = (scenario.rate_hz / 10.0).ceil() as u64;
+        Self {
+            scenario,
+            limits,
+            pacing: Pacing::RealTime,
+            end_action: EndAction::Stop,
+            clock: Arc::new(SystemClock::default()),
+            overrun_storm_per_s: Some(storm.max(1)),
+            block_samples: None,
+            command_capacity: 256,
+            event_capacity: 4096,
+            on_telemetry: None,
+        }
+    }
+
+    pub fn with_pacing(mut self, pacing: Pacing) -> Self {
+        self.pacing = pacing;
+        self
+    }
+
+    pub fn with_end_action(mut self, end_action: EndAction) -> Self {
+        self.end_action = end_action;
+        self
+    }
+
+    pub fn with_clock(mut self, clock: Arc<dyn Clock>) -> Self {
+        self.clock = clock;
+        self
+    }
+}
+
+/// Why the handle could not do what was asked.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BackendError {
+    #[error("the backend's command queue is full; try again")]
+    Busy,
+    #[error("the backend thread has stopped")]
+    Gone,
+    #[error("the backend thread panicked: {0}")]
+    Panicked(String),
+    #[error("the backend thread did not stop within {0:?}")]
+    Timeout(Duration),
+    #[error("cannot start the backend: {0}")]
+    Spawn(String),
+}
+
+/// How the thread ended: `None` cleanly, `Some(message)` on a panic.
+type Exit = Option<String>;
+
+/// The only way to talk to a running backend.
+pub struct BackendHandle<const N: usize> {
+    commands: Sender<Command<N>>,
+    events: Receiver<Event<N>>,
+    exit: Receiver<Exit>,
+    thread: Option<JoinHandle<()>>,
+    exited: Option<Exit>,
+}
+
+/// The control thread's entry point.
+pub struct Backend;
+
+impl Backend {
+    /// Starts the control thread on `plant`, wrapped in the safety limits of `config`.
+    pub fn spawn<P, const N: usize>(
+        config: BackendConfig<N>,
+        plant: P,
+    ) -> Result<BackendHandle<N>, BackendError>
+    where
+        P: Plant<N> + 'static,
+    {
+        config
+            .limits
+            .validate()
+            .map_err(|e| BackendError::Spawn(e.to_string()))?;
+        let (cmd_tx, cmd_rx) = bounded(config.command_capacity.max(1));
+        let (ev_tx, ev_rx) = bounded(config.event_capacity.max(1));
+        let (exit_tx, exit_rx) = bounded(1);
+        let limited = Limited::new(plant, config.limits);
+        let thread = std::thread::Builder::new()
+            .name("adaptune-control".into())
+            .spawn(move || worker::run_thread(config, limited, cmd_rx, ev_tx, exit_tx))
+            .map_err(|e| BackendError::Spawn(e.to_string()))?;
+        Ok(BackendHandle {
+            commands: cmd_tx,
+            events: ev_rx,
+            exit: exit_rx,
+            thread: Some(thread),
+            exited: None,
+        })
+    }
+}
+
+impl<const N: usize> BackendHandle<N> {
+    /// Queues a command without blocking.
+    pub fn send(&self, command: Command<N>) -> Result<(), BackendError> {
+        self.commands.try_send(command).map_err(|e| match e {
+            TrySendError::Full(_) => BackendError::Busy,
+            TrySendError::Disconnected(_) => BackendError::Gone,
+        })
+    }
+
+    /// Opens a new telemetry stream of its own bounded capacity.
+    pub fn subscribe(
+        &self,
+        options: SubscribeOptions,
+    ) -> Result<Receiver<TelemetryBlock<N>>, BackendError> {
+        let (tx, rx) = bounded(options.capacity_blocks.max(1));
+        self.send(Command::Subscribe(options, tx))?;
+        Ok(rx)
+    }
+
+    /// The event stream (drain it with `try_recv`).
+    pub fn events(&self) -> &Receiver<Event<N>> {
+        &self.events
+    }
+
+    /// `Ok` while the thread runs; the panic message if it died.
+    pub fn check_alive(&mut self) -> Result<(), BackendError> {
+        if self.exited.is_none()
+            && let Ok(exit) = self.exit.try_recv()
+        {
+            self.exited = Some(exit);
+        }
+        match &self.exited {
+            None => Ok(()),
+            Some(None) => Err(BackendError::Gone),
+            Some(Some(msg)) => Err(BackendError::Panicked(msg.clone())),
+        }
+    }
+
+    /// Asks the thread to stop, waits up to `timeout` and joins it.
+    pub fn shutdown_within(&mut self, timeout: Duration) -> Result<(), BackendError> {
+        let _ = self.commands.try_send(Command::Shutdown);
+        let exit = match self.exited.take() {
+            Some(exit) => exit,
+            None => match self.exit.recv_timeout(timeout) {
+                Ok(exit) => exit,
+                // The sender is gone only if the thread ended without reporting.
+                Err(RecvTimeoutError::Disconnected) => None,
+                Err(RecvTimeoutError::Timeout) => return Err(BackendError::Timeout(timeout)),
+            },
+        };
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+        self.exited = Some(exit.clone());
+        match exit {
+            None => Ok(()),
+            Some(msg) => Err(BackendError::Panicked(msg)),
+        }
+    }
+
+    /// [`Self::shutdown_within`] with [`SHUTDOWN_TIMEOUT`].
+    pub fn shutdown(&mut self) -> Result<(), BackendError> {
+        self.shutdown_within(SHUTDOWN_TIMEOUT)
+    }
+}
+
+impl<const N: usize> Drop for BackendHandle<N> {
+    fn drop(&mut self) {
+        if self.thread.is_some() {
+            let _ = self.shutdown();
+        }
+    }
+}

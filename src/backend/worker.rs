@@ -1,0 +1,417 @@
+//! The thread body: the paced loop and one control period (read → step → write), with
+//! telemetry batching after the step. Commands are handled in `commands.rs`.
+
+use super::messages::{
+    BLOCK_CAPACITY, Command, EndAction, Event, FaultCause, Pacing, RunState, SubscribeOptions,
+    TelemetryBlock,
+};
+use super::stats::PeriodStats;
+use super::{BackendConfig, Clock, Exit};
+use crate::control::Controller;
+use crate::plant::{Limited, Plant, PlantError};
+use crate::sample::{Sample, flags};
+use crate::scenario::{Demand, Scenario};
+use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Arc;
+use std::time::Duration;
+
+/// One telemetry stream.
+pub(super) struct Consumer<const N: usize> {
+    pub options: SubscribeOptions,
+    pub tx: Sender<TelemetryBlock<N>>,
+    pub dropped_samples: u64,
+    /// Sample count at the last drop report (reports at most once a second).
+    pub reported_at_k: Option<u64>,
+}
+
+pub(super) struct Worker<P: Plant<N>, const N: usize> {
+    pub plant: Limited<P, N>,
+    pub controller: Controller<N>,
+    pub scenario: Scenario<N>,
+    pub demand: Demand<N>,
+    pub state: RunState,
+    /// Index of the next sample in this epoch.
+    pub k: u64,
+    pub epoch: u32,
+    pub end_action: EndAction,
+    pub pacing: Pacing,
+    pub clock: Arc<dyn Clock>,
+    pub storm_per_s: Option<u64>,
+    pub block_samples: usize,
+    pub block: TelemetryBlock<N>,
+    pub consumers: Vec<Consumer<N>>,
+    pub events: Sender<Event<N>>,
+    pub events_dropped: u64,
+    pub stats: PeriodStats,
+    pub on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
+    pub shutdown: bool,
+    /// Real-time bookkeeping: the next deadline and the previous period's start.
+    next_deadline: Duration,
+    last_start: Option<Duration>,
+}
+
+fn empty_block<const N: usize>(template: Sample<N>) -> TelemetryBlock<N> {
+    TelemetryBlock {
+        epoch: 0,
+        len: 0,
+        samples: [template; BLOCK_CAPACITY],
+        state: RunState::Idle,
+        loop_stats: Default::default(),
+        dropped_samples_total: 0,
+    }
+}
+
+fn zero_sample<const N: usize>() -> Sample<N> {
+    let z = crate::model::VecN::<N>::zeros();
+    Sample {
+        k: 0,
+        t_s: 0.0,
+        q_rad: z,
+        qd_rad: z,
+        qd_dot_rad_s: z,
+        qdot_rad_s: z,
+        tau_nm: z,
+        td_nm: z,
+        theta_hat_kg: z,
+        cond_w: 1.0,
+        lambda_min_w: 0.0,
+        big_r: z,
+        w_err: z,
+        r: z,
+        flags: 0,
+    }
+}
+
+/// Runs the worker, catching a panic so the handle can report it.
+pub(super) fn run_thread<P: Plant<N>, const N: usize>(
+    config: BackendConfig<N>,
+    plant: Limited<P, N>,
+    commands: Receiver<Command<N>>,
+    events: Sender<Event<N>>,
+    exit: Sender<Exit>,
+) {
+    let panic_events = events.clone();
+    let result = catch_unwind(AssertUnwindSafe(move || {
+        // A configuration the controller refuses was reported by `new`; end cleanly.
+        if let Some(mut w) = Worker::new(config, plant, events) {
+            w.run(&commands);
+        }
+    }));
+    let exit_value = match result {
+        Ok(()) => None,
+        Err(payload) => {
+            let message = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic payload".into());
+            let _ = panic_events.try_send(Event::Crashed {
+                message: message.clone(),
+            });
+            Some(message)
+        }
+    };
+    let _ = exit.send(exit_value);
+}
+
+impl<P: Plant<N>, const N: usize> Worker<P, N> {
+    fn new(
+        config: BackendConfig<N>,
+        plant: Limited<P, N>,
+        events: Sender<Event<N>>,
+    ) -> Option<Self> {
+        let s = &config.scenario;
+        let controller = match Controller::new(
+            s.arm.geometry,
+            s.gains,
+            s.algorithm,
+            s.rate_hz,
+            s.initial.theta_hat_kg,
+        ) {
+            Ok((c, _)) => c,
+            Err(e) => {
+                let _ = events.try_send(Event::Refused {
+                    command: "spawn".into(),
+                    reason: e.to_string(),
+                });
+                let _ = events.try_send(Event::ShutdownAck);
+                return None;
+            }
+        };
+        let default_block = (s.rate_hz * 0.01).round().max(1.0) as usize;
+        let block_samples = config
+            .block_samples
+            .unwrap_or(default_block)
+            .clamp(1, BLOCK_CAPACITY);
+        Some(Self {
+            plant,
+            controller,
+            demand: s.demand.clone(),
+            scenario: config.scenario,
+            state: RunState::Idle,
+            k: 0,
+            epoch: 0,
+            end_action: config.end_action,
+            pacing: config.pacing,
+            clock: config.clock,
+            storm_per_s: config.overrun_storm_per_s,
+            block_samples,
+            block: empty_block(zero_sample()),
+            consumers: Vec::new(),
+            events,
+            events_dropped: 0,
+            stats: PeriodStats::new(),
+            on_telemetry: config.on_telemetry,
+            shutdown: false,
+            next_deadline: Duration::ZERO,
+            last_start: None,
+        })
+    }
+
+    pub fn period(&self) -> Duration {
+        Duration::from_secs_f64(self.controller.dt_secs())
+    }
+
+    pub fn emit(&mut self, event: Event<N>) {
+        if self.events.try_send(event).is_err() {
+            self.events_dropped += 1;
+        }
+    }
+
+    fn run(&mut self, commands: &Receiver<Command<N>>) {
+        if let Err(e) = self.plant.configure() {
+            self.fault(FaultCause::Plant(e.to_string()));
+        }
+        let plant = self.plant.describe();
+        let rate_hz = self.scenario.rate_hz;
+        self.emit(Event::Ready { plant, rate_hz });
+        while !self.shutdown {
+            let running = self.state == RunState::Running;
+            match (self.pacing, running) {
+                (Pacing::Stepped, _) | (Pacing::AsFastAsPossible, false) => {
+                    match commands.recv() {
+                        Ok(cmd) => self.handle(cmd),
+                        Err(_) => self.shutdown = true,
+                    }
+                    continue;
+                }
+                (Pacing::RealTime, false) => {
+                    self.last_start = None;
+                    match commands.recv_timeout(self.period().max(Duration::from_millis(1))) {
+                        Ok(cmd) => self.handle(cmd),
+                        Err(RecvTimeoutError::Timeout) => {}
+                        Err(RecvTimeoutError::Disconnected) => self.shutdown = true,
+                    }
+                    continue;
+                }
+                _ => {}
+            }
+            // Running, real time or fast: take what commands there are, then one period.
+            loop {
+                match commands.try_recv() {
+                    Ok(cmd) => self.handle(cmd),
+                    Err(crossbeam_channel::TryRecvError::Empty) => break,
+                    Err(crossbeam_channel::TryRecvError::Disconnected) => {
+                        self.shutdown = true;
+                        break;
+                    }
+                }
+            }
+            if self.shutdown || self.state != RunState::Running {
+                continue;
+            }
+            match self.pacing {
+                Pacing::RealTime => self.paced_period(),
+                _ => self.one_period(),
+            }
+        }
+        self.flush_block();
+        self.plant.halt();
+        let _ = self.plant.deactivate();
+        self.emit(Event::ShutdownAck);
+    }
+
+    /// One period on absolute deadlines: counts overruns instead of drifting.
+    fn paced_period(&mut self) {
+        let period = self.period();
+        let start = self.clock.now();
+        if self.last_start.is_none() {
+            self.next_deadline = start;
+        }
+        let period_us = self.last_start.map_or(period.as_secs_f64() * 1e6, |prev| {
+            (start - prev).as_secs_f64() * 1e6
+        });
+        self.last_start = Some(start);
+        self.one_period();
+        let step_us = (self.clock.now() - start).as_secs_f64() * 1e6;
+        self.stats.record(period_us, step_us);
+        self.next_deadline += period;
+        let now = self.clock.now();
+        if now > self.next_deadline {
+            self.stats.overrun();
+            if now > self.next_deadline + period {
+                // A whole period was missed: re-align on the grid instead of bursting.
+                let behind = (now - self.next_deadline).as_secs_f64();
+                let skip = (behind / period.as_secs_f64()).ceil() as u32;
+                self.next_deadline += period * skip;
+            }
+        }
+        if let Some(overruns) = self.stats.maybe_close_window(now.as_secs_f64())
+            && let Some(limit) = self.storm_per_s
+            && overruns > limit
+            && self.state == RunState::Running
+        {
+            self.fault(FaultCause::OverrunStorm {
+                overruns_in_last_s: overruns,
+            });
+        }
+        self.clock.sleep_until(self.next_deadline);
+    }
+
+    /// One control period: read → step → write, then the sample into the block.
+    pub fn one_period(&mut self) {
+        let dt = self.controller.dt_secs();
+        let t_s = self.k as f64 * dt;
+        let meas = match self.plant.read() {
+            Ok(m) => m,
+            Err(e) => return self.fault(plant_cause(e)),
+        };
+        let demand = self.demand.at(t_s);
+        let out = match self.controller.step(&meas, &demand) {
+            Ok(o) => o,
+            Err(nf) => return self.fault(FaultCause::NonFinite(nf.what.to_string())),
+        };
+        let tau_nm = self.plant.clamp(&out.tau_nm);
+        if let Err(e) = self.plant.write(&tau_nm) {
+            return self.fault(plant_cause(e));
+        }
+        let mut sample_flags = flags::RUNNING;
+        if self.plant.saturated() {
+            sample_flags |= flags::SATURATED;
+        }
+        let sample = Sample {
+            k: self.k,
+            t_s,
+            q_rad: meas.q_rad,
+            qd_rad: demand.q_rad,
+            qd_dot_rad_s: demand.qdot_rad_s,
+            qdot_rad_s: meas.qdot_rad_s,
+            tau_nm,
+            td_nm: self.plant.disturbance_nm(),
+            theta_hat_kg: out.theta_hat,
+            cond_w: out.cond_w,
+            lambda_min_w: out.lambda_min_w,
+            big_r: out.big_r,
+            w_err: out.w_err,
+            r: out.r,
+            flags: sample_flags,
+        };
+        self.k += 1;
+        let len = self.block.len;
+        self.block.samples[len] = sample;
+        self.block.len += 1;
+        if self.block.len >= self.block_samples {
+            self.flush_block();
+        }
+        if self.k >= self.scenario.sample_count() {
+            self.end_of_run();
+        }
+    }
+
+    fn end_of_run(&mut self) {
+        match self.end_action {
+            EndAction::Continue => {}
+            EndAction::Stop => {
+                self.flush_block();
+                let _ = self.plant.deactivate();
+                let (k, epoch) = (self.k, self.epoch);
+                self.set_state(RunState::Stopped);
+                self.emit(Event::RunComplete { k, epoch });
+            }
+            EndAction::Loop => {
+                let (k, epoch) = (self.k, self.epoch);
+                self.emit(Event::RunComplete { k, epoch });
+                self.reset_states();
+            }
+        }
+    }
+
+    /// Zero torque, plant inactive, state faulted, and the cause reported.
+    pub fn fault(&mut self, cause: FaultCause) {
+        self.plant.halt();
+        let _ = self.plant.deactivate();
+        self.flush_block();
+        let k = self.k;
+        self.set_state(RunState::Faulted);
+        self.emit(Event::Fault { k, cause });
+    }
+
+    pub fn set_state(&mut self, to: RunState) {
+        let from = self.state;
+        if from != to {
+            self.state = to;
+            let k = self.k;
+            self.emit(Event::StateChanged { from, to, k });
+        }
+    }
+
+    /// Sends the staged samples to every consumer; never waits in real time.
+    pub fn flush_block(&mut self) {
+        if self.block.len == 0 {
+            return;
+        }
+        self.block.epoch = self.epoch;
+        self.block.state = self.state;
+        self.block.loop_stats = self.stats.current();
+        let len = self.block.len as u64;
+        let rate = self.scenario.rate_hz as u64;
+        let may_wait = self.pacing != Pacing::RealTime;
+        let mut reports = Vec::new();
+        let block = &mut self.block;
+        self.consumers.retain_mut(|c| {
+            block.dropped_samples_total = c.dropped_samples;
+            let sent = if c.options.lossless && may_wait {
+                c.tx.send(*block)
+                    .map_err(|_| TrySendError::Disconnected(()))
+            } else {
+                c.tx.try_send(*block).map_err(|e| match e {
+                    TrySendError::Full(_) => TrySendError::Full(()),
+                    TrySendError::Disconnected(_) => TrySendError::Disconnected(()),
+                })
+            };
+            match sent {
+                Ok(()) => true,
+                Err(TrySendError::Full(())) => {
+                    c.dropped_samples += len;
+                    let k = block.samples[0].k;
+                    if c.reported_at_k.is_none_or(|at| k >= at + rate) {
+                        c.reported_at_k = Some(k);
+                        reports.push((c.options.name.clone(), c.dropped_samples));
+                    }
+                    true
+                }
+                Err(TrySendError::Disconnected(())) => false,
+            }
+        });
+        self.block.len = 0;
+        for (consumer, dropped_samples_total) in reports {
+            self.emit(Event::TelemetryDropped {
+                consumer,
+                dropped_samples_total,
+            });
+        }
+        if let Some(notify) = &self.on_telemetry {
+            notify();
+        }
+    }
+}
+
+fn plant_cause(e: PlantError) -> FaultCause {
+    match e {
+        PlantError::LimitHit { .. } => FaultCause::LimitHit(e.to_string()),
+        PlantError::NonFinite(what) => FaultCause::NonFinite(format!("{what} from the plant")),
+        PlantError::EStopActive => FaultCause::EStop,
+        other => FaultCause::Plant(other.to_string()),
+    }
+}

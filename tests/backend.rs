@@ -1,0 +1,466 @@
+//! The backend thread driven through its public handle (SPEC §7 stepping, issue 3):
+//! stepped and fast runs, gain changes mid-run, bad gains, e-stop, pause/resume/reset,
+//! failing plants, slow consumers, shutdown, and real-time pacing.
+
+mod common;
+
+use adaptune::backend::{
+    Backend, BackendConfig, BackendError, Command, Event, FaultCause, ManualClock, RunState,
+    SubscribeOptions,
+};
+use adaptune::control::GainId;
+use adaptune::plant::SimPlant;
+use common::*;
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+use std::time::{Duration, Instant};
+
+#[test]
+fn stepped_run_is_complete_ordered_and_matches_the_core_simulation() {
+    let s = scenario_1khz();
+    let (backend, rx) = stepped(&s, SimPlant::from_scenario(&s));
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(1234)).unwrap();
+    backend.send(Command::Stop).unwrap();
+    let events = sync(&backend, 1);
+    assert!(events.iter().any(|e| matches!(
+        e,
+        Event::StateChanged {
+            to: RunState::Stopped,
+            ..
+        }
+    )));
+    let got = drain(&rx);
+    assert_eq!(got.len(), 1234, "every period arrives once");
+    for (i, s) in got.iter().enumerate() {
+        assert_eq!(s.k, i as u64, "in order, none missing");
+    }
+    let want = direct(&s, 1234);
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!(g.q_rad, w.q_rad, "sample {}", g.k);
+        assert_eq!(g.tau_nm, w.tau_nm, "sample {}", g.k);
+        assert_eq!(g.theta_hat_kg, w.theta_hat_kg, "sample {}", g.k);
+        assert_eq!(g.cond_w, w.cond_w, "sample {}", g.k);
+    }
+}
+
+#[test]
+fn stepped_and_fast_runs_give_bit_identical_telemetry() {
+    let mut s = scenario_1khz();
+    s.duration_s = 3.0;
+    let (backend, rx) = stepped(&s, SimPlant::from_scenario(&s));
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(3000)).unwrap();
+    sync(&backend, 1);
+    let stepped_samples = drain(&rx);
+    let mut fast = Vec::new();
+    adaptune::cli::run_scenario(&s, |x| {
+        fast.push(*x);
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(stepped_samples.len(), 3000);
+    assert_eq!(stepped_samples, fast);
+}
+
+#[test]
+fn a_gain_change_takes_effect_at_the_reported_sample_bumplessly() {
+    let s = scenario_1khz();
+    let reference = direct(&s, 800);
+    let (backend, rx) = stepped(&s, SimPlant::from_scenario(&s));
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(500)).unwrap();
+    backend
+        .send(Command::SetGains(vec![(GainId::Kr2, 8.0)]))
+        .unwrap();
+    backend.send(Command::Step(300)).unwrap();
+    let events = sync(&backend, 1);
+    let applied = events.iter().find_map(|e| match e {
+        Event::GainsApplied { k, changes, .. } => Some((*k, changes.clone())),
+        _ => None,
+    });
+    let (k, changes) = applied.expect("a GainsApplied event");
+    assert_eq!(k, 500, "the change takes effect at the next period");
+    assert_eq!(changes.len(), 1);
+    assert_eq!(
+        (changes[0].id, changes[0].old, changes[0].new),
+        (GainId::Kr2, 5.0, 8.0)
+    );
+    let got = drain(&rx);
+    assert_eq!(got.len(), 800);
+    for i in 0..500 {
+        assert_eq!(
+            got[i].tau_nm, reference[i].tau_nm,
+            "before the change, sample {i}"
+        );
+    }
+    assert_ne!(
+        got[500].tau_nm, reference[500].tau_nm,
+        "the torque differs from sample k on"
+    );
+    // The estimate used at sample k was integrated before the change: no jump.
+    assert_eq!(got[500].theta_hat_kg, reference[500].theta_hat_kg);
+    let typical_step = (got[499].theta_hat_kg - got[498].theta_hat_kg).norm();
+    let step_at_change = (got[501].theta_hat_kg - got[500].theta_hat_kg).norm();
+    assert!(
+        step_at_change <= 3.0 * typical_step + 1e-9,
+        "Θ̂ moved {step_at_change} across the change, {typical_step} per step before"
+    );
+}
+
+#[test]
+fn invalid_gains_are_rejected_by_name_and_the_run_goes_on_unchanged() {
+    let s = scenario_1khz();
+    let reference = direct(&s, 400);
+    let (backend, rx) = stepped(&s, SimPlant::from_scenario(&s));
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(200)).unwrap();
+    backend
+        .send(Command::SetGains(vec![(GainId::Kr2, f64::NAN)]))
+        .unwrap();
+    backend
+        .send(Command::SetGains(vec![
+            (GainId::Kr2, 9.0),
+            (GainId::Kappa, -0.5),
+        ]))
+        .unwrap();
+    backend.send(Command::Step(200)).unwrap();
+    let events = sync(&backend, 1);
+    let rejected: Vec<&String> = events
+        .iter()
+        .filter_map(|e| match e {
+            Event::GainsRejected { field, .. } => Some(field),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(rejected, ["kr2", "kappa_s"]);
+    assert!(
+        !events
+            .iter()
+            .any(|e| matches!(e, Event::GainsApplied { .. })),
+        "nothing applied, not even Kr2 = 9"
+    );
+    assert_eq!(drain(&rx), reference, "the old gains stayed in force");
+}
+
+#[test]
+fn estop_gives_zero_torque_and_a_fault_within_one_period_then_clears_and_restarts() {
+    let s = scenario_1khz();
+    let probe = ProbePlant::new(&s);
+    let log = probe.log.clone();
+    let (backend, rx) = stepped(&s, probe);
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(100)).unwrap();
+    backend.send(Command::EStop).unwrap();
+    backend.send(Command::Step(50)).unwrap();
+    let events = sync(&backend, 1);
+    assert!(
+        events.iter().any(|e| matches!(
+            e,
+            Event::Fault {
+                k: 100,
+                cause: FaultCause::EStop
+            }
+        )),
+        "{events:?}"
+    );
+    assert!(events.iter().any(|e| matches!(
+        e,
+        Event::StateChanged {
+            to: RunState::Faulted,
+            ..
+        }
+    )));
+    {
+        let log = log.lock().unwrap();
+        assert!(log.halts >= 1, "zero torque was commanded");
+        assert_eq!(log.writes.len(), 100, "no torque written after the e-stop");
+        assert_eq!(log.writes_at_last_halt, 100);
+    }
+    assert_eq!(drain(&rx).len(), 100);
+    backend.send(Command::Start).unwrap();
+    let events = sync(&backend, 2);
+    assert!(
+        events
+            .iter()
+            .any(|e| matches!(e, Event::Refused { command, .. } if command == "start"))
+    );
+    backend.send(Command::ClearFault).unwrap();
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(10)).unwrap();
+    let events = sync(&backend, 3);
+    assert!(events.iter().any(|e| matches!(e, Event::FaultCleared)));
+    let again = drain(&rx);
+    assert_eq!(again.len(), 10, "running again after the clear");
+    assert_eq!(again[0].k, 0, "a fresh run after a stop");
+}
+
+#[test]
+fn pause_and_resume_keep_every_state_and_reset_restores_the_initial_estimates() {
+    let s = scenario_1khz();
+    let reference = direct(&s, 300);
+    let (backend, rx) = stepped(&s, SimPlant::from_scenario(&s));
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(120)).unwrap();
+    backend.send(Command::Pause).unwrap();
+    backend.send(Command::Step(40)).unwrap();
+    backend.send(Command::Resume).unwrap();
+    backend.send(Command::Step(180)).unwrap();
+    sync(&backend, 1);
+    assert_eq!(drain(&rx), reference, "a pause changes nothing in the run");
+    backend.send(Command::Reset).unwrap();
+    backend.send(Command::Step(5)).unwrap();
+    let events = sync(&backend, 2);
+    assert!(
+        events
+            .iter()
+            .any(|e| matches!(e, Event::Reset { epoch: 1 }))
+    );
+    let after = drain(&rx);
+    assert_eq!(after[0].k, 0);
+    assert_eq!(after[0].theta_hat_kg, s.initial.theta_hat_kg);
+    assert_eq!(
+        after,
+        reference[..5].to_vec(),
+        "the run restarts from its initial state"
+    );
+}
+
+#[test]
+fn a_plant_returning_nan_faults_with_the_cause_and_zero_torque() {
+    let s = scenario_1khz();
+    let probe = ProbePlant::new(&s).failing(50, Failure::NanRead);
+    let log = probe.log.clone();
+    let (backend, rx) = stepped(&s, probe);
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(100)).unwrap();
+    let events = sync(&backend, 1);
+    let cause = events.iter().find_map(|e| match e {
+        Event::Fault { k, cause } => Some((*k, cause.clone())),
+        _ => None,
+    });
+    assert!(
+        matches!(cause, Some((50, FaultCause::NonFinite(_)))),
+        "{cause:?}"
+    );
+    let got = drain(&rx);
+    assert_eq!(got.len(), 50);
+    assert!(
+        got.iter().all(|x| x.tau_nm.iter().all(|t| t.is_finite())),
+        "no NaN reached the telemetry"
+    );
+    let log = log.lock().unwrap();
+    assert_eq!(log.writes.len(), 50);
+    assert!(log.halts >= 1);
+}
+
+#[test]
+fn a_plant_error_faults_with_its_message() {
+    let s = scenario_1khz();
+    let (backend, _rx) = stepped(&s, ProbePlant::new(&s).failing(10, Failure::ReadError));
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(20)).unwrap();
+    let events = sync(&backend, 1);
+    assert!(
+        events.iter().any(|e| matches!(e, Event::Fault { k: 10, cause: FaultCause::Plant(m) } if m.contains("bus silent"))),
+        "{events:?}"
+    );
+}
+
+#[test]
+fn a_joint_beyond_its_limit_faults_naming_the_joint() {
+    let mut s = scenario_1khz();
+    s.limits.q_max_rad[0] = 0.02; // the SR demand starts at 2.55 degrees on joint 0
+    let (backend, _rx) = stepped(&s, SimPlant::from_scenario(&s));
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(5)).unwrap();
+    let events = sync(&backend, 1);
+    let fault = events.iter().find_map(|e| match e {
+        Event::Fault {
+            cause: FaultCause::LimitHit(m),
+            ..
+        } => Some(m.clone()),
+        _ => None,
+    });
+    let fault = fault.expect("a limit fault");
+    assert!(fault.contains("joint 0 position"), "{fault}");
+}
+
+#[test]
+fn a_panic_in_the_thread_is_caught_and_reported_at_the_handle() {
+    let s = scenario_1khz();
+    let (mut backend, _rx) = stepped(&s, ProbePlant::new(&s).failing(3, Failure::Panic));
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(10)).unwrap();
+    let crashed = backend.events().iter().find_map(|e| match e {
+        Event::Crashed { message } => Some(message),
+        _ => None,
+    });
+    assert!(crashed.is_some_and(|m| m.contains("on purpose")));
+    assert!(
+        matches!(backend.shutdown(), Err(BackendError::Panicked(m)) if m.contains("on purpose"))
+    );
+}
+
+#[test]
+fn a_consumer_that_stops_reading_loses_blocks_not_pace_or_memory() {
+    let s = scenario_1khz();
+    let config = BackendConfig::new(s.clone(), s.limits);
+    let backend = Backend::spawn(config, SimPlant::from_scenario(&s)).unwrap();
+    let stuck = backend
+        .subscribe(SubscribeOptions {
+            name: "stuck".into(),
+            capacity_blocks: 4,
+            lossless: false,
+        })
+        .unwrap();
+    let live = backend
+        .subscribe(SubscribeOptions {
+            name: "live".into(),
+            capacity_blocks: 1000,
+            lossless: false,
+        })
+        .unwrap();
+    backend.send(Command::Start).unwrap();
+    let started = Instant::now();
+    let mut received = 0usize;
+    while started.elapsed() < Duration::from_millis(1500) {
+        if let Ok(b) = live.recv_timeout(Duration::from_millis(50)) {
+            received += b.len;
+        }
+    }
+    let drop_event = backend.events().try_iter().find_map(|e| match e {
+        Event::TelemetryDropped {
+            consumer,
+            dropped_samples_total,
+        } => Some((consumer, dropped_samples_total)),
+        _ => None,
+    });
+    let (consumer, dropped) = drop_event.expect("the drops were reported");
+    assert_eq!(consumer, "stuck");
+    assert!(dropped > 0);
+    assert!(
+        stuck.len() <= 4,
+        "the stuck stream holds at most its capacity"
+    );
+    // Paced at 1 kHz for 1.5 s: the live consumer saw roughly 1500 samples.
+    assert!(
+        (1350..=1600).contains(&received),
+        "{received} samples in 1.5 s"
+    );
+    let last = stuck
+        .try_iter()
+        .last()
+        .expect("the first blocks were delivered");
+    assert_eq!(
+        last.dropped_samples_total, 0,
+        "drops are counted from after the full queue"
+    );
+}
+
+#[test]
+fn real_time_at_1khz_for_2s_keeps_the_sample_count_within_1_percent() {
+    let s = scenario_1khz();
+    let config = BackendConfig::new(s.clone(), s.limits);
+    let mut backend = Backend::spawn(config, SimPlant::from_scenario(&s)).unwrap();
+    let rx = backend
+        .subscribe(SubscribeOptions {
+            name: "count".into(),
+            capacity_blocks: 1000,
+            lossless: false,
+        })
+        .unwrap();
+    backend.send(Command::Start).unwrap();
+    let started = Instant::now();
+    std::thread::sleep(Duration::from_secs(2));
+    backend.send(Command::Stop).unwrap();
+    let elapsed = started.elapsed().as_secs_f64();
+    backend.shutdown().unwrap();
+    let n: usize = rx.try_iter().map(|b| b.len).sum();
+    let expected = elapsed * 1000.0;
+    assert!(
+        (n as f64 - expected).abs() <= 0.01 * expected,
+        "{n} samples in {elapsed:.3} s (expected {expected:.0} ± 1%)"
+    );
+}
+
+#[test]
+fn an_overrun_storm_on_an_injected_clock_faults_and_is_counted() {
+    let s = scenario_1khz();
+    let clock = Arc::new(ManualClock::default());
+    let mut probe = ProbePlant::new(&s).failing(0, Failure::SlowWrite(Duration::from_micros(2500)));
+    probe.clock = Some(clock.clone());
+    let config = BackendConfig::new(s.clone(), s.limits).with_clock(clock.clone());
+    let backend = Backend::spawn(config, probe).unwrap();
+    let rx = backend
+        .subscribe(SubscribeOptions {
+            name: "t".into(),
+            capacity_blocks: 10_000,
+            lossless: false,
+        })
+        .unwrap();
+    backend.send(Command::Start).unwrap();
+    let fault = backend.events().iter().find_map(|e| match e {
+        Event::Fault {
+            cause: FaultCause::OverrunStorm { overruns_in_last_s },
+            ..
+        } => Some(overruns_in_last_s),
+        _ => None,
+    });
+    let overruns = fault.expect("an overrun-storm fault");
+    // Every 1 ms period took 2.5 ms: each one overran, and a second holds about 400.
+    assert!(
+        (300..=500).contains(&overruns),
+        "{overruns} overruns in the window"
+    );
+    let blocks: Vec<_> = rx.try_iter().collect();
+    let stats = blocks.last().expect("telemetry").loop_stats;
+    assert!(stats.overruns_total >= overruns);
+}
+
+#[test]
+fn shutdown_while_running_and_dropping_the_handle_both_join_cleanly() {
+    let s = scenario_1khz();
+    let config = BackendConfig::new(s.clone(), s.limits);
+    let mut backend = Backend::spawn(config, SimPlant::from_scenario(&s)).unwrap();
+    backend.send(Command::Start).unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    let t = Instant::now();
+    backend.shutdown().expect("a clean shutdown");
+    assert!(t.elapsed() < Duration::from_secs(1));
+    assert!(
+        backend
+            .events()
+            .try_iter()
+            .any(|e| matches!(e, Event::ShutdownAck))
+    );
+
+    let probe = ProbePlant::new(&s);
+    let dropped = probe.dropped.clone();
+    let config = BackendConfig::new(s.clone(), s.limits);
+    let backend = Backend::spawn(config, probe).unwrap();
+    backend.send(Command::Start).unwrap();
+    std::thread::sleep(Duration::from_millis(100));
+    let t = Instant::now();
+    drop(backend);
+    assert!(t.elapsed() < Duration::from_secs(1));
+    assert!(
+        dropped.load(Ordering::SeqCst),
+        "the thread ended and released the plant"
+    );
+}
+
+#[test]
+fn fast_pacing_with_a_lossless_stream_loses_nothing() {
+    let mut s = scenario_1khz();
+    s.duration_s = 20.0;
+    let mut n = 0u64;
+    let out = adaptune::cli::run_scenario(&s, |x| {
+        assert_eq!(x.k, n);
+        n += 1;
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(n, 20_000);
+    assert_eq!(out.metrics.samples, 20_000);
+}
