@@ -464,3 +464,28 @@ fn fast_pacing_with_a_lossless_stream_loses_nothing() {
     assert_eq!(n, 20_000);
     assert_eq!(out.metrics.samples, 20_000);
 }
+
+#[test]
+fn an_extra_event_stream_sees_the_same_events() {
+    let s = scenario_1khz();
+    let (backend, _rx) = stepped(&s, SimPlant::from_scenario(&s));
+    let extra = backend.subscribe_events(64).unwrap();
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(10)).unwrap();
+    backend
+        .send(Command::SetGains(vec![(GainId::Omega1, 50.0)]))
+        .unwrap();
+    let main = sync(&backend, 1);
+    let extra: Vec<Event<2>> = extra
+        .try_iter()
+        .take_while(|e| !matches!(e, Event::Pong(_)))
+        .collect();
+    // The extra stream starts at its subscription, after the Ready event.
+    assert!(matches!(main[0], Event::Ready { .. }));
+    assert_eq!(extra, main[1..].to_vec());
+    assert!(
+        extra
+            .iter()
+            .any(|e| matches!(e, Event::GainsApplied { k: 10, .. }))
+    );
+}

@@ -82,6 +82,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
                 dropped_samples: 0,
                 reported_at_k: None,
             }),
+            Command::SubscribeEvents(tx) => self.event_subscribers.push(tx),
             Command::Ping(id) => {
                 self.flush_block();
                 self.emit(Event::Pong(id));

@@ -126,6 +126,9 @@ pub enum Command<const N: usize> {
     /// Stepped pacing only: run this many periods now.
     Step(u64),
     Subscribe(SubscribeOptions, Sender<TelemetryBlock<N>>),
+    /// An extra event stream (e.g. for the recorder); events to it are dropped, not waited
+    /// for, when it is full.
+    SubscribeEvents(Sender<Event<N>>),
     /// Answered by `Event::Pong` once every earlier command has been handled.
     Ping(u64),
     Shutdown,

@@ -160,6 +160,13 @@ impl<const N: usize> BackendHandle<N> {
         Ok(rx)
     }
 
+    /// Opens an extra event stream of its own bounded capacity (the recorder's).
+    pub fn subscribe_events(&self, capacity: usize) -> Result<Receiver<Event<N>>, BackendError> {
+        let (tx, rx) = bounded(capacity.max(1));
+        self.send(Command::SubscribeEvents(tx))?;
+        Ok(rx)
+    }
+
     /// The event stream (drain it with `try_recv`).
     pub fn events(&self) -> &Receiver<Event<N>> {
         &self.events

@@ -42,6 +42,7 @@ pub(super) struct Worker<P: Plant<N>, const N: usize> {
     pub block: TelemetryBlock<N>,
     pub consumers: Vec<Consumer<N>>,
     pub events: Sender<Event<N>>,
+    pub event_subscribers: Vec<Sender<Event<N>>>,
     pub events_dropped: u64,
     pub stats: PeriodStats,
     pub on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
@@ -160,6 +161,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             block: empty_block(zero_sample()),
             consumers: Vec::new(),
             events,
+            event_subscribers: Vec::new(),
             events_dropped: 0,
             stats: PeriodStats::new(),
             on_telemetry: config.on_telemetry,
@@ -173,10 +175,22 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         Duration::from_secs_f64(self.controller.dt_secs())
     }
 
+    /// Sends an event to the handle's stream and every extra event stream, never waiting.
     pub fn emit(&mut self, event: Event<N>) {
+        let mut dropped = 0;
+        self.event_subscribers
+            .retain(|tx| match tx.try_send(event.clone()) {
+                Ok(()) => true,
+                Err(TrySendError::Full(_)) => {
+                    dropped += 1;
+                    true
+                }
+                Err(TrySendError::Disconnected(_)) => false,
+            });
         if self.events.try_send(event).is_err() {
-            self.events_dropped += 1;
+            dropped += 1;
         }
+        self.events_dropped += dropped;
     }
 
     fn run(&mut self, commands: &Receiver<Command<N>>) {
