@@ -10,6 +10,7 @@ mod clock;
 mod commands;
 mod messages;
 mod stats;
+mod tuning;
 mod worker;
 
 pub use clock::{Clock, ManualClock, SystemClock};
@@ -24,6 +25,28 @@ use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError, bounde
 use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Duration;
+
+/// The control thread's name (Linux keeps 15 characters of it).
+pub const CONTROL_THREAD_NAME: &str = "adaptune-ctrl";
+
+/// Scheduling tweaks applied by the control thread to itself (Linux).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ThreadTuning {
+    /// The timer slack (ns) for the thread's sleeps; Linux's default is 50 µs.
+    pub timer_slack_ns: Option<u64>,
+    /// Ask for SCHED_FIFO at this priority (1–99); needs CAP_SYS_NICE or an rtprio limit.
+    pub fifo_priority: Option<i32>,
+}
+
+impl Default for ThreadTuning {
+    /// 1 µs timer slack, normal scheduling.
+    fn default() -> Self {
+        Self {
+            timer_slack_ns: Some(1_000),
+            fifo_priority: None,
+        }
+    }
+}
 
 /// How long a shutdown waits for the thread before giving up on it.
 pub const SHUTDOWN_TIMEOUT: Duration = Duration::from_secs(3);
@@ -44,6 +67,8 @@ pub struct BackendConfig<const N: usize> {
     pub event_capacity: usize,
     /// Called after each telemetry block is sent (e.g. to request a GUI repaint).
     pub on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
+    /// Scheduling tweaks for real-time pacing.
+    pub thread_tuning: ThreadTuning,
 }
 
 impl<const N: usize> BackendConfig<N> {
@@ -61,6 +86,7 @@ impl<const N: usize> BackendConfig<N> {
             command_capacity: 256,
             event_capacity: 4096,
             on_telemetry: None,
+            thread_tuning: ThreadTuning::default(),
         }
     }
 
@@ -128,7 +154,7 @@ impl Backend {
         let (exit_tx, exit_rx) = bounded(1);
         let limited = Limited::new(plant, config.limits);
         let thread = std::thread::Builder::new()
-            .name("adaptune-control".into())
+            .name(CONTROL_THREAD_NAME.into())
             .spawn(move || worker::run_thread(config, limited, cmd_rx, ev_tx, exit_tx))
             .map_err(|e| BackendError::Spawn(e.to_string()))?;
         Ok(BackendHandle {

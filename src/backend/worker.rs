@@ -95,8 +95,9 @@ pub(super) fn run_thread<P: Plant<N>, const N: usize>(
     let panic_events = events.clone();
     let result = catch_unwind(AssertUnwindSafe(move || {
         // A configuration the controller refuses was reported by `new`; end cleanly.
+        let tuning = config.thread_tuning;
         if let Some(mut w) = Worker::new(config, plant, events) {
-            w.run(&commands);
+            w.run(&commands, tuning);
         }
     }));
     let exit_value = match result {
@@ -193,7 +194,15 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         self.events_dropped += dropped;
     }
 
-    fn run(&mut self, commands: &Receiver<Command<N>>) {
+    fn run(&mut self, commands: &Receiver<Command<N>>, tuning: super::ThreadTuning) {
+        if self.pacing == Pacing::RealTime {
+            for problem in super::tuning::apply(tuning) {
+                self.emit(Event::Refused {
+                    command: "thread tuning".into(),
+                    reason: problem,
+                });
+            }
+        }
         if let Err(e) = self.plant.configure() {
             self.fault(FaultCause::Plant(e.to_string()));
         }

@@ -3,6 +3,12 @@
 //!
 //! - `core`: one control step of the novel law for N = 2 (regressors, filters, W/N,
 //!   cond(W)), one RK4 arm step, and a whole 60 s Table 4 run at 10 kHz.
+//! - `loop [--seconds S] [--spin-us U] [--busy]`: the real-time loop at 1 kHz on the sim
+//!   plant: wake-up error at p50/p99/p99.9/max, overruns, and the control thread's CPU
+//!   share; `--busy` adds a second process spinning on a core.
+
+#[path = "bench/loop_timing.rs"]
+mod loop_timing;
 
 use adaptune::config::load_scenario;
 use adaptune::control::{Algorithm, Controller, DemandPoint, Measurement};
@@ -80,9 +86,11 @@ fn bench_core() -> anyhow::Result<()> {
 }
 
 fn main() -> anyhow::Result<()> {
-    let which = std::env::args().nth(1).unwrap_or_else(|| "core".into());
-    match which.as_str() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let which = args.first().map(String::as_str).unwrap_or("core");
+    match which {
         "core" => bench_core(),
-        other => anyhow::bail!("unknown benchmark '{other}'; the benchmarks are: core"),
+        "loop" => loop_timing::bench_loop(&args[1..]),
+        other => anyhow::bail!("unknown benchmark '{other}'; the benchmarks are: core, loop"),
     }
 }
