@@ -310,7 +310,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             return self.fault(plant_cause(e));
         }
         let mut sample_flags = flags::RUNNING;
-        if self.plant.saturated() {
+        if tau_nm != out.tau_nm {
             sample_flags |= flags::SATURATED;
         }
         let sample = Sample {

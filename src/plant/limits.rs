@@ -208,3 +208,76 @@ impl<P: Plant<N>, const N: usize> Plant<N> for Limited<P, N> {
         self.inner.apply_scenario(scenario)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::load_scenario;
+    use crate::plant::SimPlant;
+
+    fn limited() -> Limited<SimPlant<2>, 2> {
+        let s = load_scenario("table4").expect("table4");
+        let mut p = Limited::new(SimPlant::from_scenario(&s), s.limits);
+        p.configure().expect("configure");
+        p
+    }
+
+    #[test]
+    fn torque_is_refused_until_active_and_clamped_after() {
+        let mut p = limited();
+        let tau = VecN::<2>::new(1000.0, -1000.0);
+        assert_eq!(
+            p.write(&tau),
+            Err(PlantError::NotActive(Lifecycle::Inactive))
+        );
+        p.activate().expect("activate");
+        p.write(&tau).expect("write");
+        assert!(p.saturated());
+        assert_eq!(p.clamp(&tau), VecN::<2>::new(40.0, -30.0));
+        p.write(&VecN::<2>::new(1.0, 1.0)).expect("write");
+        assert!(!p.saturated());
+    }
+
+    #[test]
+    fn estop_latches_until_cleared() {
+        let mut p = limited();
+        p.activate().expect("activate");
+        p.estop();
+        assert_eq!(p.write(&VecN::<2>::zeros()), Err(PlantError::EStopActive));
+        p.deactivate().expect("deactivate");
+        assert_eq!(p.activate(), Err(PlantError::EStopActive));
+        p.clear_estop();
+        p.activate().expect("activate after clearing");
+        p.write(&VecN::<2>::zeros()).expect("write");
+    }
+
+    #[test]
+    fn a_non_finite_torque_is_never_passed_on() {
+        let mut p = limited();
+        p.activate().expect("activate");
+        let q_before = p.read().expect("read").q_rad;
+        let err = p.write(&VecN::<2>::new(f64::NAN, 0.0));
+        assert_eq!(err, Err(PlantError::NonFinite("torque command")));
+        assert_eq!(
+            p.read().expect("read").q_rad,
+            q_before,
+            "nothing was integrated"
+        );
+    }
+
+    #[test]
+    fn bad_limits_name_the_field() {
+        let mut l = limited().limits;
+        l.tau_max_nm[1] = -1.0;
+        assert_eq!(
+            l.validate().expect_err("negative").field,
+            "limits.tau_max_nm[1]"
+        );
+        let mut l = limited().limits;
+        l.q_min_rad[0] = l.q_max_rad[0];
+        assert_eq!(
+            l.validate().expect_err("empty").field,
+            "limits.q_min_deg[0]"
+        );
+    }
+}
