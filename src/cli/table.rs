@@ -50,6 +50,34 @@ pub fn format_report<const N: usize>(s: &Scenario<N>, outcomes: &[RunOutcome]) -
         s.seed,
         if s.disturbance.enabled { "on" } else { "off" },
     );
+    let l = &s.limits;
+    let list = |v: &[f64], deg: bool| -> String {
+        let f = |x: &f64| {
+            if deg {
+                format!("{:.0}", x.to_degrees())
+            } else {
+                format!("{x}")
+            }
+        };
+        v.iter().map(f).collect::<Vec<_>>().join(", ")
+    };
+    let ranges: Vec<String> = (0..N)
+        .map(|i| {
+            format!(
+                "q{} in [{:.0}, {:.0}] deg",
+                i + 1,
+                l.q_min_rad[i].to_degrees(),
+                l.q_max_rad[i].to_degrees()
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        o,
+        "limits: |tau| <= {} N·m (clamped); {}; |qdot| <= {} deg/s (fault)",
+        list(&l.tau_max_nm, false),
+        ranges.join(", "),
+        list(&l.qdot_max_rad_s, true)
+    );
     if let Some(t) = table {
         let _ = writeln!(o, "note: {}", t.note);
     }
