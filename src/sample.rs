@@ -4,6 +4,7 @@
 //! recorders. Plain `Copy` data on fixed-size types, so the loop can emit it without
 //! allocating.
 
+use crate::control::{DemandPoint, Measurement, StepOutput};
 use crate::model::VecN;
 
 /// Status flags carried by every sample (bit set).
@@ -52,6 +53,34 @@ pub struct Sample<const N: usize> {
 }
 
 impl<const N: usize> Sample<N> {
+    /// The record of one running period from what the step saw and produced, with the
+    /// step's torque and no disturbance; a plant that clamps or disturbs overrides those.
+    pub fn from_step(
+        k: u64,
+        t_s: f64,
+        meas: &Measurement<N>,
+        demand: &DemandPoint<N>,
+        out: &StepOutput<N>,
+    ) -> Self {
+        Self {
+            k,
+            t_s,
+            q_rad: meas.q_rad,
+            qd_rad: demand.q_rad,
+            qd_dot_rad_s: demand.qdot_rad_s,
+            qdot_rad_s: meas.qdot_rad_s,
+            tau_nm: out.tau_nm,
+            td_nm: VecN::<N>::zeros(),
+            theta_hat_kg: out.theta_hat,
+            cond_w: out.cond_w,
+            lambda_min_w: out.lambda_min_w,
+            big_r: out.big_r,
+            w_err: out.w_err,
+            r: out.r,
+            flags: flags::RUNNING,
+        }
+    }
+
     /// The tracking error qd − q (rad).
     pub fn error_rad(&self) -> VecN<N> {
         self.qd_rad - self.q_rad

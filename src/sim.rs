@@ -4,7 +4,7 @@
 
 use crate::control::{Controller, GainError, GainWarning, Measurement, NonFinite};
 use crate::model::{ArmModel, ArmState, VecN, rk4_step};
-use crate::sample::{Sample, flags};
+use crate::sample::Sample;
 use crate::scenario::{BandLimitedNoise, Demand, DisturbanceSpec, Scenario};
 
 /// Why a simulated step could not be taken.
@@ -136,21 +136,8 @@ impl<const N: usize> Simulation<N> {
         let out = self.controller.step(&meas, &demand)?;
         let td_nm = self.arm.advance(&out.tau_nm, t_s, dt)?;
         let sample = Sample {
-            k: self.k,
-            t_s,
-            q_rad: meas.q_rad,
-            qd_rad: demand.q_rad,
-            qd_dot_rad_s: demand.qdot_rad_s,
-            qdot_rad_s: meas.qdot_rad_s,
-            tau_nm: out.tau_nm,
             td_nm,
-            theta_hat_kg: out.theta_hat,
-            cond_w: out.cond_w,
-            lambda_min_w: out.lambda_min_w,
-            big_r: out.big_r,
-            w_err: out.w_err,
-            r: out.r,
-            flags: flags::RUNNING,
+            ..Sample::from_step(self.k, t_s, &meas, &demand, &out)
         };
         self.k += 1;
         Ok(sample)

@@ -313,22 +313,12 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         if tau_nm != out.tau_nm {
             sample_flags |= flags::SATURATED;
         }
+        let td_nm = self.plant.disturbance_nm();
         let sample = Sample {
-            k: self.k,
-            t_s,
-            q_rad: meas.q_rad,
-            qd_rad: demand.q_rad,
-            qd_dot_rad_s: demand.qdot_rad_s,
-            qdot_rad_s: meas.qdot_rad_s,
             tau_nm,
-            td_nm: self.plant.disturbance_nm(),
-            theta_hat_kg: out.theta_hat,
-            cond_w: out.cond_w,
-            lambda_min_w: out.lambda_min_w,
-            big_r: out.big_r,
-            w_err: out.w_err,
-            r: out.r,
+            td_nm,
             flags: sample_flags,
+            ..Sample::from_step(self.k, t_s, &meas, &demand, &out)
         };
         self.k += 1;
         let len = self.block.len;
