@@ -59,7 +59,10 @@ fn bench_core() -> anyhow::Result<()> {
         }
         plant_ns.push(start.elapsed().as_nanos() as f64 / 10_000.0);
     }
-    println!("RK4 arm step (N = 2, 4 dynamics evaluations): median {:.0} ns", median(plant_ns));
+    println!(
+        "RK4 arm step (N = 2, 4 dynamics evaluations): median {:.0} ns",
+        median(plant_ns)
+    );
 
     let mut runs = Vec::new();
     for _ in 0..5 {

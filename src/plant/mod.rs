@@ -5,6 +5,7 @@
 //! plant with the torque clamp, joint-range and velocity limits, and the e-stop. The
 //! controller never knows which plant it drives.
 
+pub mod can;
 mod limits;
 mod sim;
 
