@@ -1,0 +1,193 @@
+//! The [`CanBus`] seam (send a frame, receive one with a timeout) and its SocketCAN
+//! implementation, [`SocketCanBus`], which also turns controller error frames (bus-off,
+//! error-passive) into errors the plant reports as faults.
+//!
+//! The in-memory implementation for tests and virtual drives is in
+//! [`super::memory_bus`]. Nothing here knows CANopen beyond the frame type.
+
+use super::frame::CanFrame;
+use std::time::{Duration, Instant};
+
+/// Why the bus could not send or receive.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum BusError {
+    #[error(
+        "CAN interface {iface}: {action} failed: {message}; check that the interface exists and is up (ip link set {iface} up type can bitrate 1000000)"
+    )]
+    Io {
+        iface: String,
+        action: &'static str,
+        message: String,
+    },
+    #[error(
+        "CAN interface {iface}: the controller is bus-off (too many transmit errors); check wiring, termination and bit rate, then restart the interface"
+    )]
+    BusOff { iface: String },
+    #[error(
+        "CAN interface {iface}: the controller is error-passive ({detail}); the bus is unreliable, check wiring, termination and bit rate"
+    )]
+    ErrorPassive { iface: String, detail: String },
+    #[error("CAN bus {name}: every other endpoint has gone")]
+    Closed { name: String },
+}
+
+/// A CAN bus endpoint: what the CANopen master and the virtual drives talk through.
+pub trait CanBus: Send {
+    /// Queues one frame for transmission.
+    fn send(&mut self, frame: &CanFrame) -> Result<(), BusError>;
+    /// The next received frame, waiting at most `timeout`; `Ok(None)` when none came.
+    fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<CanFrame>, BusError>;
+    /// A short description (interface name) for messages.
+    fn describe(&self) -> String;
+}
+
+impl<B: CanBus + ?Sized> CanBus for Box<B> {
+    fn send(&mut self, frame: &CanFrame) -> Result<(), BusError> {
+        (**self).send(frame)
+    }
+    fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<CanFrame>, BusError> {
+        (**self).recv_timeout(timeout)
+    }
+    fn describe(&self) -> String {
+        (**self).describe()
+    }
+}
+
+/// Counts of what the socket received but could not pass on as a CANopen frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SocketCounters {
+    /// Extended-id, remote or otherwise unusable frames, dropped.
+    pub unusable_frames: u64,
+    /// Error frames that were not fatal (warnings, protocol errors, lost arbitration).
+    pub error_frames: u64,
+}
+
+/// A real SocketCAN interface (`can0`, `vcan0`) through `socketcan::CanSocket`.
+pub struct SocketCanBus {
+    iface: String,
+    socket: socketcan::CanSocket,
+    counters: SocketCounters,
+}
+
+impl SocketCanBus {
+    /// Opens `iface` and enables error frames so bus-off and error-passive are seen.
+    pub fn open(iface: &str) -> Result<Self, BusError> {
+        use socketcan::{Socket, SocketOptions};
+        let io = |action: &'static str| {
+            let iface = iface.to_string();
+            move |e: std::io::Error| BusError::Io {
+                iface,
+                action,
+                message: e.to_string(),
+            }
+        };
+        let socket = socketcan::CanSocket::open(iface).map_err(io("open"))?;
+        socket
+            .set_error_filter_accept_all()
+            .map_err(io("enable error frames"))?;
+        Ok(Self {
+            iface: iface.to_string(),
+            socket,
+            counters: SocketCounters::default(),
+        })
+    }
+
+    pub fn counters(&self) -> SocketCounters {
+        self.counters
+    }
+
+    fn io_error(&self, action: &'static str, e: std::io::Error) -> BusError {
+        BusError::Io {
+            iface: self.iface.clone(),
+            action,
+            message: e.to_string(),
+        }
+    }
+
+    /// Maps an error frame: bus-off and error-passive are errors; the rest are counted.
+    fn error_frame(&mut self, frame: socketcan::CanErrorFrame) -> Result<(), BusError> {
+        use socketcan::ErrorCause;
+        use socketcan::errors::ControllerProblems;
+        let error = frame.into_error();
+        for cause in error.causes() {
+            match cause {
+                ErrorCause::BusOff => {
+                    return Err(BusError::BusOff {
+                        iface: self.iface.clone(),
+                    });
+                }
+                ErrorCause::Controller(p)
+                    if p.intersects(
+                        ControllerProblems::RX_PASSIVE | ControllerProblems::TX_PASSIVE,
+                    ) =>
+                {
+                    return Err(BusError::ErrorPassive {
+                        iface: self.iface.clone(),
+                        detail: cause.to_string(),
+                    });
+                }
+                _ => {}
+            }
+        }
+        self.counters.error_frames += 1;
+        Ok(())
+    }
+}
+
+impl CanBus for SocketCanBus {
+    fn send(&mut self, frame: &CanFrame) -> Result<(), BusError> {
+        use socketcan::{EmbeddedFrame, Socket, StandardId};
+        let id = StandardId::new(frame.id).ok_or_else(|| BusError::Io {
+            iface: self.iface.clone(),
+            action: "send",
+            message: format!("id {:#05X} is not an 11-bit id", frame.id),
+        })?;
+        let out = socketcan::CanFrame::new(id, frame.payload()).ok_or_else(|| BusError::Io {
+            iface: self.iface.clone(),
+            action: "send",
+            message: format!("payload of {} bytes", frame.payload().len()),
+        })?;
+        self.socket
+            .write_frame(&out)
+            .map_err(|e| self.io_error("send", e))
+    }
+
+    fn recv_timeout(&mut self, timeout: Duration) -> Result<Option<CanFrame>, BusError> {
+        use socketcan::{EmbeddedFrame, Id, Socket};
+        let deadline = Instant::now() + timeout;
+        loop {
+            let remaining = deadline.saturating_duration_since(Instant::now());
+            let got = match self.socket.read_frame_timeout(remaining) {
+                Ok(f) => f,
+                Err(e)
+                    if e.kind() == std::io::ErrorKind::TimedOut
+                        || e.kind() == std::io::ErrorKind::WouldBlock =>
+                {
+                    return Ok(None);
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(self.io_error("receive", e)),
+            };
+            match got {
+                socketcan::CanFrame::Data(d) => match d.id() {
+                    Id::Standard(id) => {
+                        if let Ok(f) = CanFrame::new(id.as_raw(), d.data()) {
+                            return Ok(Some(f));
+                        }
+                        self.counters.unusable_frames += 1;
+                    }
+                    Id::Extended(_) => self.counters.unusable_frames += 1,
+                },
+                socketcan::CanFrame::Remote(_) => self.counters.unusable_frames += 1,
+                socketcan::CanFrame::Error(e) => self.error_frame(e)?,
+            }
+            if Instant::now() >= deadline {
+                return Ok(None);
+            }
+        }
+    }
+
+    fn describe(&self) -> String {
+        format!("SocketCAN {}", self.iface)
+    }
+}
