@@ -4,16 +4,33 @@
 //! - codec (pure): [`frame`] (CAN frame, COB-IDs, NMT, SYNC, heartbeat, EMCY), [`sdo`]
 //!   (expedited SDO), [`pdo`] (the fixed RPDO1/TPDO1 mapping, CiA 402 words);
 //! - the bus seam: [`bus`] ([`CanBus`], SocketCAN) and [`memory_bus`] (tests, virtual
-//!   drives).
+//!   drives);
+//! - the driver: [`settings`] (per-joint and bus settings, unit conversions), [`epos`]
+//!   (objects and configuration writes), [`master`] (SDO, NMT, bring-up, CiA 402),
+//!   [`cycle`] (SYNC, TPDO collection, watchdogs) and [`plant`] ([`CanPlant`]);
+//! - rehearsal: [`virtual_drive`] (one EPOS) and [`virtual_bench`] (the simulated arm
+//!   with its drives).
 
 pub mod bus;
+pub mod cycle;
+pub mod epos;
 pub mod frame;
+pub mod master;
 pub mod memory_bus;
 pub mod pdo;
+pub mod plant;
 pub mod sdo;
+pub mod settings;
 #[cfg(test)]
 mod test_support;
+pub mod virtual_bench;
+pub mod virtual_drive;
 
 pub use bus::{BusError, CanBus, SocketCanBus};
+pub use cycle::CanCounters;
 pub use frame::{CanFrame, NodeId};
 pub use memory_bus::{MemoryBus, MemoryEndpoint, Responder};
+pub use plant::CanPlant;
+pub use settings::{CanFile, CanSettings, Profile};
+pub use virtual_bench::{VirtualBench, spawn_bench};
+pub use virtual_drive::{DriveFaults, VirtualDrive};

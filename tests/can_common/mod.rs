@@ -1,0 +1,80 @@
+//! Shared rig for the CAN integration tests: the BERT II scenario at 1 kHz without
+//! disturbance, a virtual bench (simulated arm + two virtual EPOS drives) on the
+//! in-memory bus, and a CanPlant behind `Limited` on the same bus. Everything runs
+//! synchronously on the test thread: no sleeps, no timing dependence.
+#![allow(dead_code)]
+
+use adaptune::config::load_scenario;
+use adaptune::plant::can::settings::{CanSettings, example_bert2};
+use adaptune::plant::can::{CanPlant, DriveFaults, MemoryBus, VirtualBench, VirtualDrive};
+use adaptune::plant::{Limited, Limits};
+use adaptune::scenario::Scenario;
+use adaptune::sim::SimArm;
+use std::sync::{Arc, Mutex};
+
+pub type Plant = Limited<CanPlant<2>, 2>;
+
+/// Table 4's scenario at the bench rate, 10 s, disturbance off (the CAN arm has none).
+pub fn scenario() -> Scenario<2> {
+    let mut s = load_scenario("table4").expect("CAN test rig");
+    s.rate_hz = 1000.0;
+    s.duration_s = 10.0;
+    s.disturbance.enabled = false;
+    s
+}
+
+pub fn settings() -> CanSettings<2> {
+    example_bert2("mem").validate::<2>().expect("CAN test rig")
+}
+
+/// Generous arm limits: the test is about the CAN path, not the limits.
+pub fn limits() -> Limits<2> {
+    Limits {
+        tau_max_nm: [40.0, 25.0],
+        q_min_rad: [-170f64.to_radians(); 2],
+        q_max_rad: [170f64.to_radians(); 2],
+        qdot_max_rad_s: [6.0; 2],
+    }
+}
+
+pub struct Rig {
+    pub bus: MemoryBus,
+    pub bench: Arc<Mutex<VirtualBench<2>>>,
+    pub plant: Plant,
+    pub settings: CanSettings<2>,
+}
+
+/// A rig with drives on the joints listed in `present`, each with its faults.
+pub fn rig_with(settings: CanSettings<2>, drives: Vec<(usize, DriveFaults)>) -> Rig {
+    let s = scenario();
+    let arm = SimArm::from_scenario(&s);
+    let period = settings.bus.sync_period_secs;
+    let drives = drives
+        .into_iter()
+        .map(|(j, faults)| (j, VirtualDrive::new(settings.joints[j], period, faults, 7)))
+        .collect();
+    let bench = Arc::new(Mutex::new(VirtualBench::new(arm, drives, period)));
+    let bus = MemoryBus::new(64);
+    bus.attach(Arc::clone(&bench));
+    let plant = Limited::new(
+        CanPlant::new(Box::new(bus.endpoint("master")), settings.clone()),
+        limits(),
+    );
+    Rig {
+        bus,
+        bench,
+        plant,
+        settings,
+    }
+}
+
+pub fn rig(faults: [DriveFaults; 2]) -> Rig {
+    let [a, b] = faults;
+    rig_with(settings(), vec![(0, a), (1, b)])
+}
+
+impl Rig {
+    pub fn with_bench<T>(&self, f: impl FnOnce(&mut VirtualBench<2>) -> T) -> T {
+        f(&mut self.bench.lock().expect("CAN test rig"))
+    }
+}

@@ -1,0 +1,144 @@
+//! End to end over the in-memory bus: CanPlant (behind Limited) with two virtual EPOS
+//! drives on the simulated BERT II arm, driven by the paper's controller (Table 2 gains,
+//! SR demand, 1 kHz, 10 s, no disturbance), compared with the pure simulation of the
+//! same scenario.
+
+mod can_common;
+
+use adaptune::control::Controller;
+use adaptune::plant::Plant;
+use adaptune::sim::Simulation;
+use can_common::*;
+
+struct Run {
+    iae_q_rad: [f64; 2],
+    theta_final_kg: [f64; 2],
+    iae_theta_kg: [f64; 2],
+    peak_tau_nm: [f64; 2],
+}
+
+fn pure_run() -> Run {
+    let s = scenario();
+    let (mut sim, _) = Simulation::new(&s).expect("CAN end-to-end run");
+    let mut run = Run {
+        iae_q_rad: [0.0; 2],
+        theta_final_kg: [0.0; 2],
+        iae_theta_kg: [0.0; 2],
+        peak_tau_nm: [0.0; 2],
+    };
+    let dt = s.dt_secs();
+    for _ in 0..s.sample_count() {
+        let sample = sim.step().expect("CAN end-to-end run");
+        for i in 0..2 {
+            run.iae_q_rad[i] += (sample.q_rad[i] - sample.qd_rad[i]).abs() * dt / s.duration_s;
+            run.iae_theta_kg[i] +=
+                (sample.theta_hat_kg[i] - s.arm.masses_kg[i]).abs() * dt / s.duration_s;
+            run.peak_tau_nm[i] = run.peak_tau_nm[i].max(sample.tau_nm[i].abs());
+            run.theta_final_kg[i] = sample.theta_hat_kg[i];
+        }
+    }
+    run
+}
+
+fn can_run() -> (Run, adaptune::plant::can::CanCounters) {
+    let s = scenario();
+    let mut rig = rig(Default::default());
+    rig.plant.configure().expect("CAN end-to-end run");
+    rig.plant.activate().expect("CAN end-to-end run");
+    let (mut ctrl, _) = Controller::new(
+        s.arm.geometry,
+        s.gains,
+        s.algorithm,
+        s.rate_hz,
+        s.initial.theta_hat_kg,
+    )
+    .expect("CAN end-to-end run");
+    let mut run = Run {
+        iae_q_rad: [0.0; 2],
+        theta_final_kg: [0.0; 2],
+        iae_theta_kg: [0.0; 2],
+        peak_tau_nm: [0.0; 2],
+    };
+    let dt = s.dt_secs();
+    for k in 0..s.sample_count() {
+        let m = rig.plant.read().expect("CAN end-to-end run");
+        let d = s.demand.at(k as f64 * dt);
+        let out = ctrl.step(&m, &d).expect("CAN end-to-end run");
+        rig.plant.write(&out.tau_nm).expect("CAN end-to-end run");
+        // The true arm (not the quantised measurement) at this sample.
+        let q_true = rig.with_bench(|b| b.arm().state().q_rad);
+        for i in 0..2 {
+            run.iae_q_rad[i] += (q_true[i] - d.q_rad[i]).abs() * dt / s.duration_s;
+            run.iae_theta_kg[i] +=
+                (out.theta_hat[i] - s.arm.masses_kg[i]).abs() * dt / s.duration_s;
+            run.theta_final_kg[i] = out.theta_hat[i];
+        }
+    }
+    run.peak_tau_nm = rig.with_bench(|b| b.peak_tau_nm);
+    (run, rig.plant.inner().counters())
+}
+
+#[test]
+fn can_loop_tracks_like_the_pure_simulation() {
+    let pure = pure_run();
+    let (can, counters) = can_run();
+    eprintln!(
+        "pure: iae_q {:?} iae_theta {:?} theta {:?} peak {:?}",
+        pure.iae_q_rad, pure.iae_theta_kg, pure.theta_final_kg, pure.peak_tau_nm
+    );
+    eprintln!(
+        "can:  iae_q {:?} iae_theta {:?} theta {:?} peak {:?}",
+        can.iae_q_rad, can.iae_theta_kg, can.theta_final_kg, can.peak_tau_nm
+    );
+    eprintln!("counters: {counters:?}");
+    assert_eq!(counters.cycles, 10_000);
+    assert_eq!(counters.tpdo_missed, 0);
+    assert_eq!(counters.tpdo_late, 0);
+    assert_eq!(counters.foreign_frames, 0);
+    assert_eq!(counters.garbled_frames, 0);
+    // Two drives, a heartbeat every 50 ms each, over 10 s.
+    assert!(counters.heartbeats >= 2 * 199, "{counters:?}");
+
+    // Why the two runs differ, and by how much they may.
+    //
+    // The bench integrates the same arm with the same RK4 step and the same zero-order
+    // hold as the pure simulation, so the only differences are the CAN quantisations:
+    // - position: one count is 2π / (2048 · 160) = 1.9e-5 rad (floor, so a bias of half
+    //   a count and an error below one count);
+    // - velocity: a one-count step over 1 ms is 0.019 rad/s, which the 100 Hz filter
+    //   (α = e^(−2π·0.1) = 0.53) brings to about 0.01 rad/s rms, plus its lag of ~1.5 ms;
+    // - torque: commands are whole mA (4.8e-3 N·m at the joint) or whole per mille
+    //   (0.02 N·m at the joint).
+    // These perturb r by ~0.01 rad/s and τ by ~0.02 N·m, far below the 1 kHz sliding
+    // loop's own chattering (Γ·ω1·dt = 0.6 kg per step on Θ̂, Kr1 = 10 N·m switching on
+    // r). The discrete sliding loop is chaotic (SPEC §7), so the traces decorrelate, but
+    // aggregates stay within the chattering spread: measured here, E_IAE(q) agrees within
+    // 5 % and E_IAE(Θ) within 3 %. The bound is 10 % of the pure value plus one count for
+    // q and 0.05 kg for Θ.
+    let count_rad = std::f64::consts::TAU / (2048.0 * 160.0);
+    for i in 0..2 {
+        let (p, c) = (pure.iae_q_rad[i], can.iae_q_rad[i]);
+        assert!(
+            (c - p).abs() <= 0.1 * p + count_rad,
+            "joint {i}: E_IAE(q) CAN {c:.5} vs pure {p:.5} rad"
+        );
+        let (p, c) = (pure.iae_theta_kg[i], can.iae_theta_kg[i]);
+        assert!(
+            (c - p).abs() <= 0.1 * p + 0.05,
+            "link {i}: E_IAE(m) CAN {c:.4} vs pure {p:.4} kg"
+        );
+        // The final estimates chatter by ±Γ·ω1·dt around the true masses in both runs.
+        let (p, c) = (pure.theta_final_kg[i], can.theta_final_kg[i]);
+        assert!(
+            (c - p).abs() <= 1.2,
+            "link {i}: final m̂ CAN {c:.3} vs pure {p:.3} kg"
+        );
+        // Never a torque beyond the limits (Limited clamps, drives clamp to their current).
+        let joint_limit = limits().tau_max_nm[i];
+        assert!(
+            can.peak_tau_nm[i] <= joint_limit + 1e-9,
+            "{:?}",
+            can.peak_tau_nm
+        );
+    }
+}
