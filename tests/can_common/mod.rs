@@ -53,7 +53,10 @@ pub fn rig_with(settings: CanSettings<2>, drives: Vec<(usize, DriveFaults)>) -> 
         .into_iter()
         .map(|(j, faults)| (j, VirtualDrive::new(settings.joints[j], period, faults, 7)))
         .collect();
-    let bench = Arc::new(Mutex::new(VirtualBench::new(arm, drives, period)));
+    let mut bench = VirtualBench::new(arm, drives, period);
+    // Power on before the master is on the bus (its boot-up messages go unheard).
+    bench.power_on(&mut Vec::new());
+    let bench = Arc::new(Mutex::new(bench));
     let bus = MemoryBus::new(64);
     bus.attach(Arc::clone(&bench));
     let plant = Limited::new(

@@ -81,8 +81,10 @@ pub struct JointFeedback {
     pub missed_cycles: u32,
     /// The cycle of the last heartbeat (or of the start of monitoring).
     pub heartbeat_cycle: u64,
-    /// Consecutive cycles with an unchanged count under a large command.
+    /// Consecutive cycles with an unchanged count while enabled.
     pub frozen_cycles: u32,
+    /// Σ|command| over those cycles (drive units).
+    pub frozen_command_sum: f64,
     /// The last command sent, in the drive's unit.
     pub last_command: i16,
 }
@@ -140,6 +142,7 @@ impl<const N: usize> Cycle<N> {
             fb.missed_cycles = 0;
             fb.heartbeat_cycle = now;
             fb.frozen_cycles = 0;
+            fb.frozen_command_sum = 0.0;
         }
     }
 
@@ -274,12 +277,12 @@ impl<const N: usize> Cycle<N> {
                         }
                         None => 0.0,
                     };
-                    let large =
-                        2 * i32::from(fb.last_command).abs() >= i32::from(joint.max_command());
-                    if fb.position_counts == Some(tpdo.position_counts) && large && enabled {
+                    if fb.position_counts == Some(tpdo.position_counts) && enabled {
                         fb.frozen_cycles += 1;
+                        fb.frozen_command_sum += f64::from(fb.last_command).abs();
                     } else {
                         fb.frozen_cycles = 0;
+                        fb.frozen_command_sum = 0.0;
                     }
                     fb.position_counts = Some(tpdo.position_counts);
                     fb.q_rad = q;
@@ -306,13 +309,17 @@ impl<const N: usize> Cycle<N> {
                     }
                 }
             }
-            if self.bus.frozen_encoder_cycles > 0
-                && fb.frozen_cycles >= self.bus.frozen_encoder_cycles
-            {
-                return Err(CycleFault::Drive(format!(
-                    "node {node}: encoder frozen: position unchanged for {} cycles while commanding at least half the current limit; quick stop sent to all drives",
-                    fb.frozen_cycles
-                )));
+            let n_frozen = self.bus.frozen_encoder_cycles;
+            if n_frozen > 0 && fb.frozen_cycles >= n_frozen {
+                let mean = fb.frozen_command_sum / f64::from(fb.frozen_cycles);
+                let fraction = mean / f64::from(joint.max_command().max(1));
+                if fraction >= self.bus.frozen_encoder_command_fraction {
+                    return Err(CycleFault::Drive(format!(
+                        "node {node}: encoder frozen: position unchanged for {} cycles while commanding on average {:.0} % of the current limit; quick stop sent to all drives",
+                        fb.frozen_cycles,
+                        fraction * 100.0
+                    )));
+                }
             }
             let silent = self.counters.cycles.saturating_sub(fb.heartbeat_cycle);
             if silent > hb_timeout {

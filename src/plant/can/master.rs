@@ -355,6 +355,15 @@ pub fn enable(
             settings,
         )?;
     }
+    if state == Cia402State::QuickStopActive {
+        transition(
+            bus,
+            node,
+            controlword::DISABLE_VOLTAGE,
+            Cia402State::SwitchOnDisabled,
+            settings,
+        )?;
+    }
     let command = epos::command_object(joint.profile);
     sdo_write(bus, node, command, SdoData::from_i16(0), timeout)?;
     let (state, _) = read_state(bus, node, timeout)?;

@@ -64,7 +64,10 @@ fn default_velocity_cutoff_hz() -> f64 {
     100.0
 }
 fn default_frozen_encoder_cycles() -> u32 {
-    500
+    200
+}
+fn default_frozen_encoder_command_fraction() -> f64 {
+    0.15
 }
 fn default_counts_per_rev() -> u32 {
     2048
@@ -118,10 +121,13 @@ pub struct BusFile {
     /// Cut-off of the first-order filter on the position difference that gives q̇.
     #[serde(default = "default_velocity_cutoff_hz")]
     pub velocity_cutoff_hz: f64,
-    /// Cycles with an unchanged encoder while commanding at least half the current limit
-    /// before the plant faults (0 = off).
+    /// Cycles with an unchanged encoder count, while enabled and commanding on average at
+    /// least `frozen_encoder_command_fraction` of the current limit, before the plant
+    /// faults (0 = off).
     #[serde(default = "default_frozen_encoder_cycles")]
     pub frozen_encoder_cycles: u32,
+    #[serde(default = "default_frozen_encoder_command_fraction")]
+    pub frozen_encoder_command_fraction: f64,
 }
 
 impl Default for BusFile {
@@ -139,6 +145,7 @@ impl Default for BusFile {
             boot_timeout_ms: default_boot_timeout_ms(),
             velocity_cutoff_hz: default_velocity_cutoff_hz(),
             frozen_encoder_cycles: default_frozen_encoder_cycles(),
+            frozen_encoder_command_fraction: default_frozen_encoder_command_fraction(),
         }
     }
 }
@@ -214,6 +221,7 @@ pub struct BusSettings {
     pub boot_timeout_secs: f64,
     pub velocity_cutoff_hz: f64,
     pub frozen_encoder_cycles: u32,
+    pub frozen_encoder_command_fraction: f64,
 }
 
 impl BusSettings {
@@ -382,6 +390,19 @@ impl BusFile {
             0.1,
             nyquist,
         )?;
+        if self.frozen_encoder_cycles > 100_000 {
+            return Err(err(
+                f("frozen_encoder_cycles"),
+                self.frozen_encoder_cycles,
+                "must be in [0, 100000] (0 = off)",
+            ));
+        }
+        let frozen_fraction = in_range(
+            f("frozen_encoder_command_fraction"),
+            self.frozen_encoder_command_fraction,
+            0.0,
+            1.0,
+        )?;
         Ok(BusSettings {
             interface: self.interface.clone(),
             sync_period_secs: period_ms * 1e-3,
@@ -395,6 +416,7 @@ impl BusFile {
             boot_timeout_secs: boot_ms * 1e-3,
             velocity_cutoff_hz: cutoff,
             frozen_encoder_cycles: self.frozen_encoder_cycles,
+            frozen_encoder_command_fraction: frozen_fraction,
         })
     }
 }

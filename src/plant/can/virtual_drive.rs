@@ -382,9 +382,9 @@ impl VirtualDrive {
             Fault if rising_reset => SwitchOnDisabled,
             Fault | FaultReactionActive | NotReadyToSwitchOn | Unknown(_) => self.state,
             s if cw & 0x80 != 0 => s,
-            // Disable voltage (bit 1 clear).
-            QuickStopActive => self.state,
+            // Disable voltage (bit 1 clear); enable operation does not leave quick stop.
             _ if cw & 0x02 == 0 => SwitchOnDisabled,
+            QuickStopActive => self.state,
             // Quick stop (bit 1 set, bit 2 clear).
             OperationEnabled if cw & 0x06 == 0x02 => QuickStopActive,
             _ if cw & 0x06 == 0x02 => SwitchOnDisabled,

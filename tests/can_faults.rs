@@ -1,0 +1,296 @@
+//! Fault injection over the in-memory bus. Each fault must lead to the documented safe
+//! state within the documented number of cycles: every drive quick-stopped (no torque on
+//! the arm from the next period), the plant Inactive with a latched, named
+//! `PlantError::Hardware` fault, and never a torque beyond the limits.
+//!
+//! | fault                        | detected                                  |
+//! |------------------------------|-------------------------------------------|
+//! | TPDOs of a drive stop        | on the 3rd missed cycle (watchdog_cycles) |
+//! | TPDOs delayed past deadline  | on the 3rd cycle (late ones discarded)    |
+//! | EMCY                         | in the cycle it arrives                   |
+//! | drive heartbeat stops        | heartbeat_timeout_ms (150 cycles) after the last one |
+//! | encoder frozen               | ≥ frozen_encoder_cycles (200) unchanged, once the mean command over them is ≥ 15 % of the limit |
+//! | e-stop (Limited::estop)      | at once: drives quick-stopped before the next SYNC |
+
+mod can_common;
+
+use adaptune::control::Controller;
+use adaptune::plant::can::DriveFaults;
+use adaptune::plant::{Lifecycle, Plant, PlantError};
+use can_common::*;
+
+struct Outcome {
+    /// The cycle (1-based: the k-th read) whose read returned the fault.
+    fault_cycle: u64,
+    message: String,
+}
+
+/// Runs the controller loop until a read fails (or `max_cycles`), calling `at(k, rig)`
+/// before each read.
+fn run(rig: &mut Rig, max_cycles: u64, mut at: impl FnMut(u64, &mut Rig)) -> Option<Outcome> {
+    let s = scenario();
+    rig.plant.configure().expect("configure");
+    rig.plant.activate().expect("activate");
+    let (mut ctrl, _) = Controller::new(
+        s.arm.geometry,
+        s.gains,
+        s.algorithm,
+        s.rate_hz,
+        s.initial.theta_hat_kg,
+    )
+    .expect("controller");
+    for k in 0..max_cycles {
+        at(k, rig);
+        match rig.plant.read() {
+            Ok(m) => {
+                let out = ctrl
+                    .step(&m, &s.demand.at(k as f64 * s.dt_secs()))
+                    .expect("step");
+                if let Err(e) = rig.plant.write(&out.tau_nm) {
+                    return Some(Outcome {
+                        fault_cycle: k + 1,
+                        message: format!("write: {e}"),
+                    });
+                }
+            }
+            Err(PlantError::Hardware(message)) => {
+                return Some(Outcome {
+                    fault_cycle: k + 1,
+                    message,
+                });
+            }
+            Err(e) => {
+                return Some(Outcome {
+                    fault_cycle: k + 1,
+                    message: format!("other: {e}"),
+                });
+            }
+        }
+    }
+    None
+}
+
+/// The safe state: no drive enabled, the plant Inactive with the fault latched, the arm
+/// taking zero torque from the next period on, writes refused, peak torque within limits.
+fn assert_safe_state(rig: &mut Rig, expected: &str) {
+    assert_eq!(rig.plant.lifecycle(), Lifecycle::Inactive);
+    let latched = rig
+        .plant
+        .inner()
+        .fault()
+        .expect("fault latched")
+        .to_string();
+    assert!(latched.contains(expected), "{latched}");
+    rig.with_bench(|b| {
+        for j in 0..2 {
+            assert!(
+                !b.drive(j).expect("drive").enabled(),
+                "joint {j} still enabled"
+            );
+        }
+    });
+    let refused = rig.plant.write(&adaptune::model::VecN::<2>::new(1.0, 1.0));
+    assert!(
+        matches!(refused, Err(PlantError::Hardware(ref m)) if m.contains("faulted")),
+        "{refused:?}"
+    );
+    // Keep cycling: the arm gets no torque.
+    for _ in 0..5 {
+        let _ = rig.plant.read();
+        rig.with_bench(|b| assert_eq!(b.last_tau_nm, adaptune::model::VecN::<2>::zeros()));
+    }
+    let peak = rig.with_bench(|b| b.peak_tau_nm);
+    for j in 0..2 {
+        assert!(peak[j] <= limits().tau_max_nm[j] + 1e-9, "{peak:?}");
+        assert!(
+            peak[j] <= rig.settings.joints[j].max_tau_nm() + 1e-9,
+            "{peak:?}"
+        );
+    }
+}
+
+#[test]
+fn lost_tpdos_trip_the_watchdog_on_the_third_cycle() {
+    let mut rig = rig(Default::default());
+    let out = run(&mut rig, 2000, |k, rig| {
+        if k == 500 {
+            rig.with_bench(|b| {
+                b.drive_mut(1)
+                    .expect("drive")
+                    .faults_mut()
+                    .drop_tpdo_fraction = 1.0
+            });
+        }
+    })
+    .expect("a fault");
+    assert_eq!(out.fault_cycle, 503, "{}", out.message);
+    assert!(
+        out.message.starts_with("node 2: no TPDO for 3 cycles"),
+        "{}",
+        out.message
+    );
+    assert_eq!(rig.plant.inner().counters().tpdo_missed, 3);
+    assert_safe_state(&mut rig, "node 2: no TPDO for 3 cycles");
+}
+
+#[test]
+fn a_few_dropped_tpdos_are_tolerated_and_counted() {
+    let faults = DriveFaults {
+        drop_tpdo_fraction: 0.02,
+        ..Default::default()
+    };
+    let mut rig = rig([DriveFaults::default(), faults]);
+    let out = run(&mut rig, 1000, |_, _| {});
+    assert!(
+        out.is_none(),
+        "{}",
+        out.map(|o| o.message).unwrap_or_default()
+    );
+    let missed = rig.plant.inner().counters().tpdo_missed;
+    assert!((5..=40).contains(&missed), "{missed}");
+}
+
+#[test]
+fn delayed_tpdos_are_discarded_as_late_and_trip_the_watchdog() {
+    let mut rig = rig(Default::default());
+    let out = run(&mut rig, 2000, |k, rig| {
+        if k == 300 {
+            rig.with_bench(|b| b.drive_mut(0).expect("drive").faults_mut().delay_tpdo_ms = 2.0);
+        }
+    })
+    .expect("a fault");
+    assert_eq!(out.fault_cycle, 303, "{}", out.message);
+    assert!(
+        out.message.starts_with("node 1: no TPDO for 3 cycles"),
+        "{}",
+        out.message
+    );
+    assert!(rig.plant.inner().counters().tpdo_late >= 2);
+    assert_safe_state(&mut rig, "node 1: no TPDO");
+}
+
+#[test]
+fn an_emcy_quick_stops_every_drive_in_the_same_cycle() {
+    let faults = DriveFaults {
+        emcy_at_secs: Some(0.5),
+        ..Default::default()
+    };
+    let mut rig = rig([faults, DriveFaults::default()]);
+    let out = run(&mut rig, 2000, |_, _| {}).expect("a fault");
+    // SYNC number 500 is at t = 0.5 s; the EMCY comes with it.
+    assert_eq!(out.fault_cycle, 500, "{}", out.message);
+    assert!(
+        out.message
+            .starts_with("node 1: EMCY error code 0x4210 (temperature), error register 0x01"),
+        "{}",
+        out.message
+    );
+    assert_safe_state(&mut rig, "EMCY error code 0x4210");
+}
+
+#[test]
+fn a_lost_drive_heartbeat_faults_after_the_timeout() {
+    let faults = DriveFaults {
+        stop_heartbeat_at_secs: Some(0.5),
+        ..Default::default()
+    };
+    let mut rig = rig([DriveFaults::default(), faults]);
+    let out = run(&mut rig, 2000, |_, _| {}).expect("a fault");
+    // Last heartbeat at 450 ms (every 50 ms); 150 ms timeout; detected at 601.
+    assert_eq!(out.fault_cycle, 601, "{}", out.message);
+    assert!(
+        out.message
+            .starts_with("node 2: heartbeat lost: none for 151 ms (timeout 150 ms)"),
+        "{}",
+        out.message
+    );
+    assert_safe_state(&mut rig, "heartbeat lost");
+}
+
+#[test]
+fn the_drive_faults_when_the_master_goes_silent() {
+    // The drives consume the master's heartbeat (0x1016): stop cycling with the drives
+    // enabled and the drive's clock running, and they fault with EMCY 0x8130.
+    let mut rig = rig(Default::default());
+    assert!(run(&mut rig, 100, |_, _| {}).is_none());
+    let mut out = Vec::new();
+    rig.with_bench(|b| {
+        for ms in 100..400 {
+            b.set_now_ms(f64::from(ms));
+            b.poll(&mut out);
+        }
+        assert_eq!(
+            b.drive(0).expect("drive").state(),
+            adaptune::plant::can::pdo::Cia402State::Fault
+        );
+    });
+    let emcy: Vec<_> = out
+        .iter()
+        .filter(|f| (0x081..=0x0FF).contains(&f.id))
+        .collect();
+    assert_eq!(emcy.len(), 2, "{out:?}");
+    assert_eq!(emcy[0].data[..2], [0x30, 0x81]);
+}
+
+#[test]
+fn a_frozen_encoder_under_a_large_command_faults() {
+    let faults = DriveFaults {
+        freeze_encoder_at_secs: Some(0.5),
+        ..Default::default()
+    };
+    let mut rig = rig([faults, DriveFaults::default()]);
+    let out = run(&mut rig, 10_000, |_, _| {}).expect("a fault");
+    eprintln!("frozen: cycle {} {}", out.fault_cycle, out.message);
+    // Frozen from SYNC 500: it trips once the count has been unchanged for at least 200
+    // cycles and the mean command over them has reached 15 % of the limit.
+    assert!(
+        (700..=1000).contains(&out.fault_cycle),
+        "{}",
+        out.fault_cycle
+    );
+    assert!(
+        out.message
+            .starts_with("node 1: encoder frozen: position unchanged for"),
+        "{}",
+        out.message
+    );
+    assert_safe_state(&mut rig, "encoder frozen");
+}
+
+#[test]
+fn an_estop_quick_stops_every_drive_before_the_next_sync() {
+    let mut rig = rig(Default::default());
+    let out = run(&mut rig, 400, |k, rig| {
+        if k == 300 {
+            rig.plant.estop();
+            // The quick stop went by SDO: no drive is enabled any more, with no SYNC since.
+            let syncs = rig.with_bench(|b| {
+                assert!(
+                    !b.drive(0).expect("drive").enabled() && !b.drive(1).expect("drive").enabled()
+                );
+                b.syncs()
+            });
+            assert_eq!(syncs, 300);
+        }
+    });
+    // The loop's next write is refused by the latched e-stop.
+    let out = out.expect("the write after the e-stop is refused");
+    assert_eq!(out.fault_cycle, 301);
+    assert!(out.message.contains("e-stop"), "{}", out.message);
+    rig.with_bench(|b| assert_eq!(b.last_tau_nm, adaptune::model::VecN::<2>::zeros()));
+    assert_eq!(rig.plant.lifecycle(), Lifecycle::Inactive);
+}
+
+#[test]
+fn activating_again_clears_the_fault_and_resets_the_drive() {
+    let faults = DriveFaults {
+        emcy_at_secs: Some(0.1),
+        ..Default::default()
+    };
+    let mut rig = rig([faults, DriveFaults::default()]);
+    assert!(run(&mut rig, 500, |_, _| {}).is_some());
+    rig.plant.activate().expect("fault reset and enable");
+    assert!(rig.plant.inner().fault().is_none());
+    rig.with_bench(|b| assert!(b.drive(0).expect("drive").enabled()));
+    assert!(rig.plant.read().is_ok());
+}
