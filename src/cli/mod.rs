@@ -6,9 +6,11 @@
 mod progress;
 mod run;
 mod table;
+mod virtual_drive;
 
 pub use run::{RunOutcome, run_command, run_scenario, scenario_for};
 pub use table::format_report;
+pub use virtual_drive::{VirtualDriveArgs, virtual_drive_command};
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -25,6 +27,9 @@ pub struct Cli {
 pub enum Command {
     /// Run a scenario headless and print the paper's E_IAE table with extra metrics.
     Run(RunArgs),
+    /// Run virtual EPOS drives with the simulated arm on a SocketCAN interface (vcan0), to
+    /// rehearse the CAN plant without hardware.
+    VirtualDrive(VirtualDriveArgs),
 }
 
 /// Which algorithms `run` simulates.

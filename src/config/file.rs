@@ -50,6 +50,9 @@ pub struct ScenarioFile {
     pub disturbance: DisturbanceFile,
     #[serde(default)]
     pub initial: InitialFile,
+    /// `[can]`: the CANopen bus and drives of the real arm (see the README's CAN section).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub can: Option<crate::plant::can::CanFile>,
 }
 
 fn default_algorithm() -> Algorithm {
@@ -226,6 +229,7 @@ impl ScenarioFile {
                 qdot_deg_s: Some(deg(&s.initial.qdot_rad_s)),
                 theta_hat_kg: Some(s.initial.theta_hat_kg.iter().copied().collect()),
             },
+            can: None,
         }
     }
 }

@@ -81,3 +81,73 @@ impl Rig {
         f(&mut self.bench.lock().expect("CAN test rig"))
     }
 }
+
+/// What a closed-loop run saw.
+#[derive(Debug, Clone, Default)]
+pub struct LoopReport {
+    pub cycles: u64,
+    pub max_abs_e_rad: [f64; 2],
+    pub iae_q_rad: [f64; 2],
+    pub first_error: Option<String>,
+}
+
+/// The paper's controller on `plant` for `cycles`, paced at the SYNC period with absolute
+/// deadlines (needed with a wall-clock bench: drive heartbeats come in real time while the
+/// master counts cycles). Stops at the first error.
+pub fn paced_loop(plant: &mut impl adaptune::plant::Plant<2>, cycles: u64) -> LoopReport {
+    use adaptune::control::Controller;
+    let s = scenario();
+    let (mut ctrl, _) = Controller::new(
+        s.arm.geometry,
+        s.gains,
+        s.algorithm,
+        s.rate_hz,
+        s.initial.theta_hat_kg,
+    )
+    .expect("controller");
+    let period = std::time::Duration::from_secs_f64(s.dt_secs());
+    let mut next = std::time::Instant::now();
+    let mut report = LoopReport::default();
+    for k in 0..cycles {
+        next += period;
+        let m = match plant.read() {
+            Ok(m) => m,
+            Err(e) => {
+                report.first_error = Some(format!("read at cycle {k}: {e}"));
+                break;
+            }
+        };
+        let d = s.demand.at(k as f64 * s.dt_secs());
+        let out = ctrl.step(&m, &d).expect("controller step");
+        if let Err(e) = plant.write(&out.tau_nm) {
+            report.first_error = Some(format!("write at cycle {k}: {e}"));
+            break;
+        }
+        for i in 0..2 {
+            let e = (d.q_rad[i] - m.q_rad[i]).abs();
+            report.max_abs_e_rad[i] = report.max_abs_e_rad[i].max(e);
+            report.iae_q_rad[i] += e / cycles as f64;
+        }
+        report.cycles = k + 1;
+        let now = std::time::Instant::now();
+        if next > now {
+            std::thread::sleep(next - now);
+        } else {
+            // Overrun: do not try to catch up.
+            next = now;
+        }
+    }
+    report
+}
+
+/// Polls `cond` every millisecond for up to `timeout` (for threaded benches only).
+pub fn wait_until(timeout: std::time::Duration, mut cond: impl FnMut() -> bool) -> bool {
+    let end = std::time::Instant::now() + timeout;
+    while std::time::Instant::now() < end {
+        if cond() {
+            return true;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    cond()
+}

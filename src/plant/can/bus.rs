@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum BusError {
     #[error(
-        "CAN interface {iface}: {action} failed: {message}; check that the interface exists and is up (ip link set {iface} up type can bitrate 1000000)"
+        "CAN interface {iface}: {action} failed: {message}; check that the interface exists and is up (a real one: ip link set {iface} up type can bitrate 1000000; a virtual one: ip link add dev {iface} type vcan && ip link set up {iface})"
     )]
     Io {
         iface: String,

@@ -124,3 +124,47 @@ fn commands_follow_the_profile_and_never_exceed_the_limit() {
         );
     }
 }
+
+const SCENARIO_WITH_CAN: &str = r#"
+[can.bus]
+interface = "vcan0"
+
+[[can.joints]]
+node_id = 1
+profile = "epos2"
+gear_ratio = 160.0
+torque_constant_nm_per_a = 0.0302
+max_current_a = 10.0
+
+[[can.joints]]
+node_id = 2
+profile = "epos4"
+gear_ratio = 160.0
+direction = -1
+zero_offset_deg = 10.0
+torque_constant_nm_per_a = 0.0302
+rated_torque_nm = 0.128
+max_current_a = 10.0
+"#;
+
+#[test]
+fn a_scenario_file_carries_a_can_section() {
+    let file = crate::config::parse_file(SCENARIO_WITH_CAN, "test").unwrap();
+    let can = file.can.as_ref().unwrap().validate::<2>().unwrap();
+    assert_eq!(can.bus.interface, "vcan0");
+    assert_eq!(can.joints[0].counts_per_rev, 2048);
+    assert_eq!(can.joints[1].direction, -1.0);
+    // The rest of the scenario is unaffected.
+    assert!(file.validate::<2>("test").is_ok());
+    let e = crate::config::parse_file("[can.bus]\nbitrate = 5\n", "t").unwrap_err();
+    assert_eq!(e.field(), Some("can.bus.bitrate"), "{e}");
+    assert!(e.to_string().contains("bitrate"), "{e}");
+}
+
+#[test]
+fn the_shipped_vcan_preset_is_the_example() {
+    let text = include_str!("../../../assets/can/bert2-vcan.toml");
+    let file = crate::config::parse_file(text, "bert2-vcan.toml").unwrap();
+    let from_file = file.can.unwrap().validate::<2>().unwrap();
+    assert_eq!(from_file, example_bert2("vcan0").validate::<2>().unwrap());
+}

@@ -177,6 +177,11 @@ impl<const N: usize> BenchThread<N> {
         &self.bench
     }
 
+    /// Whether the thread has ended (on a bus error, or after [`Self::stop`]).
+    pub fn is_finished(&self) -> bool {
+        self.handle.as_ref().is_none_or(|h| h.is_finished())
+    }
+
     /// Asks the thread to stop and waits for it; returns its bus error, if any.
     pub fn stop(mut self) -> Result<(), BusError> {
         self.stop.store(true, Ordering::Relaxed);

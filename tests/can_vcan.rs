@@ -1,0 +1,127 @@
+//! CanPlant over a real SocketCAN interface through `socketcan::CanSocket`. Needs a kernel
+//! with CAN: run `tests/vcan/run-vm.sh`, which boots a small VM, creates `vcan0` and runs
+//! this binary with `ADAPTUNE_CAN_IFACE=vcan0`. Without the variable (this host has no
+//! AF_CAN) every test returns early and says it was skipped.
+//!
+//! `ADAPTUNE_CAN_DRIVES=external` means `adaptune virtual-drive` is already answering on
+//! the interface (the VM script runs it as a separate process); otherwise the test runs
+//! the virtual bench on a thread over its own socket.
+
+mod can_common;
+
+use adaptune::plant::can::settings::{CanSettings, example_bert2};
+use adaptune::plant::can::{
+    CanPlant, DriveFaults, SocketCanBus, VirtualBench, VirtualDrive, spawn_bench,
+};
+use adaptune::plant::{Limited, Plant};
+use adaptune::sim::SimArm;
+use can_common::*;
+use std::time::Duration;
+
+fn iface() -> Option<String> {
+    match std::env::var("ADAPTUNE_CAN_IFACE") {
+        Ok(i) if !i.is_empty() => Some(i),
+        _ => {
+            eprintln!(
+                "skipped: set ADAPTUNE_CAN_IFACE=vcan0 on a kernel with CAN (tests/vcan/run-vm.sh does)"
+            );
+            None
+        }
+    }
+}
+
+fn external_drives() -> bool {
+    std::env::var("ADAPTUNE_CAN_DRIVES").as_deref() == Ok("external")
+}
+
+/// Lenient timing: the VM is emulated (TCG), far slower than a real-time host.
+fn vm_settings(iface: &str) -> CanSettings<2> {
+    let mut file = example_bert2(iface);
+    file.bus.tpdo_deadline_ms = 1.0;
+    file.bus.watchdog_cycles = 50;
+    file.bus.heartbeat_timeout_ms = 1000;
+    file.bus.sdo_timeout_ms = 500.0;
+    file.validate::<2>().expect("settings")
+}
+
+#[test]
+fn can_plant_runs_the_closed_loop_over_socketcan() {
+    let Some(iface) = iface() else { return };
+    let settings = vm_settings(&iface);
+    let period = settings.bus.sync_period_secs;
+    let thread = if external_drives() {
+        None
+    } else {
+        let drives = (0..2)
+            .map(|j| {
+                (
+                    j,
+                    VirtualDrive::new(settings.joints[j], period, DriveFaults::default(), 1),
+                )
+            })
+            .collect();
+        let bench = VirtualBench::new(SimArm::from_scenario(&scenario()), drives, period);
+        let bus = SocketCanBus::open(&iface).expect("bench socket");
+        Some(spawn_bench(bench, Box::new(bus), 0.0).expect("bench thread"))
+    };
+    let bus = SocketCanBus::open(&iface).expect("master socket");
+    let mut plant = Limited::new(CanPlant::new(Box::new(bus), settings), limits());
+    plant.configure().expect("bring-up over SocketCAN");
+    plant.activate().expect("enable over SocketCAN");
+    let report = paced_loop(&mut plant, 2000);
+    let c = plant.inner().counters();
+    eprintln!("SocketCAN run: {report:?}\n{c:?}");
+    assert_eq!(report.first_error, None, "{report:?}");
+    assert!(report.max_abs_e_rad.iter().all(|e| *e < 0.1), "{report:?}");
+    assert!(c.heartbeats > 0, "{c:?}");
+    // E-stop: every drive quick-stopped.
+    plant.estop();
+    if let Some(t) = &thread {
+        let stopped = wait_until(Duration::from_secs(2), || {
+            let b = t.bench().lock().expect("bench");
+            !b.drive(0).expect("drive").enabled() && !b.drive(1).expect("drive").enabled()
+        });
+        assert!(stopped, "the e-stop did not reach the drives");
+    }
+    assert!(plant.write(&adaptune::model::VecN::<2>::zeros()).is_err());
+    if let Some(t) = thread {
+        t.stop().expect("bench thread");
+    }
+}
+
+#[test]
+fn bring_up_fails_clearly_when_a_node_is_missing_on_socketcan() {
+    let Some(iface) = iface() else { return };
+    let mut file = example_bert2(&iface);
+    file.joints[1].node_id = 9; // nobody answers for node 9
+    file.bus.boot_timeout_ms = 300.0;
+    let settings = file.validate::<2>().expect("settings");
+    let bus = SocketCanBus::open(&iface).expect("master socket");
+    let thread = if external_drives() {
+        None
+    } else {
+        let s = vm_settings(&iface);
+        let drive = VirtualDrive::new(s.joints[0], 1e-3, DriveFaults::default(), 1);
+        let bench = VirtualBench::new(SimArm::from_scenario(&scenario()), vec![(0, drive)], 1e-3);
+        Some(
+            spawn_bench(
+                bench,
+                Box::new(SocketCanBus::open(&iface).expect("socket")),
+                0.0,
+            )
+            .expect("thread"),
+        )
+    };
+    let mut plant = CanPlant::new(Box::new(bus), settings);
+    let e = plant
+        .configure()
+        .expect_err("node 9 is missing")
+        .to_string();
+    assert!(
+        e.starts_with("node 9: no boot-up message (COB-ID 0x709)"),
+        "{e}"
+    );
+    if let Some(t) = thread {
+        t.stop().expect("bench thread");
+    }
+}
