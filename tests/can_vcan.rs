@@ -74,7 +74,7 @@ fn can_plant_runs_the_closed_loop_over_socketcan() {
     assert_eq!(report.first_error, None, "{report:?}");
     assert!(report.max_abs_e_rad.iter().all(|e| *e < 0.1), "{report:?}");
     assert!(c.heartbeats > 0, "{c:?}");
-    // E-stop: every drive quick-stopped.
+    // E-stop: every drive quick-stopped, writes refused; then cleared and re-enabled.
     plant.estop();
     if let Some(t) = &thread {
         let stopped = wait_until(Duration::from_secs(2), || {
@@ -84,7 +84,30 @@ fn can_plant_runs_the_closed_loop_over_socketcan() {
         assert!(stopped, "the e-stop did not reach the drives");
     }
     assert!(plant.write(&adaptune::model::VecN::<2>::zeros()).is_err());
+    plant.clear_estop();
+    plant.activate().expect("enable again after the e-stop");
+    let report = paced_loop(&mut plant, 200);
+    assert_eq!(report.first_error, None, "{report:?}");
+    // A drive that stops answering trips the watchdog, over the real socket too.
     if let Some(t) = thread {
+        t.bench()
+            .lock()
+            .expect("bench")
+            .drive_mut(1)
+            .expect("drive")
+            .faults_mut()
+            .drop_tpdo_fraction = 1.0;
+        let report = paced_loop(&mut plant, 500);
+        let e = report.first_error.clone().expect("a watchdog fault");
+        assert!(e.contains("node 2: no TPDO for 50 cycles"), "{e}");
+        let stopped = wait_until(Duration::from_secs(2), || {
+            let b = t.bench().lock().expect("bench");
+            !b.drive(0).expect("drive").enabled() && !b.drive(1).expect("drive").enabled()
+        });
+        assert!(
+            stopped,
+            "the watchdog's quick stop did not reach the drives"
+        );
         t.stop().expect("bench thread");
     }
 }

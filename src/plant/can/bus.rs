@@ -104,6 +104,30 @@ impl SocketCanBus {
         }
     }
 
+    /// Waits until a frame can be read or `timeout` passes, with nanosecond resolution:
+    /// `ppoll`, because `poll`'s millisecond timeout (what `read_frame_timeout` uses)
+    /// truncates a 0.8 ms TPDO deadline to 0, and `SO_RCVTIMEO` rounds to jiffies.
+    fn wait_readable(&self, timeout: Duration) -> std::io::Result<bool> {
+        use std::os::fd::AsRawFd;
+        let mut pfd = libc::pollfd {
+            fd: self.socket.as_raw_fd(),
+            events: libc::POLLIN,
+            revents: 0,
+        };
+        let ts = libc::timespec {
+            tv_sec: libc::time_t::try_from(timeout.as_secs()).unwrap_or(libc::time_t::MAX),
+            tv_nsec: libc::c_long::from(timeout.subsec_nanos() as i32),
+        };
+        // SAFETY: `pfd` and `ts` live across the call, nfds = 1 matches the one pollfd,
+        // and a null signal mask leaves the mask unchanged.
+        let r = unsafe { libc::ppoll(&mut pfd, 1, &ts, std::ptr::null()) };
+        if r < 0 {
+            Err(std::io::Error::last_os_error())
+        } else {
+            Ok(r > 0)
+        }
+    }
+
     /// Maps an error frame: bus-off and error-passive are errors; the rest are counted.
     fn error_frame(&mut self, frame: socketcan::CanErrorFrame) -> Result<(), BusError> {
         use socketcan::ErrorCause;
@@ -157,15 +181,20 @@ impl CanBus for SocketCanBus {
         let deadline = Instant::now() + timeout;
         loop {
             let remaining = deadline.saturating_duration_since(Instant::now());
-            let got = match self.socket.read_frame_timeout(remaining) {
+            match self.wait_readable(remaining) {
+                Ok(true) => {}
+                Ok(false) => return Ok(None),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(self.io_error("wait for a frame", e)),
+            }
+            let got = match self.socket.read_frame() {
                 Ok(f) => f,
                 Err(e)
-                    if e.kind() == std::io::ErrorKind::TimedOut
-                        || e.kind() == std::io::ErrorKind::WouldBlock =>
+                    if e.kind() == std::io::ErrorKind::WouldBlock
+                        || e.kind() == std::io::ErrorKind::Interrupted =>
                 {
-                    return Ok(None);
+                    continue;
                 }
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
                 Err(e) => return Err(self.io_error("receive", e)),
             };
             match got {

@@ -244,7 +244,15 @@ impl<const N: usize> Cycle<N> {
         }
         self.fresh = [None; N];
         bus.send(&encode_sync(None))?;
-        let deadline = Instant::now() + Duration::from_secs_f64(self.bus.tpdo_deadline_secs);
+        // Until every drive has sent its first TPDO (just after bring-up), wait up to the
+        // SDO timeout rather than the cycle deadline: the first one may come late.
+        let first = self.feedback.iter().any(|fb| fb.position_counts.is_none());
+        let wait_secs = if first {
+            self.bus.tpdo_deadline_secs.max(self.bus.sdo_timeout_secs)
+        } else {
+            self.bus.tpdo_deadline_secs
+        };
+        let deadline = Instant::now() + Duration::from_secs_f64(wait_secs);
         while self.fresh.iter().any(Option::is_none) {
             let remaining = deadline.saturating_duration_since(Instant::now());
             match bus.recv_timeout(remaining)? {

@@ -1,0 +1,147 @@
+#!/usr/bin/env bash
+# Runs the SocketCAN tests (tests/can_vcan.rs) for real, on vcan0, inside a small QEMU
+# VM: this host's kernel has no AF_CAN. Follows docs in /work/shared/notes/vcan-vm.md:
+# QEMU TCG, Debian's 6.1 kernel with its CAN modules (apt-get download, not installed),
+# a busybox initramfs, and isa-debug-exit for the result.
+#
+# Inside the VM, /init loads can-dev, vcan, can, can-raw, creates vcan0 and runs the
+# test binary twice: once with the virtual drives on a thread in the test (over their
+# own socket), once against `adaptune virtual-drive --iface vcan0` running as a separate
+# process. Exit status: 0 when both passed, non-zero otherwise.
+#
+# Downloads and the extracted kernel are cached under target/vcan-cache.
+# Usage: tests/vcan/run-vm.sh            (from the repository root or anywhere)
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+CACHE="$ROOT/target/vcan-cache"
+WORK="$CACHE/work"
+mkdir -p "$CACHE"
+log() { printf 'run-vm: %s\n' "$*" >&2; }
+
+# --- 1. Host packages -------------------------------------------------------------
+need=()
+for pkg in qemu-system-x86 busybox-static cpio xz-utils; do
+  dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
+done
+if ((${#need[@]})); then
+  log "installing ${need[*]}"
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
+fi
+
+# --- 2. Kernel and CAN modules (what linux-image-amd64 points to) --------------------
+KPKG=$(apt-cache depends linux-image-amd64 | awk '/Depends: linux-image-[0-9]/ {print $2; exit}')
+[[ -n "$KPKG" ]] || { log "cannot resolve linux-image-amd64"; exit 2; }
+KDIR="$CACHE/$KPKG"
+if [[ ! -f "$KDIR/ready" ]]; then
+  log "downloading $KPKG"
+  rm -rf "$KDIR" && mkdir -p "$KDIR"
+  (cd "$KDIR" && apt-get download -qq -o APT::Sandbox::User=root "$KPKG")
+  dpkg-deb -x "$KDIR"/*.deb "$KDIR/root"
+  cp "$KDIR"/root/boot/vmlinuz-* "$KDIR/vmlinuz"
+  mkdir -p "$KDIR/modules"
+  for m in drivers/net/can/dev/can-dev.ko drivers/net/can/vcan.ko net/can/can.ko net/can/can-raw.ko; do
+    found=$(find "$KDIR"/root/lib/modules/*/kernel -path "*/$m" | head -n1)
+    [[ -n "$found" ]] || { log "module $m not in $KPKG"; exit 2; }
+    cp "$found" "$KDIR/modules/"
+  done
+  # The kernel has CONFIG_PVH=y: QEMU boots the uncompressed vmlinux directly, which
+  # saves ~4 s of decompression under TCG. Find the compressed payload in vmlinuz.
+  python3 - "$KDIR/vmlinuz" "$KDIR/vmlinux" <<'PY' || log "no vmlinux extracted; booting vmlinuz"
+import lzma, sys, zlib
+data = open(sys.argv[1], "rb").read()
+for magic, make in ((b"\xfd7zXZ\x00", lambda: lzma.LZMADecompressor()),
+                    (b"\x1f\x8b\x08", lambda: zlib.decompressobj(16 + zlib.MAX_WBITS))):
+    start = 0
+    while (i := data.find(magic, start)) >= 0:
+        start = i + 1
+        try:
+            out = make().decompress(data[i:])
+        except Exception:
+            continue
+        if out[:4] == b"\x7fELF":
+            open(sys.argv[2], "wb").write(out)
+            sys.exit(0)
+sys.exit(1)
+PY
+  rm -rf "$KDIR/root" "$KDIR"/*.deb
+  touch "$KDIR/ready"
+fi
+KERNEL="$KDIR/vmlinuz"
+[[ -f "$KDIR/vmlinux" ]] && KERNEL="$KDIR/vmlinux"
+
+# --- 3. The test binary and the adaptune binary ------------------------------------
+log "building the can_vcan test binary and adaptune"
+TEST_BIN=$(cd "$ROOT" && cargo test --release --no-run --message-format=json --test can_vcan 2>/dev/null |
+  python3 -c 'import json,sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if m.get("reason") == "compiler-artifact" and m.get("executable") and "can_vcan" in m["target"]["name"]:
+        print(m["executable"])')
+[[ -x "$TEST_BIN" ]] || { log "no can_vcan executable"; exit 2; }
+(cd "$ROOT" && cargo build --release --bin adaptune -q)
+ADAPTUNE_BIN="$ROOT/target/release/adaptune"
+
+# --- 4. The initramfs --------------------------------------------------------------
+rm -rf "$WORK" && mkdir -p "$WORK/root"/{bin,sbin,proc,sys,dev,tmp,lib/can,etc}
+R="$WORK/root"
+cp /bin/busybox "$R/bin/busybox"
+for applet in $("$R/bin/busybox" --list); do
+  [[ "$applet" == busybox ]] && continue
+  ln -sf busybox "$R/bin/$applet"
+done
+cp "$KDIR"/modules/*.ko "$R/lib/can/"
+strip --strip-debug -o "$R/bin/can_vcan" "$TEST_BIN"
+strip --strip-debug -o "$R/bin/adaptune" "$ADAPTUNE_BIN"
+for bin in "$TEST_BIN" "$ADAPTUNE_BIN"; do
+  for lib in $(ldd "$bin" | grep -o '/[^ ]*'); do
+    cp --parents -L "$lib" "$R/"
+  done
+done
+cat >"$R/init" <<'INIT'
+#!/bin/sh
+export PATH=/bin HOME=/ TMPDIR=/tmp RUST_BACKTRACE=1
+mount -t proc proc /proc
+mount -t sysfs sys /sys
+mount -t devtmpfs dev /dev
+report() {
+  # isa-debug-exit on port 0xf4: QEMU exits with (value << 1) | 1.
+  printf "\\$(printf '%03o' "$1")" | dd of=/dev/port bs=1 seek=244 count=1 2>/dev/null
+  poweroff -f
+}
+for m in can-dev vcan can can-raw; do
+  insmod /lib/can/$m.ko || { echo "VM: insmod $m failed"; report 1; }
+done
+ip link add dev vcan0 type vcan && ip link set up vcan0 || { echo "VM: no vcan0"; report 1; }
+echo "VM: vcan0 up; running the SocketCAN tests with in-process drives"
+ADAPTUNE_CAN_IFACE=vcan0 /bin/can_vcan --test-threads=1 --nocapture
+r1=$?
+echo "VM: running them against adaptune virtual-drive as a separate process"
+/bin/adaptune virtual-drive --iface vcan0 &
+drive_pid=$!
+sleep 1
+ADAPTUNE_CAN_IFACE=vcan0 ADAPTUNE_CAN_DRIVES=external /bin/can_vcan --test-threads=1 --nocapture
+r2=$?
+kill $drive_pid 2>/dev/null
+echo "VM: in-process drives: exit $r1; external virtual-drive: exit $r2"
+if [ "$r1" = 0 ] && [ "$r2" = 0 ]; then report 0; else report 1; fi
+INIT
+chmod +x "$R/init"
+(cd "$R" && find . | cpio -o -H newc --quiet | gzip -1 >"$WORK/initramfs.cpio.gz")
+
+# --- 5. Boot ----------------------------------------------------------------------
+log "booting $(basename "$KERNEL") under TCG"
+set +e
+timeout 300 qemu-system-x86_64 -accel tcg -M q35 -m 512 -smp 1 -nodefaults -display none -monitor none \
+  -serial stdio -no-reboot -device isa-debug-exit,iobase=0xf4,iosize=0x04 \
+  -kernel "$KERNEL" -initrd "$WORK/initramfs.cpio.gz" -append 'console=ttyS0 quiet panic=-1'
+status=$?
+set -e
+# Only the agreed pass code counts: 0 written → exit 1. A panic or timeout is a failure.
+if [[ $status -eq 1 ]]; then
+  log "PASS: SocketCAN tests passed on vcan0"
+  exit 0
+fi
+log "FAIL: QEMU exit status $status (1 = pass, 3 = tests failed, 0 = kernel panic, 124 = timeout)"
+exit 1
