@@ -294,3 +294,61 @@ fn activating_again_clears_the_fault_and_resets_the_drive() {
     rig.with_bench(|b| assert!(b.drive(0).expect("drive").enabled()));
     assert!(rig.plant.read().is_ok());
 }
+
+/// An endpoint whose controller goes bus-off once `fail_at_sync` SYNCs were sent.
+struct BusOffAfter {
+    inner: adaptune::plant::can::MemoryEndpoint,
+    syncs: u64,
+    fail_at_sync: u64,
+}
+
+impl adaptune::plant::can::CanBus for BusOffAfter {
+    fn send(
+        &mut self,
+        f: &adaptune::plant::can::CanFrame,
+    ) -> Result<(), adaptune::plant::can::BusError> {
+        if f.id == 0x080 {
+            self.syncs += 1;
+        }
+        self.inner.send(f)
+    }
+    fn recv_timeout(
+        &mut self,
+        t: std::time::Duration,
+    ) -> Result<Option<adaptune::plant::can::CanFrame>, adaptune::plant::can::BusError> {
+        if self.syncs >= self.fail_at_sync {
+            return Err(adaptune::plant::can::BusError::BusOff {
+                iface: "can0".into(),
+            });
+        }
+        self.inner.recv_timeout(t)
+    }
+    fn describe(&self) -> String {
+        "bus-off test endpoint".into()
+    }
+}
+
+#[test]
+fn a_bus_off_controller_quick_stops_and_latches_a_fault() {
+    let mut rig = rig(Default::default());
+    let bus = BusOffAfter {
+        inner: rig.bus.endpoint("master-bus-off"),
+        syncs: 0,
+        fail_at_sync: 200,
+    };
+    rig.plant = adaptune::plant::Limited::new(
+        adaptune::plant::can::CanPlant::new(Box::new(bus), rig.settings.clone()),
+        limits(),
+    );
+    let out = run(&mut rig, 1000, |_, _| {}).expect("a fault");
+    assert_eq!(out.fault_cycle, 200, "{}", out.message);
+    assert!(
+        out.message
+            .starts_with("CAN interface can0: the controller is bus-off"),
+        "{}",
+        out.message
+    );
+    assert_eq!(rig.plant.lifecycle(), Lifecycle::Inactive);
+    // The quick stop still went out on the (sending) bus.
+    rig.with_bench(|b| assert!(!b.drive(0).expect("drive").enabled()));
+}

@@ -130,32 +130,38 @@ impl SocketCanBus {
 
     /// Maps an error frame: bus-off and error-passive are errors; the rest are counted.
     fn error_frame(&mut self, frame: socketcan::CanErrorFrame) -> Result<(), BusError> {
-        use socketcan::ErrorCause;
-        use socketcan::errors::ControllerProblems;
-        let error = frame.into_error();
-        for cause in error.causes() {
-            match cause {
-                ErrorCause::BusOff => {
-                    return Err(BusError::BusOff {
-                        iface: self.iface.clone(),
-                    });
-                }
-                ErrorCause::Controller(p)
-                    if p.intersects(
-                        ControllerProblems::RX_PASSIVE | ControllerProblems::TX_PASSIVE,
-                    ) =>
-                {
-                    return Err(BusError::ErrorPassive {
-                        iface: self.iface.clone(),
-                        detail: cause.to_string(),
-                    });
-                }
-                _ => {}
-            }
-        }
+        error_frame_to_result(&self.iface, frame)?;
         self.counters.error_frames += 1;
         Ok(())
     }
+}
+
+/// Bus-off and error-passive (RX or TX) are errors; other error frames are not.
+pub fn error_frame_to_result(iface: &str, frame: socketcan::CanErrorFrame) -> Result<(), BusError> {
+    use socketcan::ErrorCause;
+    use socketcan::errors::ControllerProblems;
+    let error = frame.into_error();
+    for cause in error.causes() {
+        match cause {
+            ErrorCause::BusOff => {
+                return Err(BusError::BusOff {
+                    iface: iface.to_string(),
+                });
+            }
+            ErrorCause::Controller(p)
+                if p.intersects(
+                    ControllerProblems::RX_PASSIVE | ControllerProblems::TX_PASSIVE,
+                ) =>
+            {
+                return Err(BusError::ErrorPassive {
+                    iface: iface.to_string(),
+                    detail: cause.to_string(),
+                });
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 impl CanBus for SocketCanBus {
@@ -218,5 +224,43 @@ impl CanBus for SocketCanBus {
 
     fn describe(&self) -> String {
         format!("SocketCAN {}", self.iface)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use socketcan::CanErrorFrame;
+
+    // Error-frame class bits and controller bytes from linux/can/error.h.
+    const CAN_ERR_CRTL: u32 = 0x0000_0004;
+    const CAN_ERR_BUSOFF: u32 = 0x0000_0040;
+    const CAN_ERR_LOSTARB: u32 = 0x0000_0002;
+    const CAN_ERR_CRTL_RX_WARNING: u8 = 0x04;
+    const CAN_ERR_CRTL_TX_PASSIVE: u8 = 0x20;
+
+    #[test]
+    fn bus_off_and_error_passive_are_errors_other_error_frames_are_not() {
+        let bus_off = CanErrorFrame::new_error(CAN_ERR_BUSOFF, &[]).unwrap();
+        let e = error_frame_to_result("can0", bus_off).unwrap_err();
+        assert_eq!(
+            e,
+            BusError::BusOff {
+                iface: "can0".into()
+            }
+        );
+        assert!(e.to_string().contains("bus-off"), "{e}");
+
+        let passive =
+            CanErrorFrame::new_error(CAN_ERR_CRTL, &[0, CAN_ERR_CRTL_TX_PASSIVE]).unwrap();
+        let e = error_frame_to_result("can0", passive).unwrap_err();
+        assert!(matches!(e, BusError::ErrorPassive { .. }), "{e}");
+        assert!(e.to_string().contains("error-passive"), "{e}");
+
+        let warning =
+            CanErrorFrame::new_error(CAN_ERR_CRTL, &[0, CAN_ERR_CRTL_RX_WARNING]).unwrap();
+        assert_eq!(error_frame_to_result("can0", warning), Ok(()));
+        let lost = CanErrorFrame::new_error(CAN_ERR_LOSTARB, &[3]).unwrap();
+        assert_eq!(error_frame_to_result("can0", lost), Ok(()));
     }
 }
