@@ -492,3 +492,7 @@ impl VirtualDrive {
         }
     }
 }
+
+#[cfg(test)]
+#[path = "virtual_drive_tests.rs"]
+mod tests;
