@@ -5,8 +5,9 @@
 
 mod can_common;
 
-use adaptune::control::Controller;
+use adaptune::control::{Algorithm, Controller, Gains};
 use adaptune::plant::Plant;
+use adaptune::scenario::sr_demand;
 use adaptune::sim::Simulation;
 use can_common::*;
 
@@ -42,13 +43,18 @@ fn pure_run() -> Run {
 
 fn can_run() -> (Run, adaptune::plant::can::CanCounters) {
     let s = scenario();
+    // The same experiment as the pure run: the paper's law, Table 2, the SR demand.
+    assert_eq!(s.gains, Gains::default());
+    assert_eq!(s.algorithm, Algorithm::Novel);
+    let demand = sr_demand();
+    assert_eq!(s.demand, demand);
     let mut rig = rig(Default::default());
     rig.plant.configure().expect("CAN end-to-end run");
     rig.plant.activate().expect("CAN end-to-end run");
     let (mut ctrl, _) = Controller::new(
         s.arm.geometry,
-        s.gains,
-        s.algorithm,
+        Gains::default(),
+        Algorithm::Novel,
         s.rate_hz,
         s.initial.theta_hat_kg,
     )
@@ -62,7 +68,7 @@ fn can_run() -> (Run, adaptune::plant::can::CanCounters) {
     let dt = s.dt_secs();
     for k in 0..s.sample_count() {
         let m = rig.plant.read().expect("CAN end-to-end run");
-        let d = s.demand.at(k as f64 * dt);
+        let d = demand.at(k as f64 * dt);
         let out = ctrl.step(&m, &d).expect("CAN end-to-end run");
         rig.plant.write(&out.tau_nm).expect("CAN end-to-end run");
         // The true arm (not the quantised measurement) at this sample.

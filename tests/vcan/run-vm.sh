@@ -74,11 +74,7 @@ KERNEL="$KDIR/vmlinuz"
 # --- 3. The test binary and the adaptune binary ------------------------------------
 log "building the can_vcan test binary and adaptune"
 TEST_BIN=$(cd "$ROOT" && cargo test --release --no-run --message-format=json --test can_vcan 2>/dev/null |
-  python3 -c 'import json,sys
-for line in sys.stdin:
-    m = json.loads(line)
-    if m.get("reason") == "compiler-artifact" and m.get("executable") and "can_vcan" in m["target"]["name"]:
-        print(m["executable"])')
+  grep -o '"executable":"[^"]*can_vcan-[^"]*"' | tail -n1 | sed 's/^"executable":"//; s/"$//')
 [[ -x "$TEST_BIN" ]] || { log "no can_vcan executable"; exit 2; }
 (cd "$ROOT" && cargo build --release --bin adaptune -q)
 ADAPTUNE_BIN="$ROOT/target/release/adaptune"
