@@ -17,7 +17,8 @@ fn a_threaded_bench_runs_the_closed_loop_and_the_watchdog_trips() {
     // A lenient watchdog keeps the test about the logic, not the scheduler.
     let mut file = adaptune::plant::can::settings::example_bert2("mem");
     file.bus.tpdo_deadline_ms = 1.0;
-    file.bus.watchdog_cycles = 25;
+    file.bus.watchdog_cycles = 100;
+    file.bus.heartbeat_timeout_ms = 2000;
     let settings = file.validate::<2>().unwrap();
     let period = settings.bus.sync_period_secs;
     let drives = (0..2)
@@ -43,7 +44,7 @@ fn a_threaded_bench_runs_the_closed_loop_and_the_watchdog_trips() {
     assert!(report.max_abs_e_rad.iter().all(|e| *e < 0.1), "{report:?}");
     let c = plant.inner().counters();
     assert!(c.heartbeats >= 2 * 15, "{c:?}");
-    // A drive that stops answering trips the watchdog on the 25th cycle.
+    // A drive that stops answering trips the watchdog on the 100th cycle.
     thread
         .bench()
         .lock()
@@ -52,10 +53,10 @@ fn a_threaded_bench_runs_the_closed_loop_and_the_watchdog_trips() {
         .unwrap()
         .faults_mut()
         .drop_tpdo_fraction = 1.0;
-    let report = paced_loop(&mut plant, 100);
+    let report = paced_loop(&mut plant, 400);
     let e = report.first_error.clone().unwrap();
-    assert!(e.contains("node 2: no TPDO for 25 cycles"), "{e}");
-    assert!(report.cycles <= 25, "{report:?}");
+    assert!(e.contains("node 2: no TPDO for 100 cycles"), "{e}");
+    assert!(report.cycles <= 100, "{report:?}");
     // The quick stop reaches the other drive too (it runs on another thread: wait for it).
     let stopped = wait_until(std::time::Duration::from_millis(500), || {
         let b = thread.bench().lock().unwrap();

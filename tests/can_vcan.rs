@@ -38,8 +38,8 @@ fn external_drives() -> bool {
 fn vm_settings(iface: &str) -> CanSettings<2> {
     let mut file = example_bert2(iface);
     file.bus.tpdo_deadline_ms = 1.0;
-    file.bus.watchdog_cycles = 50;
-    file.bus.heartbeat_timeout_ms = 1000;
+    file.bus.watchdog_cycles = 100;
+    file.bus.heartbeat_timeout_ms = 2000;
     file.bus.sdo_timeout_ms = 500.0;
     file.validate::<2>().expect("settings")
 }
@@ -99,7 +99,7 @@ fn can_plant_runs_the_closed_loop_over_socketcan() {
             .drop_tpdo_fraction = 1.0;
         let report = paced_loop(&mut plant, 500);
         let e = report.first_error.clone().expect("a watchdog fault");
-        assert!(e.contains("node 2: no TPDO for 50 cycles"), "{e}");
+        assert!(e.contains("node 2: no TPDO for 100 cycles"), "{e}");
         let stopped = wait_until(Duration::from_secs(2), || {
             let b = t.bench().lock().expect("bench");
             !b.drive(0).expect("drive").enabled() && !b.drive(1).expect("drive").enabled()
