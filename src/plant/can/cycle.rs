@@ -350,3 +350,64 @@ impl<const N: usize> Cycle<N> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::can::frame::NodeId;
+    use crate::plant::can::memory_bus::{MemoryBus, Responder};
+    use crate::plant::can::settings::example_bert2;
+
+    /// Answers each SYNC with TPDO1s whose counts grow by `counts_per_sync`.
+    struct Ramp {
+        nodes: [NodeId; 2],
+        counts: i32,
+        counts_per_sync: i32,
+    }
+
+    impl Responder for Ramp {
+        fn on_frame(&mut self, frame: &CanFrame, out: &mut Vec<CanFrame>) {
+            if frame.id == 0x080 {
+                self.counts += self.counts_per_sync;
+                for n in self.nodes {
+                    let t = TpdoFeedback {
+                        statusword: 0x0237,
+                        position_counts: self.counts,
+                        effort_actual: 0,
+                    };
+                    out.push(t.encode(n));
+                }
+                for n in self.nodes {
+                    out.push(NmtState::Operational.encode_heartbeat(n));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn velocity_is_the_filtered_difference_and_converges_to_the_slope() {
+        let s = example_bert2("mem").validate::<2>().unwrap();
+        let nodes = [s.joints[0].node, s.joints[1].node];
+        let bus = MemoryBus::new(16);
+        bus.attach(Ramp {
+            nodes,
+            counts: 1000,
+            counts_per_sync: 3,
+        });
+        let mut ep = bus.endpoint("master");
+        let mut cycle = Cycle::new(s.joints, s.bus.clone());
+        let first = cycle.run(&mut ep, true).unwrap();
+        assert_eq!(first.qdot_rad_s[0], 0.0, "the first sample gives q̇ = 0");
+        let slope = 3.0 * s.joints[0].rad_per_count() / s.bus.sync_period_secs;
+        let alpha = (-std::f64::consts::TAU * 100.0 * 1e-3f64).exp();
+        let second = cycle.run(&mut ep, true).unwrap();
+        assert!((second.qdot_rad_s[0] - (1.0 - alpha) * slope).abs() < 1e-12);
+        let mut last = second;
+        for _ in 0..50 {
+            last = cycle.run(&mut ep, true).unwrap();
+        }
+        assert!((last.qdot_rad_s[0] - slope).abs() < 1e-9 * slope.max(1.0));
+        assert_eq!(last.q_rad[1], s.joints[1].q_rad(1000 + 3 * 52));
+        assert_eq!(cycle.counters.tpdo_missed, 0);
+    }
+}

@@ -217,6 +217,9 @@ pub fn reset_and_await_boot(
     nodes: &[NodeId],
     settings: &BusSettings,
 ) -> Result<(), MasterError> {
+    if nodes.is_empty() {
+        return Ok(());
+    }
     // Frames queued from before the reset say nothing about the boot.
     while bus.recv_timeout(Duration::ZERO)?.is_some() {}
     for &node in nodes {
@@ -240,16 +243,10 @@ pub fn reset_and_await_boot(
     if all_booted.is_some() {
         return Ok(());
     }
-    let (i, &node) =
-        nodes
-            .iter()
-            .enumerate()
-            .find(|(i, _)| !booted[*i])
-            .ok_or(MasterError::NoBootUp {
-                node: nodes[0],
-                cob: 0x700,
-                timeout_ms: 0.0,
-            })?;
+    // Not all booted, so some node has not: `None` cannot happen, and would mean "all".
+    let Some((i, &node)) = nodes.iter().enumerate().find(|(i, _)| !booted[*i]) else {
+        return Ok(());
+    };
     Err(match other_state[i] {
         Some(state) => MasterError::WrongBootState { node, state },
         None => MasterError::NoBootUp {
