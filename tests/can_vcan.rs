@@ -30,8 +30,18 @@ fn iface() -> Option<String> {
     }
 }
 
+fn drives_mode() -> String {
+    std::env::var("ADAPTUNE_CAN_DRIVES").unwrap_or_default()
+}
+
 fn external_drives() -> bool {
-    std::env::var("ADAPTUNE_CAN_DRIVES").as_deref() == Ok("external")
+    drives_mode() == "external"
+}
+
+/// `ADAPTUNE_CAN_DRIVES=external-emcy`: the external drives were started with
+/// `--fault-node 2 --emcy-at-s 0.5`; only the EMCY test runs.
+fn emcy_drives() -> bool {
+    drives_mode() == "external-emcy"
 }
 
 /// Lenient timing: the VM is emulated (TCG), far slower than a real-time host.
@@ -47,6 +57,9 @@ fn vm_settings(iface: &str) -> CanSettings<2> {
 #[test]
 fn can_plant_runs_the_closed_loop_over_socketcan() {
     let Some(iface) = iface() else { return };
+    if emcy_drives() {
+        return;
+    }
     let settings = vm_settings(&iface);
     let period = settings.bus.sync_period_secs;
     let thread = if external_drives() {
@@ -115,6 +128,9 @@ fn can_plant_runs_the_closed_loop_over_socketcan() {
 #[test]
 fn bring_up_fails_clearly_when_a_node_is_missing_on_socketcan() {
     let Some(iface) = iface() else { return };
+    if emcy_drives() {
+        return;
+    }
     let mut file = example_bert2(&iface);
     file.joints[1].node_id = 9; // nobody answers for node 9
     file.bus.boot_timeout_ms = 300.0;
@@ -147,4 +163,30 @@ fn bring_up_fails_clearly_when_a_node_is_missing_on_socketcan() {
     if let Some(t) = thread {
         t.stop().expect("bench thread");
     }
+}
+
+#[test]
+fn an_emcy_from_the_virtual_drive_process_quick_stops_the_plant() {
+    let Some(iface) = iface() else { return };
+    if !emcy_drives() {
+        eprintln!("skipped: needs ADAPTUNE_CAN_DRIVES=external-emcy (tests/vcan/run-vm.sh)");
+        return;
+    }
+    let bus = SocketCanBus::open(&iface).expect("master socket");
+    let mut plant = Limited::new(CanPlant::new(Box::new(bus), vm_settings(&iface)), limits());
+    plant.configure().expect("bring-up");
+    plant.activate().expect("enable");
+    let report = paced_loop(&mut plant, 3000);
+    let e = report
+        .first_error
+        .clone()
+        .expect("the EMCY faults the plant");
+    assert!(
+        e.contains("node 2: EMCY error code 0x4210 (temperature)"),
+        "{e}"
+    );
+    // SYNC 500 is at 0.5 s of SYNC time; allow for a few missed cycles under TCG.
+    assert!((495..=505).contains(&report.cycles), "{report:?}");
+    assert_eq!(plant.lifecycle(), adaptune::plant::Lifecycle::Inactive);
+    assert!(plant.inner().fault().is_some());
 }

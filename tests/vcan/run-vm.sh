@@ -5,9 +5,10 @@
 # a busybox initramfs, and isa-debug-exit for the result.
 #
 # Inside the VM, /init loads can-dev, vcan, can, can-raw, creates vcan0 and runs the
-# test binary twice: once with the virtual drives on a thread in the test (over their
-# own socket), once against `adaptune virtual-drive --iface vcan0` running as a separate
-# process. Exit status: 0 when both passed, non-zero otherwise.
+# test binary three times: with the virtual drives on a thread in the test (over their
+# own socket); against `adaptune virtual-drive --iface vcan0` running as a separate
+# process; and against one started with `--fault-node 2 --emcy-at-s 0.5`. Exit status:
+# 0 when all passed, non-zero otherwise.
 #
 # Downloads and the extracted kernel are cached under target/vcan-cache.
 # Usage: tests/vcan/run-vm.sh            (from the repository root or anywhere)
@@ -120,8 +121,16 @@ sleep 1
 ADAPTUNE_CAN_IFACE=vcan0 ADAPTUNE_CAN_DRIVES=external /bin/can_vcan --test-threads=1 --nocapture
 r2=$?
 kill $drive_pid 2>/dev/null
-echo "VM: in-process drives: exit $r1; external virtual-drive: exit $r2"
-if [ "$r1" = 0 ] && [ "$r2" = 0 ]; then report 0; else report 1; fi
+wait $drive_pid 2>/dev/null
+echo "VM: and against a virtual-drive process told to send an EMCY from node 2 at 0.5 s"
+/bin/adaptune virtual-drive --iface vcan0 --fault-node 2 --emcy-at-s 0.5 &
+drive_pid=$!
+sleep 1
+ADAPTUNE_CAN_IFACE=vcan0 ADAPTUNE_CAN_DRIVES=external-emcy /bin/can_vcan --test-threads=1 --nocapture
+r3=$?
+kill $drive_pid 2>/dev/null
+echo "VM: in-process drives: exit $r1; external virtual-drive: exit $r2; external with EMCY: exit $r3"
+if [ "$r1" = 0 ] && [ "$r2" = 0 ] && [ "$r3" = 0 ]; then report 0; else report 1; fi
 INIT
 chmod +x "$R/init"
 (cd "$R" && find . | cpio -o -H newc --quiet | gzip -1 >"$WORK/initramfs.cpio.gz")
