@@ -332,7 +332,12 @@ fn an_overrun_storm_on_an_injected_clock_faults_and_is_counted() {
     );
     let blocks: Vec<_> = rx.try_iter().collect();
     let stats = blocks.last().expect("telemetry").loop_stats;
-    assert!(stats.overruns_total >= overruns);
+    // The last block left up to one block (10 periods) before the window closed.
+    assert!(
+        stats.overruns_total + 10 >= overruns,
+        "{} overruns in telemetry, {overruns} in the window",
+        stats.overruns_total
+    );
 }
 
 #[test]

@@ -16,6 +16,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
 use std::time::Duration;
 
+/// A stall of up to this many periods is caught up (the periods run back to back, so the
+/// sample count keeps up with the clock); a longer one re-aligns on the grid.
+const MAX_CATCH_UP_PERIODS: u32 = 5;
+
 /// One telemetry stream.
 pub(super) struct Consumer<const N: usize> {
     pub options: SubscribeOptions,
@@ -223,7 +227,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
                     self.last_start = None;
                     match commands.recv_timeout(self.period().max(Duration::from_millis(1))) {
                         Ok(cmd) => self.handle(cmd),
-                        Err(RecvTimeoutError::Timeout) => {}
+                        Err(RecvTimeoutError::Timeout) => self.idle_plant(),
                         Err(RecvTimeoutError::Disconnected) => self.shutdown = true,
                     }
                     continue;
@@ -255,6 +259,15 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         self.emit(Event::ShutdownAck);
     }
 
+    /// Keeps a real plant's bus alive between runs; a failure there is a fault too.
+    fn idle_plant(&mut self) {
+        if let Err(e) = self.plant.idle()
+            && self.state != RunState::Faulted
+        {
+            self.fault(plant_cause(e));
+        }
+    }
+
     /// One period on absolute deadlines: counts overruns instead of drifting.
     fn paced_period(&mut self) {
         let period = self.period();
@@ -273,12 +286,13 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         let now = self.clock.now();
         if now > self.next_deadline {
             self.stats.overrun();
-            if now > self.next_deadline + period {
-                // A whole period was missed: re-align on the grid instead of bursting.
-                let behind = (now - self.next_deadline).as_secs_f64();
-                let skip = (behind / period.as_secs_f64()).ceil() as u32;
+            let behind = now - self.next_deadline;
+            if behind > period * MAX_CATCH_UP_PERIODS {
+                // A long stall: re-align on the grid instead of bursting through it.
+                let skip = (behind.as_secs_f64() / period.as_secs_f64()).ceil() as u32;
                 self.next_deadline += period * skip;
             }
+            // A short one is caught up: the next periods start without sleeping.
         }
         if let Some(overruns) = self.stats.maybe_close_window(now.as_secs_f64())
             && let Some(limit) = self.storm_per_s

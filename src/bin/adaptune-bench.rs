@@ -6,6 +6,9 @@
 //! - `loop [--seconds S] [--spin-us U] [--busy]`: the real-time loop at 1 kHz on the sim
 //!   plant: wake-up error at p50/p99/p99.9/max, overruns, and the control thread's CPU
 //!   share; `--busy` adds a second process spinning on a core.
+//! - `can`: the CAN cycle latency, SYNC sent → last RPDO sent, over the in-memory bus
+//!   (controller, CanPlant and two virtual EPOS drives on the simulated arm), with the
+//!   drives answering synchronously and on their own thread; plus the bus-load figure.
 
 #[path = "bench/loop_timing.rs"]
 mod loop_timing;
@@ -85,12 +88,16 @@ fn bench_core() -> anyhow::Result<()> {
     Ok(())
 }
 
+#[path = "bench/can_bench.rs"]
+mod can_bench;
+
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let which = args.first().map(String::as_str).unwrap_or("core");
     match which {
         "core" => bench_core(),
         "loop" => loop_timing::bench_loop(&args[1..]),
-        other => anyhow::bail!("unknown benchmark '{other}'; the benchmarks are: core, loop"),
+        "can" => can_bench::bench(),
+        other => anyhow::bail!("unknown benchmark '{other}'; the benchmarks are: core, loop, can"),
     }
 }

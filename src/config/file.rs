@@ -52,6 +52,9 @@ pub struct ScenarioFile {
     pub initial: InitialFile,
     #[serde(default)]
     pub limits: LimitsFile,
+    /// `[can]`: the CANopen bus and drives of the real arm (see the README's CAN section).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub can: Option<crate::plant::can::CanFile>,
 }
 
 fn default_algorithm() -> Algorithm {
@@ -250,6 +253,7 @@ impl ScenarioFile {
                         .collect(),
                 ),
             },
+            can: None,
         }
     }
 }

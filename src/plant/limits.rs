@@ -207,6 +207,9 @@ impl<P: Plant<N>, const N: usize> Plant<N> for Limited<P, N> {
     fn apply_scenario(&mut self, scenario: &Scenario<N>) -> Result<(), PlantError> {
         self.inner.apply_scenario(scenario)
     }
+    fn idle(&mut self) -> Result<(), PlantError> {
+        self.inner.idle()
+    }
 }
 
 #[cfg(test)]

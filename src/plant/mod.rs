@@ -5,6 +5,7 @@
 //! plant with the torque clamp, joint-range and velocity limits, and the e-stop. The
 //! controller never knows which plant it drives.
 
+pub mod can;
 mod limits;
 mod sim;
 
@@ -81,6 +82,11 @@ pub trait Plant<const N: usize>: Send {
     /// Takes a new scenario's arm, disturbance, seed, initial state and rate, where the
     /// plant can (a real arm only takes the rate).
     fn apply_scenario(&mut self, scenario: &Scenario<N>) -> Result<(), PlantError>;
+    /// Called about once a period while the loop is not running, so that a real bus keeps
+    /// its SYNC and heartbeats (and its drives do not fault on a silent master).
+    fn idle(&mut self) -> Result<(), PlantError> {
+        Ok(())
+    }
 }
 
 impl<const N: usize> Plant<N> for Box<dyn Plant<N>> {
@@ -119,5 +125,8 @@ impl<const N: usize> Plant<N> for Box<dyn Plant<N>> {
     }
     fn apply_scenario(&mut self, scenario: &Scenario<N>) -> Result<(), PlantError> {
         (**self).apply_scenario(scenario)
+    }
+    fn idle(&mut self) -> Result<(), PlantError> {
+        (**self).idle()
     }
 }
