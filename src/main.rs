@@ -17,6 +17,8 @@ fn main() -> ExitCode {
             duration: None,
             csv: None,
             json: false,
+            rrd: None,
+            rerun_connect: None,
         }),
     };
     match result {

@@ -7,7 +7,7 @@ mod progress;
 mod run;
 mod table;
 
-pub use run::{RunOutcome, run_command, run_scenario, scenario_for};
+pub use run::{RunOutcome, run_command, run_scenario, run_scenario_recorded, scenario_for};
 pub use table::format_report;
 
 use clap::{Parser, Subcommand, ValueEnum};
@@ -61,4 +61,17 @@ pub struct RunArgs {
     /// Print the metrics as JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Record the run to a Rerun .rrd file (with several algorithms, one file each, named
+    /// PATH-<algo>.rrd). Open it with `rerun PATH`.
+    #[arg(long, value_name = "PATH")]
+    pub rrd: Option<PathBuf>,
+    /// Stream the run live to a Rerun viewer, at URL or by default at
+    /// rerun+http://127.0.0.1:9876/proxy (start the viewer first with `rerun`).
+    #[arg(
+        long,
+        value_name = "URL",
+        num_args = 0..=1,
+        default_missing_value = crate::record::DEFAULT_VIEWER_URL
+    )]
+    pub rerun_connect: Option<String>,
 }

@@ -8,8 +8,10 @@ use crate::backend::{
 use crate::config::{ConfigError, load_scenario_file};
 use crate::control::{Algorithm, GainWarning};
 use crate::metrics::{Metrics, MetricsAccumulator};
-use crate::plant::SimPlant;
-use crate::record::CsvWriter;
+use crate::plant::{Plant, SimPlant};
+use crate::record::{
+    CsvWriter, LiveState, RecordError, RecordOptions, RecordSummary, RecorderHandle, SessionInfo,
+};
 use crate::sample::Sample;
 use crate::scenario::Scenario;
 use anyhow::Context;
@@ -35,14 +37,36 @@ fn warnings_as_text<S: serde::Serializer>(w: &[GainWarning], s: S) -> Result<S::
 /// handing every sample to `sink`, and returns its metrics.
 pub fn run_scenario<const N: usize>(
     scenario: &Scenario<N>,
-    mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
 ) -> anyhow::Result<RunOutcome> {
+    run_scenario_recorded(scenario, None, sink).map(|(outcome, _)| outcome)
+}
+
+/// [`run_scenario`], also recorded to Rerun when `record` is given. The recording is
+/// finalized before this returns, whether the run ended, faulted or failed; its outcome is
+/// the second value (a failed recording does not fail the run).
+pub fn run_scenario_recorded<const N: usize>(
+    scenario: &Scenario<N>,
+    record: Option<RecordOptions>,
+    mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+) -> anyhow::Result<(RunOutcome, Option<Result<RecordSummary, RecordError>>)> {
     // Validate first, so bad gains are reported as such rather than as a refused spawn.
     let warnings = scenario.gains.validate(scenario.rate_hz)?;
     let config = BackendConfig::new(scenario.clone(), scenario.limits)
         .with_pacing(Pacing::AsFastAsPossible)
         .with_end_action(EndAction::Stop);
-    let mut backend = Backend::spawn(config, SimPlant::from_scenario(scenario))?;
+    let plant = SimPlant::from_scenario(scenario);
+    let plant_text = plant.describe();
+    let mut backend = Backend::spawn(config, plant)?;
+    let mut recorder = match record {
+        Some(options) => {
+            let session = SessionInfo::from_scenario(scenario, &plant_text);
+            let handle = RecorderHandle::attach(&backend, scenario.arm.geometry, session, options)?;
+            report_live(&handle);
+            Some(handle)
+        }
+        None => None,
+    };
     let telemetry = backend.subscribe(SubscribeOptions {
         name: "headless".into(),
         capacity_blocks: 64,
@@ -81,13 +105,45 @@ pub fn run_scenario<const N: usize>(
     while let Ok(block) = telemetry.try_recv() {
         take(&block)?;
     }
-    backend.shutdown()?;
-    ended?;
-    Ok(RunOutcome {
-        algorithm: scenario.algorithm,
-        metrics: acc.finish(),
-        warnings,
-    })
+    let shutdown = backend.shutdown();
+    // The backend is gone: the recorder has every sample and finalizes.
+    let recording = recorder.as_mut().map(RecorderHandle::stop);
+    if let Err(e) = ended {
+        return Err(match &recording {
+            Some(Ok(summary)) => match &summary.file {
+                Some(path) => e.context(format!(
+                    "the recording up to the end is in {}",
+                    path.display()
+                )),
+                None => e,
+            },
+            _ => e,
+        });
+    }
+    shutdown?;
+    Ok((
+        RunOutcome {
+            algorithm: scenario.algorithm,
+            metrics: acc.finish(),
+            warnings,
+        },
+        recording,
+    ))
+}
+
+/// Says on stderr when the live viewer is missing (the run and the file go on).
+fn report_live(handle: &RecorderHandle) {
+    let status = handle.status();
+    if let Some(live) = &status.live
+        && let LiveState::NoViewer { message } = &live.state
+    {
+        let rest = if status.file.is_some() {
+            "recording to file continues"
+        } else {
+            "the run continues without a live view (start one with `rerun`)"
+        };
+        eprintln!("{message}; {rest}");
+    }
 }
 
 /// Loads the scenario named on the command line with its overrides applied.
@@ -105,7 +161,9 @@ pub fn scenario_for(args: &RunArgs) -> Result<Scenario<2>, ConfigError> {
     file.validate(&origin)
 }
 
-fn csv_path(base: &Path, algo: Algorithm, several: bool) -> PathBuf {
+/// The output file for one algorithm: `base` itself, or `<stem>-<algo>.<ext>` when several
+/// algorithms run.
+fn per_algorithm_path(base: &Path, algo: Algorithm, several: bool, ext: &str) -> PathBuf {
     if !several {
         return base.to_path_buf();
     }
@@ -113,7 +171,7 @@ fn csv_path(base: &Path, algo: Algorithm, several: bool) -> PathBuf {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    base.with_file_name(format!("{stem}-{algo}.csv"))
+    base.with_file_name(format!("{stem}-{algo}.{ext}"))
 }
 
 /// The whole `adaptune run` command.
@@ -127,20 +185,22 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         Some(AlgoChoice::All) => Algorithm::ALL.to_vec(),
     };
     let mut outcomes = Vec::new();
+    let mut recording_errors = Vec::new();
     for &algorithm in &algorithms {
         let mut s = scenario.clone();
         s.algorithm = algorithm;
         let mut csv = match &args.csv {
             Some(base) => {
-                let path = csv_path(base, algorithm, algorithms.len() > 1);
+                let path = per_algorithm_path(base, algorithm, algorithms.len() > 1, "csv");
                 let file = File::create(&path)
                     .with_context(|| format!("cannot create the CSV file {}", path.display()))?;
                 Some((CsvWriter::new(BufWriter::new(file), s.arm.masses_kg)?, path))
             }
             None => None,
         };
+        let record = record_options(args, algorithm, algorithms.len() > 1);
         let mut progress = Progress::new(algorithm.name(), s.duration_s);
-        let outcome = run_scenario(&s, |sample| {
+        let outcome = run_scenario_recorded(&s, record, |sample| {
             if sample.k % 1000 == 0 {
                 progress.update(sample.t_s);
             }
@@ -151,7 +211,21 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
             Ok(())
         });
         progress.finish();
-        let outcome = outcome?;
+        let (outcome, recording) = outcome?;
+        match recording {
+            Some(Ok(summary)) => {
+                if let Some(path) = &summary.file {
+                    eprintln!(
+                        "wrote {} ({} samples, {:.1} MB)",
+                        path.display(),
+                        summary.samples_written,
+                        summary.file_bytes as f64 / 1e6
+                    );
+                }
+            }
+            Some(Err(e)) => recording_errors.push(e),
+            None => {}
+        }
         if let Some((w, path)) = csv {
             w.finish()
                 .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
@@ -164,5 +238,23 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
     } else {
         print!("{}", super::format_report(&scenario, &outcomes));
     }
-    Ok(())
+    match recording_errors.first() {
+        None => Ok(()),
+        Some(first) => Err(anyhow::anyhow!("{first}")),
+    }
+}
+
+/// The recorder options of one algorithm's run, if `--rrd` or `--rerun-connect` asked.
+fn record_options(args: &RunArgs, algorithm: Algorithm, several: bool) -> Option<RecordOptions> {
+    if args.rrd.is_none() && args.rerun_connect.is_none() {
+        return None;
+    }
+    Some(RecordOptions {
+        file: args
+            .rrd
+            .as_deref()
+            .map(|base| per_algorithm_path(base, algorithm, several, "rrd")),
+        live_url: args.rerun_connect.clone(),
+        ..RecordOptions::default()
+    })
 }

@@ -1,0 +1,299 @@
+//! Column buffers: samples accumulate here between batches and leave as one
+//! `send_columns` chunk per entity, so the recording costs a few calls per batch rather
+//! than a call per sample and series.
+
+use super::paths;
+use crate::model::{ArmGeometry, VecN};
+use crate::sample::Sample;
+use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
+
+/// The joint and link names the entity paths are built from, resolved once.
+#[derive(Debug, Clone)]
+pub struct SeriesPaths {
+    pub q: Vec<String>,
+    pub qd: Vec<String>,
+    pub error: Vec<String>,
+    pub tau: Vec<String>,
+    pub m_hat: Vec<String>,
+    pub m_true: Vec<String>,
+    pub big_r: Vec<String>,
+    pub w_err: Vec<String>,
+}
+
+impl SeriesPaths {
+    pub fn new(joint_names: &[String], link_names: &[String]) -> Self {
+        let per = |names: &[String], f: fn(&str) -> String| names.iter().map(|n| f(n)).collect();
+        Self {
+            q: per(joint_names, paths::joint_q),
+            qd: per(joint_names, paths::joint_qd),
+            error: per(joint_names, paths::joint_error),
+            tau: per(joint_names, paths::joint_tau),
+            m_hat: per(link_names, paths::m_hat),
+            m_true: per(link_names, paths::m_true),
+            big_r: (0..link_names.len()).map(paths::adapt_r).collect(),
+            w_err: (0..link_names.len()).map(paths::adapt_wtheta_n).collect(),
+        }
+    }
+}
+
+/// Rows of the per-sample series, by column.
+#[derive(Debug, Default)]
+struct SampleRows {
+    t_s: Vec<f64>,
+    wall_s: Vec<f64>,
+    /// Per series (index = series), values in row order.
+    q: Vec<Vec<f64>>,
+    qd: Vec<Vec<f64>>,
+    error: Vec<Vec<f64>>,
+    tau: Vec<Vec<f64>>,
+    m_hat: Vec<Vec<f64>>,
+    big_r: Vec<Vec<f64>>,
+    w_err: Vec<Vec<f64>>,
+    cond_w: Vec<f64>,
+    lambda_min_w: Vec<f64>,
+}
+
+/// Rows logged once per telemetry block.
+#[derive(Debug, Default)]
+struct BlockRows {
+    t_s: Vec<f64>,
+    wall_s: Vec<f64>,
+    /// p50, p99, max per row, row-major.
+    period_us: Vec<f64>,
+    overruns: Vec<f64>,
+    dropped: Vec<f64>,
+}
+
+/// Arm poses, decimated to the pose rate.
+#[derive(Debug, Default)]
+struct PoseRows {
+    t_s: Vec<f64>,
+    wall_s: Vec<f64>,
+    actual: Vec<Vec<[f32; 2]>>,
+    desired: Vec<Vec<[f32; 2]>>,
+}
+
+/// The samples, block statistics and poses waiting for the next batch.
+pub struct ColumnBatch<const N: usize> {
+    paths: SeriesPaths,
+    samples: SampleRows,
+    blocks: BlockRows,
+    poses: PoseRows,
+    geometry: ArmGeometry<N>,
+    pose_period_s: f64,
+    next_pose_t_s: Option<f64>,
+}
+
+fn timelines(t_s: &[f64], wall_s: &[f64]) -> [TimeColumn; 2] {
+    [
+        TimeColumn::new_duration_secs(paths::TIMELINE_T, t_s.iter().copied()),
+        TimeColumn::new_timestamp_secs_since_epoch(paths::TIMELINE_WALL, wall_s.iter().copied()),
+    ]
+}
+
+fn send_scalars(
+    rec: &RecordingStream,
+    path: &str,
+    times: &[TimeColumn; 2],
+    values: &[f64],
+) -> RecordingStreamResult<()> {
+    rec.send_columns(
+        path,
+        times.clone(),
+        rerun::Scalars::new(values.iter().copied()).columns_of_unit_batches()?,
+    )
+}
+
+/// The arm as a strip base → joint 2 → … → tip, in Rerun's 2D frame (y down), so the
+/// view shows y up as in the model.
+fn strip<const N: usize>(geometry: &ArmGeometry<N>, q_rad: &VecN<N>) -> Vec<[f32; 2]> {
+    let mut points = Vec::with_capacity(N + 1);
+    points.push([0.0, 0.0]);
+    for [x, y] in geometry.link_end_points_m(q_rad) {
+        points.push([x as f32, -y as f32]);
+    }
+    points
+}
+
+impl<const N: usize> ColumnBatch<N> {
+    pub fn new(paths: SeriesPaths, geometry: ArmGeometry<N>, pose_rate_hz: f64) -> Self {
+        let series = || vec![Vec::new(); N];
+        Self {
+            paths,
+            samples: SampleRows {
+                q: series(),
+                qd: series(),
+                error: series(),
+                tau: series(),
+                m_hat: series(),
+                big_r: series(),
+                w_err: series(),
+                ..Default::default()
+            },
+            blocks: BlockRows::default(),
+            poses: PoseRows::default(),
+            geometry,
+            pose_period_s: 1.0 / pose_rate_hz.max(1e-3),
+            next_pose_t_s: None,
+        }
+    }
+
+    /// Rows of per-sample data waiting.
+    pub fn pending_samples(&self) -> usize {
+        self.samples.t_s.len()
+    }
+
+    /// Whether anything at all waits to be sent.
+    pub fn is_empty(&self) -> bool {
+        self.samples.t_s.is_empty() && self.blocks.t_s.is_empty() && self.poses.t_s.is_empty()
+    }
+
+    /// Adds one sample at recording time `t_s`.
+    pub fn push_sample(&mut self, t_s: f64, wall_s: f64, s: &Sample<N>) {
+        let rows = &mut self.samples;
+        rows.t_s.push(t_s);
+        rows.wall_s.push(wall_s);
+        let error = s.error_rad();
+        for i in 0..N {
+            rows.q[i].push(s.q_rad[i]);
+            rows.qd[i].push(s.qd_rad[i]);
+            rows.error[i].push(error[i]);
+            rows.tau[i].push(s.tau_nm[i]);
+            rows.m_hat[i].push(s.theta_hat_kg[i]);
+            rows.big_r[i].push(s.big_r[i]);
+            rows.w_err[i].push(s.w_err[i]);
+        }
+        rows.cond_w.push(s.cond_w);
+        rows.lambda_min_w.push(s.lambda_min_w);
+        // Poses at the pose rate; a time going back (a new epoch) restarts the grid.
+        let due = match self.next_pose_t_s {
+            None => true,
+            Some(next) => t_s >= next - 1e-12 || t_s + self.pose_period_s < next,
+        };
+        if due {
+            self.poses.t_s.push(t_s);
+            self.poses.wall_s.push(wall_s);
+            self.poses.actual.push(strip(&self.geometry, &s.q_rad));
+            self.poses.desired.push(strip(&self.geometry, &s.qd_rad));
+            self.next_pose_t_s = Some(t_s + self.pose_period_s);
+        }
+    }
+
+    /// Adds one block's loop statistics at the time of its last sample.
+    pub fn push_block(
+        &mut self,
+        t_s: f64,
+        wall_s: f64,
+        stats: &crate::backend::LoopStats,
+        dropped_samples_total: u64,
+    ) {
+        let rows = &mut self.blocks;
+        rows.t_s.push(t_s);
+        rows.wall_s.push(wall_s);
+        rows.period_us.extend([
+            stats.period_p50_us,
+            stats.period_p99_us,
+            stats.period_max_us,
+        ]);
+        rows.overruns.push(stats.overruns_total as f64);
+        rows.dropped.push(dropped_samples_total as f64);
+    }
+
+    /// Sends everything waiting, one chunk per entity, and empties the buffers. Returns the
+    /// number of per-sample rows sent. `theta_true_kg` goes out once per batch, at the
+    /// batch's first and last times.
+    pub fn send(
+        &mut self,
+        rec: &RecordingStream,
+        theta_true_kg: &[f64],
+    ) -> RecordingStreamResult<usize> {
+        let sent = self.samples.t_s.len();
+        if sent > 0 {
+            self.send_samples(rec, theta_true_kg)?;
+        }
+        if !self.blocks.t_s.is_empty() {
+            self.send_blocks(rec)?;
+        }
+        if !self.poses.t_s.is_empty() {
+            self.send_poses(rec)?;
+        }
+        Ok(sent)
+    }
+
+    fn send_samples(
+        &mut self,
+        rec: &RecordingStream,
+        theta_true_kg: &[f64],
+    ) -> RecordingStreamResult<()> {
+        let rows = &mut self.samples;
+        let times = timelines(&rows.t_s, &rows.wall_s);
+        let p = &self.paths;
+        for (paths, values) in [
+            (&p.q, &mut rows.q),
+            (&p.qd, &mut rows.qd),
+            (&p.error, &mut rows.error),
+            (&p.tau, &mut rows.tau),
+            (&p.m_hat, &mut rows.m_hat),
+            (&p.big_r, &mut rows.big_r),
+            (&p.w_err, &mut rows.w_err),
+        ] {
+            for (path, column) in paths.iter().zip(values.iter_mut()) {
+                send_scalars(rec, path, &times, column)?;
+                column.clear();
+            }
+        }
+        send_scalars(rec, paths::COND_W, &times, &rows.cond_w)?;
+        send_scalars(rec, paths::LAMBDA_MIN_W, &times, &rows.lambda_min_w)?;
+        // The true masses: two rows per batch draw a continuous line at block cost.
+        let n = rows.t_s.len();
+        let ends = [0, n - 1];
+        let end_t: Vec<f64> = ends.iter().map(|&i| rows.t_s[i]).collect();
+        let end_wall: Vec<f64> = ends.iter().map(|&i| rows.wall_s[i]).collect();
+        let end_times = timelines(&end_t, &end_wall);
+        for (path, m) in p.m_true.iter().zip(theta_true_kg) {
+            send_scalars(rec, path, &end_times, &[*m, *m])?;
+        }
+        rows.t_s.clear();
+        rows.wall_s.clear();
+        rows.cond_w.clear();
+        rows.lambda_min_w.clear();
+        Ok(())
+    }
+
+    fn send_blocks(&mut self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+        let rows = &mut self.blocks;
+        let times = timelines(&rows.t_s, &rows.wall_s);
+        rec.send_columns(
+            paths::LOOP_PERIOD_US,
+            times.clone(),
+            rerun::Scalars::new(rows.period_us.iter().copied())
+                .columns(std::iter::repeat_n(3usize, rows.t_s.len()))?,
+        )?;
+        send_scalars(rec, paths::LOOP_OVERRUNS, &times, &rows.overruns)?;
+        send_scalars(rec, paths::LOOP_RECORDER_DROPPED, &times, &rows.dropped)?;
+        *rows = BlockRows::default();
+        Ok(())
+    }
+
+    fn send_poses(&mut self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+        let rows = &mut self.poses;
+        let times = timelines(&rows.t_s, &rows.wall_s);
+        let n = rows.t_s.len();
+        for (path, strips) in [
+            (paths::ARM_ACTUAL, &mut rows.actual),
+            (paths::ARM_DESIRED, &mut rows.desired),
+        ] {
+            let strips = std::mem::take(strips);
+            rec.send_columns(
+                path,
+                times.clone(),
+                rerun::LineStrips2D::update_fields()
+                    .with_strips(strips)
+                    .columns(std::iter::repeat_n(1usize, n))?,
+            )?;
+        }
+        rows.t_s.clear();
+        rows.wall_s.clear();
+        Ok(())
+    }
+}

@@ -1,0 +1,119 @@
+//! How a recording is made, and what it reports: options, status and summary.
+
+use super::RecordError;
+use super::live::LiveStatus;
+use super::tee::MemoryCapture;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// What to record to and how often.
+#[derive(Clone)]
+pub struct RecordOptions {
+    /// Write an `.rrd` file here (created or truncated at start).
+    pub file: Option<PathBuf>,
+    /// Stream live to the viewer at this URL (see [`super::DEFAULT_VIEWER_URL`]).
+    pub live_url: Option<String>,
+    /// Also keep every message in memory (tests).
+    pub memory: Option<MemoryCapture>,
+    /// Samples wait at most this long before they are sent (the brief's 20–50 ms).
+    pub batch_interval: Duration,
+    /// A batch is sent early once this many samples wait (as-fast-as-possible runs).
+    pub max_batch_samples: usize,
+    /// Buffered file data reaches the OS at least this often: a killed process loses at
+    /// most this plus one batch interval.
+    pub file_flush_interval: Duration,
+    /// Arm poses per second of run time.
+    pub pose_rate_hz: f64,
+    /// Finalize (footer, fsync) when the run stops, faults or ends; otherwise only sync
+    /// then, and finalize when the recorder is stopped or the backend shuts down.
+    pub finalize_on_run_end: bool,
+    /// How long to wait for a viewer to accept a TCP connection.
+    pub probe_timeout: Duration,
+    /// The recorder's telemetry queue, in blocks (10 ms each by default).
+    pub telemetry_capacity_blocks: usize,
+    /// Ask the backend not to drop samples for the recorder (honoured outside real time:
+    /// an as-fast-as-possible run then waits for the recorder).
+    pub lossless: bool,
+}
+
+impl Default for RecordOptions {
+    fn default() -> Self {
+        Self {
+            file: None,
+            live_url: None,
+            memory: None,
+            batch_interval: Duration::from_millis(40),
+            max_batch_samples: 8192,
+            file_flush_interval: Duration::from_millis(250),
+            pose_rate_hz: 50.0,
+            finalize_on_run_end: true,
+            probe_timeout: super::live::PROBE_TIMEOUT,
+            telemetry_capacity_blocks: 512,
+            lossless: true,
+        }
+    }
+}
+
+impl RecordOptions {
+    /// Record to a file.
+    pub fn to_file(path: impl Into<PathBuf>) -> Self {
+        Self {
+            file: Some(path.into()),
+            ..Self::default()
+        }
+    }
+
+    /// Also (or only) stream to a viewer.
+    pub fn with_live(mut self, url: impl Into<String>) -> Self {
+        self.live_url = Some(url.into());
+        self
+    }
+
+    /// Also keep the messages in memory.
+    pub fn with_memory(mut self, memory: MemoryCapture) -> Self {
+        self.memory = Some(memory);
+        self
+    }
+}
+
+/// Where the recorder is in its life.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RecorderState {
+    Recording,
+    /// Finalized: the file has its footer.
+    Finished,
+    /// Ended on an error (the file holds what was written before it).
+    Failed(RecordError),
+}
+
+/// A snapshot for the GUI's status line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecorderStatus {
+    pub state: RecorderState,
+    pub file: Option<PathBuf>,
+    /// Bytes the OS has accepted for the file.
+    pub file_bytes: u64,
+    /// Samples sent to the recording (each becomes a row of every per-sample series).
+    pub samples_written: u64,
+    /// Batches sent (`send_columns` rounds).
+    pub batches_sent: u64,
+    /// Samples the backend dropped because the recorder fell behind.
+    pub samples_dropped: u64,
+    /// The `t` of the latest recorded sample (s).
+    pub recorded_until_s: f64,
+    pub live: Option<LiveStatus>,
+    /// The latest error or warning, for display.
+    pub last_error: Option<String>,
+}
+
+/// What a finished recording holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordSummary {
+    pub file: Option<PathBuf>,
+    pub file_bytes: u64,
+    pub samples_written: u64,
+    pub batches_sent: u64,
+    pub samples_dropped: u64,
+    pub recorded_until_s: f64,
+    pub live: Option<LiveStatus>,
+}

@@ -1,0 +1,102 @@
+//! The stable names of a Rerun recording: timelines, entity paths and series colours.
+//!
+//! These are a public contract (the README lists them): viewers' saved layouts, notebooks
+//! and the round-trip tests address data by these paths. Change them only with a note.
+
+use crate::control::GainId;
+
+/// The duration timeline: run seconds. Within an epoch it is the sample's `t_s`; after a
+/// reset (a new epoch) it carries on from where the previous epoch ended.
+pub const TIMELINE_T: &str = "t";
+/// The wall-clock timestamp timeline: when the recorder received each sample.
+pub const TIMELINE_WALL: &str = "wall";
+
+/// Text log of gain changes, state changes, faults and resets.
+pub const EVENTS: &str = "events";
+/// Static markdown: versions, algorithm, seed, rate, plant and the gains at the start.
+pub const SESSION_INFO: &str = "session/info";
+/// Static text: the scenario as a preset TOML file (loadable with `--scenario FILE`).
+pub const SESSION_SCENARIO: &str = "session/scenario_toml";
+
+/// cond(W) = ‖W‖‖W⁻¹‖ (dimensionless).
+pub const COND_W: &str = "adapt/cond_w";
+/// λmin(W), the smallest eigenvalue of W.
+pub const LAMBDA_MIN_W: &str = "adapt/lambda_min_w";
+/// Loop period percentiles over the last second (µs): three series, p50, p99 and max.
+pub const LOOP_PERIOD_US: &str = "loop/period_us";
+/// Missed deadlines since the backend started (count).
+pub const LOOP_OVERRUNS: &str = "loop/overruns";
+/// Samples the backend had to drop for the recorder (count; zero when it kept up).
+pub const LOOP_RECORDER_DROPPED: &str = "loop/recorder_dropped_samples";
+/// The measured arm as a 2D line strip base → elbow → wrist (m).
+pub const ARM_ACTUAL: &str = "arm/actual";
+/// The demanded arm, drawn the same way (m).
+pub const ARM_DESIRED: &str = "arm/desired";
+
+/// `joint/<name>/q`: measured joint angle (rad).
+pub fn joint_q(joint: &str) -> String {
+    format!("joint/{joint}/q")
+}
+/// `joint/<name>/qd`: demanded joint angle (rad).
+pub fn joint_qd(joint: &str) -> String {
+    format!("joint/{joint}/qd")
+}
+/// `joint/<name>/error`: tracking error qd − q (rad).
+pub fn joint_error(joint: &str) -> String {
+    format!("joint/{joint}/error")
+}
+/// `joint/<name>/tau`: commanded torque after the clamp (N·m).
+pub fn joint_tau(joint: &str) -> String {
+    format!("joint/{joint}/tau")
+}
+/// `estimate/m_hat/<link>`: the estimated link mass (kg).
+pub fn m_hat(link: &str) -> String {
+    format!("estimate/m_hat/{link}")
+}
+/// `estimate/m_true/<link>`: the simulated arm's true link mass (kg), once per batch.
+pub fn m_true(link: &str) -> String {
+    format!("estimate/m_true/{link}")
+}
+/// `adapt/R/<i>`: the sliding adaptation term R, element i (numbered from 1).
+pub fn adapt_r(i: usize) -> String {
+    format!("adapt/R/{}", i + 1)
+}
+/// `adapt/WthetaN/<i>`: WΘ̂ − N, element i (numbered from 1).
+pub fn adapt_wtheta_n(i: usize) -> String {
+    format!("adapt/WthetaN/{}", i + 1)
+}
+/// `gains/<key>`: one gain's value over time, a step at each change. The key is the
+/// file name of the gain with elements numbered from 1: `gamma1`, `k_ff`, `kr2`, `lambda2`.
+pub fn gain(id: GainId) -> String {
+    format!("gains/{}", gain_key(id))
+}
+
+/// The path segment of a gain: `gamma1`, `kappa_s`, `kr2`, `lambda1`, ...
+pub fn gain_key(id: GainId) -> String {
+    match id {
+        GainId::Gamma(i) => format!("gamma{}", i + 1),
+        GainId::Lambda(i) => format!("lambda{}", i + 1),
+        other => other.base_name().to_string(),
+    }
+}
+
+/// An RGB colour per joint or link index (a qualitative palette that reads on dark and
+/// light backgrounds).
+pub fn series_colour(i: usize) -> [u8; 3] {
+    const PALETTE: [[u8; 3]; 6] = [
+        [31, 119, 180],
+        [255, 127, 14],
+        [44, 160, 44],
+        [214, 39, 40],
+        [148, 103, 189],
+        [140, 86, 75],
+    ];
+    PALETTE[i % PALETTE.len()]
+}
+
+/// A lighter version of [`series_colour`] for demands and true values.
+pub fn reference_colour(i: usize) -> [u8; 3] {
+    let [r, g, b] = series_colour(i);
+    let lighten = |c: u8| (u16::from(c) + (255 - u16::from(c)) / 2) as u8;
+    [lighten(r), lighten(g), lighten(b)]
+}

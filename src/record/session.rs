@@ -1,0 +1,282 @@
+//! What a recording says about itself: the provenance written once at the start (version,
+//! algorithm, seed, rate, plant, gains, the scenario as a loadable TOML) and the static
+//! names and colours of every series.
+
+use super::paths;
+use crate::control::{Algorithm, GainId, Gains};
+use crate::model::BERT2_JOINT_NAMES;
+use crate::model::BERT2_LINK_NAMES;
+use crate::scenario::Scenario;
+use rerun::components::InterpolationMode;
+use rerun::{RecordingStream, RecordingStreamResult};
+use std::fmt::Write as _;
+
+/// The adaptune version written into every recording.
+pub const ADAPTUNE_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Everything a recording states about the session it records. Plain data, so the GUI
+/// can build it from what it has and send an updated one after a scenario change.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SessionInfo {
+    /// The recording's name in the viewer, e.g. `table4 novel`.
+    pub recording_name: String,
+    pub scenario_name: String,
+    /// The scenario as a preset file (`adaptune run --scenario FILE` reproduces it).
+    pub scenario_toml: String,
+    pub algorithm: Algorithm,
+    pub seed: u64,
+    pub rate_hz: f64,
+    pub duration_s: f64,
+    pub disturbance_on: bool,
+    /// What the backend drives (`Plant::describe`).
+    pub plant: String,
+    pub joint_names: Vec<String>,
+    pub link_names: Vec<String>,
+    /// The true link masses of the simulated arm (kg).
+    pub masses_true_kg: Vec<f64>,
+    /// Every gain at the start of the session, in display order.
+    pub gains: Vec<(GainId, f64)>,
+    pub baseline_kr1: bool,
+}
+
+/// Joint and link names: the BERT II names for that preset, `joint1`… otherwise.
+pub fn arm_names(arm_preset: &str, n: usize) -> (Vec<String>, Vec<String>) {
+    if arm_preset == "bert2" && n == BERT2_JOINT_NAMES.len() {
+        (
+            BERT2_JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
+            BERT2_LINK_NAMES.iter().map(|s| s.to_string()).collect(),
+        )
+    } else {
+        (
+            (1..=n).map(|i| format!("joint{i}")).collect(),
+            (1..=n).map(|i| format!("link{i}")).collect(),
+        )
+    }
+}
+
+/// Every gain's value, in display order.
+pub fn gain_values<const N: usize>(gains: &Gains<N>) -> Vec<(GainId, f64)> {
+    GainId::all::<N>()
+        .into_iter()
+        .filter_map(|id| gains.get(id).map(|v| (id, v)))
+        .collect()
+}
+
+impl SessionInfo {
+    /// The description of a scenario run on `plant` (a `Plant::describe` text).
+    pub fn from_scenario<const N: usize>(scenario: &Scenario<N>, plant: &str) -> Self {
+        let (joint_names, link_names) = arm_names(&scenario.arm_preset, N);
+        Self {
+            recording_name: format!("{} {}", scenario.name, scenario.algorithm),
+            scenario_name: scenario.name.clone(),
+            scenario_toml: crate::config::scenario_to_toml(scenario),
+            algorithm: scenario.algorithm,
+            seed: scenario.seed,
+            rate_hz: scenario.rate_hz,
+            duration_s: scenario.duration_s,
+            disturbance_on: scenario.disturbance.enabled,
+            plant: plant.to_string(),
+            joint_names,
+            link_names,
+            masses_true_kg: scenario.arm.masses_kg.iter().copied().collect(),
+            gains: gain_values(&scenario.gains),
+            baseline_kr1: scenario.gains.baseline_kr1,
+        }
+    }
+
+    /// The provenance as markdown.
+    pub fn markdown(&self) -> String {
+        let mut md = String::new();
+        let _ = writeln!(md, "# {}\n", self.recording_name);
+        let _ = writeln!(md, "| | |\n|---|---|");
+        let rows: [(&str, String); 9] = [
+            ("adaptune", ADAPTUNE_VERSION.to_string()),
+            ("scenario", self.scenario_name.clone()),
+            ("algorithm", self.algorithm.to_string()),
+            ("seed", self.seed.to_string()),
+            ("controller rate", format!("{} Hz", self.rate_hz)),
+            ("duration", format!("{} s", self.duration_s)),
+            (
+                "disturbance",
+                if self.disturbance_on { "on" } else { "off" }.into(),
+            ),
+            ("plant", self.plant.clone()),
+            (
+                "baseline Kr1",
+                if self.baseline_kr1 { "on" } else { "off" }.into(),
+            ),
+        ];
+        for (k, v) in rows {
+            let _ = writeln!(md, "| {k} | {v} |");
+        }
+        let _ = writeln!(
+            md,
+            "\n## Gains at the start\n\n| gain | value | unit |\n|---|---|---|"
+        );
+        for (id, value) in &self.gains {
+            let _ = writeln!(md, "| {} | {value} | {} |", id.symbol(), id.spec().unit);
+        }
+        let masses: Vec<String> = self
+            .link_names
+            .iter()
+            .zip(&self.masses_true_kg)
+            .map(|(l, m)| format!("{l} {m} kg"))
+            .collect();
+        let _ = writeln!(md, "\nTrue link masses: {}.", masses.join(", "));
+        let _ = writeln!(
+            md,
+            "\nThe scenario file is at `{}`; time `t` is run seconds.",
+            paths::SESSION_SCENARIO
+        );
+        md
+    }
+}
+
+/// A short text for a gain value: `5`, `0.02`, `1e-4`.
+pub fn format_gain(v: f64) -> String {
+    if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+fn series(
+    rec: &RecordingStream,
+    path: &str,
+    name: String,
+    colour: [u8; 3],
+    width: f32,
+) -> RecordingStreamResult<()> {
+    rec.log_static(
+        path,
+        &rerun::SeriesLines::new()
+            .with_names([name])
+            .with_colors([colour])
+            .with_widths([width]),
+    )
+}
+
+/// Logs the static header: provenance documents, and the name, colour and width of every
+/// series (once, static, so they hold on every timeline).
+pub fn log_header(rec: &RecordingStream, info: &SessionInfo) -> RecordingStreamResult<()> {
+    log_provenance(rec, info)?;
+    for (i, joint) in info.joint_names.iter().enumerate() {
+        let (c, c_ref) = (paths::series_colour(i), paths::reference_colour(i));
+        series(
+            rec,
+            &paths::joint_q(joint),
+            format!("{joint} q (rad)"),
+            c,
+            1.5,
+        )?;
+        series(
+            rec,
+            &paths::joint_qd(joint),
+            format!("{joint} qd (rad)"),
+            c_ref,
+            1.0,
+        )?;
+        series(
+            rec,
+            &paths::joint_error(joint),
+            format!("{joint} error (rad)"),
+            c,
+            1.0,
+        )?;
+        series(
+            rec,
+            &paths::joint_tau(joint),
+            format!("{joint} τ (N·m)"),
+            c,
+            1.0,
+        )?;
+    }
+    for (i, link) in info.link_names.iter().enumerate() {
+        let (c, c_ref) = (paths::series_colour(i), paths::reference_colour(i));
+        series(rec, &paths::m_hat(link), format!("{link} m̂ (kg)"), c, 1.5)?;
+        series(
+            rec,
+            &paths::m_true(link),
+            format!("{link} m true (kg)"),
+            c_ref,
+            1.0,
+        )?;
+        series(rec, &paths::adapt_r(i), format!("R{}", i + 1), c, 1.0)?;
+        series(
+            rec,
+            &paths::adapt_wtheta_n(i),
+            format!("(WΘ̂−N){}", i + 1),
+            c,
+            1.0,
+        )?;
+    }
+    series(rec, paths::COND_W, "cond(W)".into(), [230, 85, 13], 1.5)?;
+    series(
+        rec,
+        paths::LAMBDA_MIN_W,
+        "λmin(W)".into(),
+        [49, 130, 189],
+        1.0,
+    )?;
+    rec.log_static(
+        paths::LOOP_PERIOD_US,
+        &rerun::SeriesLines::new()
+            .with_names(["period p50 (µs)", "period p99 (µs)", "period max (µs)"])
+            .with_colors([[49, 163, 84], [230, 85, 13], [214, 39, 40]]),
+    )?;
+    series(
+        rec,
+        paths::LOOP_OVERRUNS,
+        "overruns (count)".into(),
+        [214, 39, 40],
+        1.0,
+    )?;
+    series(
+        rec,
+        paths::LOOP_RECORDER_DROPPED,
+        "samples dropped for the recorder (count)".into(),
+        [148, 103, 189],
+        1.0,
+    )?;
+    for (i, (id, _)) in info.gains.iter().enumerate() {
+        let unit = id.spec().unit;
+        let name = if unit.is_empty() {
+            id.symbol()
+        } else {
+            format!("{} ({unit})", id.symbol())
+        };
+        rec.log_static(
+            paths::gain(*id),
+            &rerun::SeriesLines::new()
+                .with_names([name])
+                .with_colors([paths::series_colour(i)])
+                .with_interpolation_mode(InterpolationMode::StepAfter),
+        )?;
+    }
+    rec.log_static(
+        paths::ARM_ACTUAL,
+        &rerun::LineStrips2D::update_fields()
+            .with_colors([[31, 119, 180]])
+            .with_radii([0.012f32]),
+    )?;
+    rec.log_static(
+        paths::ARM_DESIRED,
+        &rerun::LineStrips2D::update_fields()
+            .with_colors([[200, 200, 200]])
+            .with_radii([0.006f32]),
+    )?;
+    Ok(())
+}
+
+/// Logs (or replaces) the provenance documents.
+pub fn log_provenance(rec: &RecordingStream, info: &SessionInfo) -> RecordingStreamResult<()> {
+    rec.log_static(
+        paths::SESSION_INFO,
+        &rerun::TextDocument::from_markdown(info.markdown()),
+    )?;
+    rec.log_static(
+        paths::SESSION_SCENARIO,
+        &rerun::TextDocument::new(info.scenario_toml.clone()),
+    )
+}

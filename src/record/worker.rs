@@ -1,0 +1,595 @@
+//! The recorder thread: drains its own telemetry and event streams, places samples and
+//! events on the timelines, sends batches, flushes the file, and finalizes at the end.
+
+use super::columns::ColumnBatch;
+use super::options::{RecordSummary, RecorderState};
+use super::session::{SessionInfo, format_gain, log_provenance};
+use super::session_time::SessionTime;
+use super::tee::Tee;
+use super::{RecordError, paths};
+use crate::backend::{Event, RunState, TelemetryBlock};
+use crate::control::GainId;
+use crossbeam_channel::{Receiver, never, select};
+use rerun::{RecordingStream, RecordingStreamResult, TextLogLevel, TimeColumn};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+/// How long the final flush may take before the file is finalized anyway.
+const FINAL_FLUSH_TIMEOUT: Duration = Duration::from_secs(5);
+/// How long a periodic flush may wait for Rerun's pipeline.
+const PERIODIC_FLUSH_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// What the handle asks of the thread.
+pub enum Control {
+    Stop,
+    SetSession(Box<SessionInfo>),
+    Note(String),
+}
+
+fn wall_now_s() -> f64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
+}
+
+/// A text log row waiting for the next batch.
+struct TextRow {
+    t_s: f64,
+    wall_s: f64,
+    text: String,
+    level: &'static str,
+}
+
+/// An event whose time is not known yet (its epoch's samples have not arrived).
+struct Deferred {
+    epoch: Option<u32>,
+    k: u64,
+    wall_s: f64,
+    what: DeferredWhat,
+}
+
+enum DeferredWhat {
+    Text(String, &'static str),
+    Gains(Vec<(GainId, f64)>),
+}
+
+/// Counters the status line shows, shared with the handle.
+#[derive(Debug, Default)]
+pub struct Counters {
+    pub samples_written: u64,
+    pub batches_sent: u64,
+    pub samples_dropped: u64,
+    pub recorded_until_s: f64,
+    pub last_error: Option<String>,
+    pub state: Option<RecorderState>,
+}
+
+pub fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Everything the thread owns.
+pub struct Worker<const N: usize> {
+    pub rec: RecordingStream,
+    pub tee: Arc<Tee>,
+    pub counters: Arc<Mutex<Counters>>,
+    pub session: SessionInfo,
+    pub batch: ColumnBatch<N>,
+    pub time: SessionTime,
+    pub batch_interval: Duration,
+    pub max_batch_samples: usize,
+    pub file_flush_interval: Duration,
+    pub finalize_on_run_end: bool,
+    pub gains: Vec<(GainId, f64)>,
+    file_path: Option<std::path::PathBuf>,
+    texts: Vec<TextRow>,
+    gain_rows: Vec<(GainId, f64, f64, f64)>,
+    deferred: Vec<Deferred>,
+    event_epoch: Option<u32>,
+    segments_seen: usize,
+    last_wall_s: f64,
+    samples_written: u64,
+    batches_sent: u64,
+    dropped_total: u64,
+    errors: Vec<String>,
+}
+
+impl<const N: usize> Worker<N> {
+    pub fn new(
+        rec: RecordingStream,
+        tee: Arc<Tee>,
+        counters: Arc<Mutex<Counters>>,
+        session: SessionInfo,
+        batch: ColumnBatch<N>,
+        options: &super::RecordOptions,
+    ) -> Self {
+        let gains = session.gains.clone();
+        let time = SessionTime::new(1.0 / session.rate_hz);
+        Self {
+            rec,
+            tee,
+            counters,
+            session,
+            batch,
+            time,
+            batch_interval: options.batch_interval,
+            max_batch_samples: options.max_batch_samples.max(1),
+            file_flush_interval: options.file_flush_interval,
+            finalize_on_run_end: options.finalize_on_run_end,
+            gains,
+            file_path: options.file.clone(),
+            texts: Vec::new(),
+            gain_rows: Vec::new(),
+            deferred: Vec::new(),
+            event_epoch: None,
+            segments_seen: 0,
+            last_wall_s: 0.0,
+            samples_written: 0,
+            batches_sent: 0,
+            dropped_total: 0,
+            errors: Vec::new(),
+        }
+    }
+
+    fn note_error(&mut self, message: String) {
+        lock(&self.counters).last_error = Some(message.clone());
+        self.errors.push(message);
+    }
+
+    /// The thread body. Returns how the recording ended.
+    pub fn run(
+        mut self,
+        telemetry: Receiver<TelemetryBlock<N>>,
+        events: Receiver<Event<N>>,
+        control: Receiver<Control>,
+    ) -> Result<RecordSummary, RecordError> {
+        let (mut telemetry, mut events, mut control) = (telemetry, events, control);
+        let (mut telemetry_open, mut events_open) = (true, true);
+        let mut batch_due: Option<Instant> = None;
+        let mut next_flush = Instant::now() + self.file_flush_interval;
+        loop {
+            let now = Instant::now();
+            let wake = batch_due.map_or(next_flush, |d| d.min(next_flush));
+            let timeout = wake.saturating_duration_since(now);
+            let mut end = false;
+            select! {
+                recv(telemetry) -> block => match block {
+                    Ok(block) => self.ingest(&block),
+                    Err(_) => {
+                        telemetry = never();
+                        telemetry_open = false;
+                    }
+                },
+                recv(events) -> event => match event {
+                    Ok(event) => {
+                        if self.handle_event(event) {
+                            if self.finalize_on_run_end {
+                                end = true;
+                            } else {
+                                self.checkpoint(&telemetry);
+                            }
+                        }
+                    }
+                    Err(_) => {
+                        events = never();
+                        events_open = false;
+                    }
+                },
+                recv(control) -> c => match c {
+                    Ok(Control::Stop) | Err(_) => {
+                        control = never();
+                        end = true;
+                    }
+                    Ok(Control::SetSession(info)) => self.set_session(*info),
+                    Ok(Control::Note(text)) => {
+                        let (t, wall) = (self.time.now_s(), wall_now_s());
+                        self.push_text(t, wall, text, TextLogLevel::INFO);
+                    }
+                },
+                default(timeout) => {}
+            }
+            if end || !(telemetry_open || events_open) {
+                break;
+            }
+            let now = Instant::now();
+            if self.batch.is_empty() && self.texts.is_empty() && self.gain_rows.is_empty() {
+                batch_due = None;
+            } else if batch_due.is_none() {
+                batch_due = Some(now + self.batch_interval);
+            }
+            if batch_due.is_some_and(|d| now >= d)
+                || self.batch.pending_samples() >= self.max_batch_samples
+            {
+                self.send_batch();
+                batch_due = None;
+            }
+            if now >= next_flush {
+                self.periodic_flush();
+                next_flush = now + self.file_flush_interval;
+            }
+        }
+        self.drain(&telemetry, &events);
+        self.finalize()
+    }
+
+    /// Takes every block and event already queued (they were sent before the end).
+    fn drain(&mut self, telemetry: &Receiver<TelemetryBlock<N>>, events: &Receiver<Event<N>>) {
+        while let Ok(block) = telemetry.try_recv() {
+            self.ingest(&block);
+        }
+        while let Ok(event) = events.try_recv() {
+            self.handle_event(event);
+        }
+    }
+
+    /// A run ended but the recording goes on: everything so far goes to disk.
+    fn checkpoint(&mut self, telemetry: &Receiver<TelemetryBlock<N>>) {
+        while let Ok(block) = telemetry.try_recv() {
+            self.ingest(&block);
+        }
+        self.send_batch();
+        if let Err(e) = self.rec.flush_with_timeout(PERIODIC_FLUSH_TIMEOUT) {
+            self.note_error(format!("flushing the recording: {e}"));
+        }
+        if let Err(e) = self.tee.flush_file(true) {
+            self.note_error(e.to_string());
+        }
+    }
+
+    fn ingest(&mut self, block: &TelemetryBlock<N>) {
+        let samples = block.samples();
+        let Some(last) = samples.last() else {
+            return;
+        };
+        let wall_last = wall_now_s();
+        let t_last_s = last.t_s;
+        for s in samples {
+            let t = self.time.place(block.epoch, s.k, s.t_s);
+            let segments = self.time.segment_count();
+            if segments != self.segments_seen {
+                self.segments_seen = segments;
+                self.start_epoch(t, wall_last);
+            }
+            let wall = (wall_last - (t_last_s - s.t_s)).max(self.last_wall_s);
+            self.last_wall_s = wall;
+            self.batch.push_sample(t, wall, s);
+        }
+        self.dropped_total = block.dropped_samples_total;
+        let t = self.time.now_s();
+        self.batch.push_block(
+            t,
+            self.last_wall_s,
+            &block.loop_stats,
+            block.dropped_samples_total,
+        );
+        self.resolve_deferred(false);
+    }
+
+    /// A new epoch's first sample: mark it and restate every gain at its start.
+    fn start_epoch(&mut self, t_s: f64, wall_s: f64) {
+        let epoch = self.time.current_epoch().unwrap_or(0);
+        let text = format!("epoch {epoch} starts (t = {t_s:.3} s)");
+        self.push_text(t_s, wall_s, text, TextLogLevel::DEBUG);
+        let gains = self.gains.clone();
+        for (id, v) in gains {
+            self.gain_rows.push((id, t_s, wall_s, v));
+        }
+    }
+
+    fn push_text(&mut self, t_s: f64, wall_s: f64, text: String, level: &'static str) {
+        self.texts.push(TextRow {
+            t_s,
+            wall_s,
+            text,
+            level,
+        });
+    }
+
+    /// Queues an event at sample `k` of `epoch` (or of the latest epoch the events named).
+    fn at_sample(&mut self, epoch: Option<u32>, k: u64, what: DeferredWhat) {
+        self.deferred.push(Deferred {
+            epoch: epoch.or(self.event_epoch),
+            k,
+            wall_s: wall_now_s(),
+            what,
+        });
+        self.resolve_deferred(false);
+    }
+
+    /// Places the events whose epoch has samples now; `force` places the rest at the end.
+    fn resolve_deferred(&mut self, force: bool) {
+        if self.deferred.is_empty() {
+            return;
+        }
+        let pending = std::mem::take(&mut self.deferred);
+        for d in pending {
+            let epoch = d.epoch.or(self.time.current_epoch());
+            let t = epoch.and_then(|e| self.time.time_of(e, d.k));
+            let t = match (t, force) {
+                (Some(t), _) => t,
+                (None, true) => self.time.now_s(),
+                (None, false) => {
+                    self.deferred.push(d);
+                    continue;
+                }
+            };
+            match d.what {
+                DeferredWhat::Text(text, level) => self.push_text(t, d.wall_s, text, level),
+                DeferredWhat::Gains(values) => {
+                    for (id, v) in values {
+                        self.gain_rows.push((id, t, d.wall_s, v));
+                    }
+                }
+            }
+        }
+    }
+
+    fn set_session(&mut self, info: SessionInfo) {
+        if let Err(e) = log_provenance(&self.rec, &info) {
+            self.note_error(format!("logging the session description: {e}"));
+        }
+        let text = format!(
+            "session: {} ({} at {} Hz)",
+            info.recording_name, info.algorithm, info.rate_hz
+        );
+        let (t, wall) = (self.time.now_s(), wall_now_s());
+        self.push_text(t, wall, text, TextLogLevel::INFO);
+        self.time.set_nominal_dt(1.0 / info.rate_hz);
+        self.session = info;
+    }
+
+    /// Handles one event; `true` when it ends the run (stop, fault, end, shutdown).
+    fn handle_event(&mut self, event: Event<N>) -> bool {
+        use DeferredWhat::{Gains, Text};
+        match event {
+            Event::GainsApplied {
+                k,
+                epoch,
+                changes,
+                warnings,
+            } => {
+                if !changes.is_empty() {
+                    let text: Vec<String> = changes
+                        .iter()
+                        .map(|c| {
+                            format!(
+                                "{} {} → {}",
+                                c.id.symbol(),
+                                format_gain(c.old),
+                                format_gain(c.new)
+                            )
+                        })
+                        .collect();
+                    self.at_sample(
+                        Some(epoch),
+                        k,
+                        Text(
+                            format!("gains at sample {k}: {}", text.join(", ")),
+                            TextLogLevel::INFO,
+                        ),
+                    );
+                    for c in &changes {
+                        if let Some(slot) = self.gains.iter_mut().find(|(id, _)| *id == c.id) {
+                            slot.1 = c.new;
+                        }
+                    }
+                    let values = changes.iter().map(|c| (c.id, c.new)).collect();
+                    self.at_sample(Some(epoch), k, Gains(values));
+                }
+                for w in warnings {
+                    self.at_sample(Some(epoch), k, Text(w, TextLogLevel::WARN));
+                }
+                false
+            }
+            Event::GainsRejected { field, reason } => {
+                let text = format!("gain {field} rejected: {reason}");
+                let (t, wall) = (self.time.now_s(), wall_now_s());
+                self.push_text(t, wall, text, TextLogLevel::WARN);
+                false
+            }
+            Event::AlgorithmChanged { k, algorithm } => {
+                let text = format!("algorithm → {algorithm}");
+                self.at_sample(None, k, Text(text, TextLogLevel::INFO));
+                false
+            }
+            Event::DemandChanged { k, demand } => {
+                let text = format!(
+                    "demand changed: {}",
+                    serde_json::to_string(&demand).unwrap_or_else(|e| e.to_string())
+                );
+                self.at_sample(None, k, Text(text, TextLogLevel::INFO));
+                false
+            }
+            Event::DisturbanceChanged { k, enabled } => {
+                let text = format!("disturbance {}", if enabled { "on" } else { "off" });
+                self.at_sample(None, k, Text(text, TextLogLevel::INFO));
+                false
+            }
+            Event::ScenarioChanged { name, rate_hz } => {
+                self.time.set_nominal_dt(1.0 / rate_hz);
+                let text = format!("scenario → {name} at {rate_hz} Hz");
+                let (t, wall) = (self.time.now_s(), wall_now_s());
+                self.push_text(t, wall, text, TextLogLevel::INFO);
+                false
+            }
+            Event::Ready { plant, rate_hz } => {
+                self.time.set_nominal_dt(1.0 / rate_hz);
+                let text = format!("backend ready: {plant} at {rate_hz} Hz");
+                let (t, wall) = (self.time.now_s(), wall_now_s());
+                self.push_text(t, wall, text, TextLogLevel::INFO);
+                false
+            }
+            Event::Reset { epoch } => {
+                self.event_epoch = Some(epoch);
+                let text = format!("reset: estimates and states back to initial (epoch {epoch})");
+                self.at_sample(Some(epoch), 0, Text(text, TextLogLevel::INFO));
+                false
+            }
+            Event::Fault { k, cause } => {
+                let text = format!("FAULT at sample {k}: {cause}");
+                self.at_sample(None, k, Text(text, TextLogLevel::ERROR));
+                true
+            }
+            Event::FaultCleared => {
+                let (t, wall) = (self.time.now_s(), wall_now_s());
+                self.push_text(t, wall, "fault cleared".into(), TextLogLevel::INFO);
+                false
+            }
+            Event::StateChanged { from, to, k } => {
+                let text = format!("state {from:?} → {to:?}");
+                self.at_sample(None, k, Text(text, TextLogLevel::DEBUG));
+                to == RunState::Stopped
+            }
+            Event::RunComplete { k, epoch } => {
+                let text = format!("run complete at sample {k}");
+                self.at_sample(Some(epoch), k, Text(text, TextLogLevel::INFO));
+                false
+            }
+            Event::TelemetryDropped {
+                consumer,
+                dropped_samples_total,
+            } => {
+                let text =
+                    format!("{consumer} fell behind: {dropped_samples_total} samples dropped");
+                let (t, wall) = (self.time.now_s(), wall_now_s());
+                self.push_text(t, wall, text, TextLogLevel::WARN);
+                false
+            }
+            Event::Refused { command, reason } => {
+                let text = format!("refused {command}: {reason}");
+                let (t, wall) = (self.time.now_s(), wall_now_s());
+                self.push_text(t, wall, text, TextLogLevel::WARN);
+                false
+            }
+            Event::Pong(_) => false,
+            Event::ShutdownAck => true,
+            Event::Crashed { message } => {
+                let text = format!("the backend crashed: {message}");
+                let (t, wall) = (self.time.now_s(), wall_now_s());
+                self.push_text(t, wall, text, TextLogLevel::CRITICAL);
+                true
+            }
+        }
+    }
+
+    /// Sends what waits: samples, block statistics, poses, texts and gain steps.
+    fn send_batch(&mut self) {
+        if let Err(e) = self.try_send_batch() {
+            self.note_error(format!("sending a batch: {e}"));
+        }
+        let mut c = lock(&self.counters);
+        c.samples_written = self.samples_written;
+        c.batches_sent = self.batches_sent;
+        c.samples_dropped = self.dropped_total;
+        c.recorded_until_s = self.time.now_s();
+    }
+
+    fn try_send_batch(&mut self) -> RecordingStreamResult<()> {
+        let mut anything = !self.batch.is_empty();
+        let sent = self.batch.send(&self.rec, &self.session.masses_true_kg)?;
+        self.samples_written += sent as u64;
+        if !self.texts.is_empty() {
+            anything = true;
+            let texts = std::mem::take(&mut self.texts);
+            let t: Vec<f64> = texts.iter().map(|r| r.t_s).collect();
+            let wall: Vec<f64> = texts.iter().map(|r| r.wall_s).collect();
+            self.rec.send_columns(
+                paths::EVENTS,
+                [
+                    TimeColumn::new_duration_secs(paths::TIMELINE_T, t),
+                    TimeColumn::new_timestamp_secs_since_epoch(paths::TIMELINE_WALL, wall),
+                ],
+                rerun::TextLog::update_fields()
+                    .with_many_text(texts.iter().map(|r| r.text.clone()))
+                    .with_many_level(texts.iter().map(|r| r.level))
+                    .columns_of_unit_batches()?,
+            )?;
+        }
+        if !self.gain_rows.is_empty() {
+            anything = true;
+            let mut rows = std::mem::take(&mut self.gain_rows);
+            rows.sort_by(|a, b| a.1.total_cmp(&b.1));
+            let ids: Vec<GainId> = self.gains.iter().map(|(id, _)| *id).collect();
+            for id in ids {
+                let mine: Vec<&(GainId, f64, f64, f64)> =
+                    rows.iter().filter(|r| r.0 == id).collect();
+                if mine.is_empty() {
+                    continue;
+                }
+                self.rec.send_columns(
+                    paths::gain(id),
+                    [
+                        TimeColumn::new_duration_secs(paths::TIMELINE_T, mine.iter().map(|r| r.1)),
+                        TimeColumn::new_timestamp_secs_since_epoch(
+                            paths::TIMELINE_WALL,
+                            mine.iter().map(|r| r.2),
+                        ),
+                    ],
+                    rerun::Scalars::new(mine.iter().map(|r| r.3)).columns_of_unit_batches()?,
+                )?;
+            }
+        }
+        if anything {
+            self.batches_sent += 1;
+        }
+        Ok(())
+    }
+
+    fn periodic_flush(&mut self) {
+        self.send_batch();
+        if let Err(e) = self.rec.flush_with_timeout(PERIODIC_FLUSH_TIMEOUT) {
+            self.note_error(format!("flushing the recording: {e}"));
+        }
+    }
+
+    /// The end: last rows, gains held to the end, footer, live stream closed.
+    fn finalize(mut self) -> Result<RecordSummary, RecordError> {
+        self.resolve_deferred(true);
+        let (t, wall) = (self.time.now_s(), wall_now_s().max(self.last_wall_s));
+        if self.samples_written > 0 || !self.batch.is_empty() {
+            let gains = self.gains.clone();
+            for (id, v) in gains {
+                self.gain_rows.push((id, t, wall, v));
+            }
+        }
+        self.push_text(
+            t,
+            wall,
+            format!("recording ends at t = {t:.3} s"),
+            TextLogLevel::INFO,
+        );
+        self.send_batch();
+        if let Err(e) = self.rec.flush_with_timeout(FINAL_FLUSH_TIMEOUT) {
+            self.note_error(format!("the final flush: {e}"));
+        }
+        let file_result = self.tee.finish_file();
+        let live = self.tee.detach_live();
+        let file = self.tee.file_figures();
+        let summary = RecordSummary {
+            file: self.file_path.clone(),
+            file_bytes: file.as_ref().map_or(0, |f| f.bytes_written),
+            samples_written: self.samples_written,
+            batches_sent: self.batches_sent,
+            samples_dropped: self.dropped_total,
+            recorded_until_s: self.time.now_s(),
+            live,
+        };
+        let result = match file_result {
+            Ok(()) => Ok(summary),
+            Err(e) => Err(e),
+        };
+        {
+            let mut c = lock(&self.counters);
+            c.state = Some(match &result {
+                Ok(_) => RecorderState::Finished,
+                Err(e) => RecorderState::Failed(e.clone()),
+            });
+            if let Err(e) = &result {
+                c.last_error = Some(e.to_string());
+            }
+        }
+        // The stream holds no file any more: dropping it cannot wait on the disk.
+        drop(self.rec);
+        result
+    }
+}
