@@ -236,3 +236,45 @@ fn a_missing_viewer_is_reported_and_the_file_still_gets_written() {
     assert!(rec.complete && has_footer(&rrd));
     assert_eq!(rec.values("/joint/elbow/q").len(), 500);
 }
+
+#[test]
+fn a_disk_filling_up_mid_run_names_the_file_and_the_run_still_completes() {
+    // A 2 MiB file-size limit stands in for a full disk (EFBIG instead of ENOSPC; the same
+    // write path). The signal is ignored so the write fails instead of killing the process.
+    let dir = temp_dir("efbig");
+    let rrd = dir.join("big.rrd");
+    let script = format!(
+        "trap '' XFSZ; ulimit -f 2048; exec {} run --algo novel --duration 20 --rate-hz 1000 --rrd {}",
+        env!("CARGO_BIN_EXE_adaptune"),
+        rrd.display()
+    );
+    let out = Command::new("bash").arg("-c").arg(script).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "a failed recording fails the command"
+    );
+    assert!(
+        stderr.contains(&format!(
+            "writing the Rerun recording {} failed",
+            rrd.display()
+        )) && stderr.contains("File too large"),
+        "{stderr}"
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("E_IAE"),
+        "the run itself completed: {stdout}"
+    );
+    let size = std::fs::metadata(&rrd).unwrap().len();
+    assert!(size <= 2048 * 1024, "{size} bytes");
+    let rec = read_rrd(&rrd);
+    let kept = rec
+        .temporal
+        .get("/joint/shoulder/q")
+        .map_or(0, |s| s.t_ns.len());
+    assert!(
+        kept > 1000,
+        "the data up to the failure is readable ({kept} samples)"
+    );
+}

@@ -131,6 +131,19 @@ pub fn run_scenario_recorded<const N: usize>(
     ))
 }
 
+/// Says on stderr how the live stream went.
+fn report_live_end(live: &crate::record::LiveStatus) {
+    match &live.state {
+        LiveState::NoViewer { .. } => {}
+        _ if live.was_connected => eprintln!(
+            "streamed live to {} ({} messages dropped)",
+            live.url, live.messages_dropped
+        ),
+        LiveState::Disconnected { message } => eprintln!("live stream to {}: {message}", live.url),
+        _ => eprintln!("the viewer at {} never accepted the stream", live.url),
+    }
+}
+
 /// Says on stderr when the live viewer is missing (the run and the file go on).
 fn report_live(handle: &RecorderHandle) {
     let status = handle.status();
@@ -214,6 +227,9 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         let (outcome, recording) = outcome?;
         match recording {
             Some(Ok(summary)) => {
+                if let Some(live) = &summary.live {
+                    report_live_end(live);
+                }
                 if let Some(path) = &summary.file {
                     eprintln!(
                         "wrote {} ({} samples, {:.1} MB)",

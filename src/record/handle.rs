@@ -88,8 +88,13 @@ impl RecorderHandle {
         let tee = Tee::new(file, live, options.memory.clone());
         let rec = open_stream(&session, &tee)?;
         log_header(&rec, &session).map_err(|e| RecordError::Setup(e.to_string()))?;
-        rec.flush_with_timeout(Duration::from_secs(5))
-            .map_err(|e| RecordError::Setup(e.to_string()))?;
+        if let Err(e) = rec.flush_with_timeout(Duration::from_secs(5)) {
+            // A full disk shows here already: report it as the write error it is.
+            return Err(tee
+                .file_figures()
+                .and_then(|f| f.error)
+                .unwrap_or_else(|| RecordError::Setup(e.to_string())));
+        }
         tee.seal_preamble();
 
         let counters = Arc::new(Mutex::new(Counters::default()));

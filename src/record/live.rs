@@ -50,6 +50,8 @@ pub struct LiveStatus {
     pub state: LiveState,
     /// Messages not sent to the viewer because it was not keeping up.
     pub messages_dropped: u64,
+    /// Whether the viewer accepted the stream at some point.
+    pub was_connected: bool,
 }
 
 /// Parses a viewer URL (`rerun+http://HOST:PORT/proxy`).
@@ -103,6 +105,7 @@ impl LiveLink {
             url: url.to_string(),
             state: LiveState::Connecting,
             messages_dropped: 0,
+            was_connected: false,
         }));
         let (tx, rx) = bounded(LIVE_QUEUE);
         let (done_tx, done) = bounded(1);
@@ -173,6 +176,7 @@ fn forward(uri: ProxyUri, rx: Receiver<LiveMsg>, status: Arc<Mutex<LiveStatus>>,
             GrpcSinkConnectionState::Connecting { .. } => true,
             GrpcSinkConnectionState::Connected => {
                 s.state = LiveState::Connected;
+                s.was_connected = true;
                 true
             }
             GrpcSinkConnectionState::Disconnected(result) => {

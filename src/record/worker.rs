@@ -53,6 +53,9 @@ enum DeferredWhat {
     Gains(Vec<(GainId, f64)>),
 }
 
+/// Gain changes announced for sample `k` of an epoch: (epoch, k, new values).
+type GainChangeAt = (Option<u32>, u64, Vec<(GainId, f64)>);
+
 /// Counters the status line shows, shared with the handle.
 #[derive(Debug, Default)]
 pub struct Counters {
@@ -80,7 +83,10 @@ pub struct Worker<const N: usize> {
     pub max_batch_samples: usize,
     pub file_flush_interval: Duration,
     pub finalize_on_run_end: bool,
+    /// The gains in force at the latest recorded sample.
     pub gains: Vec<(GainId, f64)>,
+    /// Announced changes not yet reached by the samples: (epoch, k, values).
+    gain_changes: Vec<GainChangeAt>,
     file_path: Option<std::path::PathBuf>,
     texts: Vec<TextRow>,
     gain_rows: Vec<(GainId, f64, f64, f64)>,
@@ -117,6 +123,7 @@ impl<const N: usize> Worker<N> {
             file_flush_interval: options.file_flush_interval,
             finalize_on_run_end: options.finalize_on_run_end,
             gains,
+            gain_changes: Vec::new(),
             file_path: options.file.clone(),
             texts: Vec::new(),
             gain_rows: Vec::new(),
@@ -215,7 +222,7 @@ impl<const N: usize> Worker<N> {
     /// Takes every block and event already queued (they were sent before the end).
     fn drain(&mut self, telemetry: &Receiver<TelemetryBlock<N>>, events: &Receiver<Event<N>>) {
         while let Ok(block) = telemetry.try_recv() {
-            self.ingest(&block);
+            self.ingest_bounded(&block);
         }
         while let Ok(event) = events.try_recv() {
             self.handle_event(event);
@@ -225,7 +232,7 @@ impl<const N: usize> Worker<N> {
     /// A run ended but the recording goes on: everything so far goes to disk.
     fn checkpoint(&mut self, telemetry: &Receiver<TelemetryBlock<N>>) {
         while let Ok(block) = telemetry.try_recv() {
-            self.ingest(&block);
+            self.ingest_bounded(&block);
         }
         self.send_batch();
         if let Err(e) = self.rec.flush_with_timeout(PERIODIC_FLUSH_TIMEOUT) {
@@ -233,6 +240,14 @@ impl<const N: usize> Worker<N> {
         }
         if let Err(e) = self.tee.flush_file(true) {
             self.note_error(e.to_string());
+        }
+    }
+
+    /// [`Self::ingest`], sending a batch whenever the size limit is reached.
+    fn ingest_bounded(&mut self, block: &TelemetryBlock<N>) {
+        self.ingest(block);
+        if self.batch.pending_samples() >= self.max_batch_samples {
+            self.send_batch();
         }
     }
 
@@ -250,6 +265,9 @@ impl<const N: usize> Worker<N> {
                 self.segments_seen = segments;
                 self.start_epoch(t, wall_last);
             }
+            if !self.gain_changes.is_empty() {
+                self.apply_gain_changes(Some((self.time.current_epoch(), s.k)));
+            }
             let wall = (wall_last - (t_last_s - s.t_s)).max(self.last_wall_s);
             self.last_wall_s = wall;
             self.batch.push_sample(t, wall, s);
@@ -263,6 +281,30 @@ impl<const N: usize> Worker<N> {
             block.dropped_samples_total,
         );
         self.resolve_deferred(false);
+    }
+
+    /// Brings the gains in force up to sample `at` (`None`: apply every change announced).
+    fn apply_gain_changes(&mut self, at: Option<(Option<u32>, u64)>) {
+        let pending = std::mem::take(&mut self.gain_changes);
+        for (epoch, k, values) in pending {
+            let due = match at {
+                None => true,
+                Some((current, sample_k)) => match (epoch.or(current), current) {
+                    (Some(e), Some(c)) if e < c => true,
+                    (Some(e), Some(c)) if e > c => false,
+                    _ => k <= sample_k,
+                },
+            };
+            if due {
+                for (id, v) in values {
+                    if let Some(slot) = self.gains.iter_mut().find(|(g, _)| *g == id) {
+                        slot.1 = v;
+                    }
+                }
+            } else {
+                self.gain_changes.push((epoch, k, values));
+            }
+        }
     }
 
     /// A new epoch's first sample: mark it and restate every gain at its start.
@@ -368,12 +410,9 @@ impl<const N: usize> Worker<N> {
                             TextLogLevel::INFO,
                         ),
                     );
-                    for c in &changes {
-                        if let Some(slot) = self.gains.iter_mut().find(|(id, _)| *id == c.id) {
-                            slot.1 = c.new;
-                        }
-                    }
-                    let values = changes.iter().map(|c| (c.id, c.new)).collect();
+                    let values: Vec<(GainId, f64)> =
+                        changes.iter().map(|c| (c.id, c.new)).collect();
+                    self.gain_changes.push((Some(epoch), k, values.clone()));
                     self.at_sample(Some(epoch), k, Gains(values));
                 }
                 for w in warnings {
@@ -545,6 +584,7 @@ impl<const N: usize> Worker<N> {
     /// The end: last rows, gains held to the end, footer, live stream closed.
     fn finalize(mut self) -> Result<RecordSummary, RecordError> {
         self.resolve_deferred(true);
+        self.apply_gain_changes(None);
         let (t, wall) = (self.time.now_s(), wall_now_s().max(self.last_wall_s));
         if self.samples_written > 0 || !self.batch.is_empty() {
             let gains = self.gains.clone();
