@@ -1,55 +1,78 @@
 //! The viewer's default layout, matching the GUI's panels: tracking, estimates, cond(W),
-//! adaptation signals, torques and the arm, with the event log and provenance beside.
+//! adaptation signals, torques and the arm, with the gains, event log and provenance.
 
 use super::paths;
+use super::session::SessionInfo;
+use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
-    Blueprint, ContainerLike, Grid, Horizontal, Spatial2DView, Tabs, TextDocumentView, TextLogView,
-    TimePanel, TimeSeriesView, Vertical,
+    Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial2DView,
+    Tabs, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 
-fn plot(name: &str, contents: &[&str]) -> ContainerLike {
+fn plot(name: &str, contents: impl IntoIterator<Item = String>) -> ContainerLike {
     TimeSeriesView::new(name)
         .with_origin("/")
-        .with_contents(contents.iter().map(|c| c.to_string()))
+        .with_contents(contents)
         .into()
 }
 
-/// The default blueprint: plots in a 3 × 2 grid, the arm and the logs on the right.
-pub fn default_blueprint() -> Blueprint {
-    let cond_w = format!("+ /{}", paths::COND_W);
-    let lambda_min_w = format!("+ /{}", paths::LAMBDA_MIN_W);
+/// `+ /<path>` for every name.
+fn each(names: &[String], path: fn(&str) -> String) -> Vec<String> {
+    names.iter().map(|n| format!("+ /{}", path(n))).collect()
+}
+
+/// The default blueprint: eight plots in a 2 × 4 grid, the arm and the logs on the right,
+/// the viewer following the latest data.
+pub fn default_blueprint(session: &SessionInfo) -> Blueprint {
+    let joints = &session.joint_names;
+    let links = &session.link_names;
+    let mut tracking = each(joints, paths::joint_q);
+    tracking.extend(each(joints, paths::joint_qd));
+    let mut estimates = each(links, paths::m_hat);
+    estimates.extend(each(links, paths::m_true));
+    let one = |p: &str| vec![format!("+ /{p}")];
     let plots = Grid::new([
-        plot("tracking q, qd (rad)", &["+ /joint/*/q", "+ /joint/*/qd"]),
-        plot("estimates m̂, m (kg)", &["+ /estimate/**"]),
-        plot("tracking error qd − q (rad)", &["+ /joint/*/error"]),
-        plot("cond(W)", &[&cond_w]),
-        plot("torques τ (N·m)", &["+ /joint/*/tau"]),
+        plot("tracking q, qd (rad)", tracking),
+        plot("estimates m̂, m (kg)", estimates),
         plot(
-            "adaptation R, WΘ̂ − N",
-            &["+ /adapt/R/**", "+ /adapt/WthetaN/**"],
+            "tracking error qd − q (rad)",
+            each(joints, paths::joint_error),
         ),
+        plot("cond(W)", one(paths::COND_W)),
+        plot("torques τ (N·m)", each(joints, paths::joint_tau)),
+        plot("gains", one("gains/**")),
+        plot("adaptation R", one("adapt/R/**")),
+        plot("adaptation WΘ̂ − N", one("adapt/WthetaN/**")),
     ])
     .with_grid_columns(2);
     let side = Vertical::new([
-        Spatial2DView::new("arm (m)").with_origin("/arm").into(),
+        Spatial2DView::new("arm (m): measured, demanded")
+            .with_origin("/arm")
+            .into(),
         Tabs::new([
             TextLogView::new("events")
                 .with_origin(format!("/{}", paths::EVENTS))
                 .into(),
-            plot("gains", &["+ /gains/**"]),
-            plot("loop", &["+ /loop/**"]),
-            plot("λmin(W)", &[&lambda_min_w]),
             TextDocumentView::new("session")
                 .with_origin(format!("/{}", paths::SESSION_INFO))
                 .into(),
             TextDocumentView::new("scenario.toml")
                 .with_origin(format!("/{}", paths::SESSION_SCENARIO))
                 .into(),
+            plot("λmin(W)", one(paths::LAMBDA_MIN_W)),
+            plot("loop", one("loop/**")),
         ])
         .into(),
     ])
-    .with_row_shares([1.0, 1.0]);
-    Blueprint::new(Horizontal::new([plots.into(), side.into()]).with_column_shares([2.2, 1.0]))
+    .with_row_shares([1.1, 1.0]);
+    Blueprint::new(Horizontal::new([plots.into(), side.into()]).with_column_shares([2.3, 1.0]))
         .with_auto_views(false)
-        .with_time_panel(TimePanel::new().with_timeline(paths::TIMELINE_T))
+        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+        .with_time_panel(
+            TimePanel::new()
+                .with_state(PanelState::Collapsed)
+                .with_timeline(paths::TIMELINE_T)
+                .with_play_state(PlayState::Following),
+        )
 }

@@ -251,7 +251,7 @@ fn open_stream(
         Box::new(TeeSink(tee.clone())),
     )
     .map_err(|e| setup(&e))?;
-    default_blueprint()
+    default_blueprint(session)
         .send(
             &rec,
             BlueprintActivation {

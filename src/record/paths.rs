@@ -32,6 +32,8 @@ pub const LOOP_RECORDER_DROPPED: &str = "loop/recorder_dropped_samples";
 pub const ARM_ACTUAL: &str = "arm/actual";
 /// The demanded arm, drawn the same way (m).
 pub const ARM_DESIRED: &str = "arm/desired";
+/// Static: the arm's reach (a circle about the shoulder) and the base, for scale (m).
+pub const ARM_REACH: &str = "arm/reach";
 
 /// `joint/<name>/q`: measured joint angle (rad).
 pub fn joint_q(joint: &str) -> String {

@@ -32,6 +32,8 @@ pub struct SessionInfo {
     pub plant: String,
     pub joint_names: Vec<String>,
     pub link_names: Vec<String>,
+    /// Link lengths, joint to joint (m), for the arm view's scale.
+    pub link_lengths_m: Vec<f64>,
     /// The true link masses of the simulated arm (kg).
     pub masses_true_kg: Vec<f64>,
     /// Every gain at the start of the session, in display order.
@@ -78,6 +80,7 @@ impl SessionInfo {
             plant: plant.to_string(),
             joint_names,
             link_names,
+            link_lengths_m: scenario.arm.geometry.lengths_m.to_vec(),
             masses_true_kg: scenario.arm.masses_kg.iter().copied().collect(),
             gains: gain_values(&scenario.gains),
             baseline_kr1: scenario.gains.baseline_kr1,
@@ -258,13 +261,29 @@ pub fn log_header(rec: &RecordingStream, info: &SessionInfo) -> RecordingStreamR
         paths::ARM_ACTUAL,
         &rerun::LineStrips2D::update_fields()
             .with_colors([[31, 119, 180]])
-            .with_radii([0.012f32]),
+            .with_radii([0.012f32])
+            .with_draw_order(20.0),
+    )?;
+    let reach_m = info.link_lengths_m.iter().sum::<f64>() as f32;
+    let circle: Vec<[f32; 2]> = (0..=72)
+        .map(|i| {
+            let a = i as f32 * std::f32::consts::TAU / 72.0;
+            [reach_m * a.cos(), reach_m * a.sin()]
+        })
+        .collect();
+    let base = vec![[-0.06f32, -0.03], [0.06, -0.03], [0.0, 0.0], [-0.06, -0.03]];
+    rec.log_static(
+        paths::ARM_REACH,
+        &rerun::LineStrips2D::new([circle, base])
+            .with_colors([[90, 90, 90], [160, 160, 160]])
+            .with_radii([0.002f32, 0.004]),
     )?;
     rec.log_static(
         paths::ARM_DESIRED,
         &rerun::LineStrips2D::update_fields()
-            .with_colors([[200, 200, 200]])
-            .with_radii([0.006f32]),
+            .with_colors([[230, 230, 230]])
+            .with_radii([0.004f32])
+            .with_draw_order(40.0),
     )?;
     Ok(())
 }
