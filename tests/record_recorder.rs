@@ -477,3 +477,44 @@ fn streaming_can_be_switched_on_later_and_reports_a_missing_viewer_at_once() {
     ));
     recorder.stop().unwrap();
 }
+
+#[test]
+fn looping_runs_lie_end_to_end_on_the_timeline() {
+    // EndAction::Loop restarts k within one telemetry block; the recorder splits the
+    // epochs by the sample index, not by the block's epoch label.
+    let mut s = scenario_1khz();
+    // 105 samples an epoch: an epoch ends mid-block (blocks are 10 samples).
+    s.duration_s = 0.105;
+    let config = adaptune::backend::BackendConfig::new(s.clone(), s.limits)
+        .with_pacing(adaptune::backend::Pacing::Stepped)
+        .with_end_action(adaptune::backend::EndAction::Loop);
+    let backend = adaptune::backend::Backend::spawn(config, SimPlant::from_scenario(&s)).unwrap();
+    let memory = MemoryCapture::new();
+    let mut recorder = RecorderHandle::attach(
+        &backend,
+        s.arm.geometry,
+        session(&s),
+        RecordOptions::default().with_memory(memory.clone()),
+    )
+    .unwrap();
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(255)).unwrap();
+    backend.send(Command::Stop).unwrap();
+    sync(&backend, 1);
+    assert_eq!(finished(&mut recorder).samples_written, 255);
+    let rec = read_messages(memory.take());
+    let t = &rec.series("/joint/shoulder/q").t_ns;
+    let want: Vec<i64> = (0..255).map(|k| k * 1_000_000).collect();
+    assert_eq!(t, &want, "three epochs, one period apart throughout");
+    let resets: Vec<f64> = rec
+        .events()
+        .into_iter()
+        .filter(|(_, x)| x.starts_with("reset"))
+        .map(|(t, _)| t)
+        .collect();
+    assert_eq!(resets.len(), 2, "{resets:?}");
+    assert!(
+        (resets[0] - 0.105).abs() < 1e-9 && (resets[1] - 0.21).abs() < 1e-9,
+        "{resets:?}"
+    );
+}

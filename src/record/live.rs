@@ -209,3 +209,33 @@ fn forward(uri: ProxyUri, rx: Receiver<LiveMsg>, status: Arc<Mutex<LiveStatus>>,
     drop(sink);
     let _ = done.send(());
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_url_parses_and_a_bad_one_is_named() {
+        let uri = parse_viewer_url(DEFAULT_VIEWER_URL).expect("the default parses");
+        assert_eq!(uri.origin.port, 9876);
+        match parse_viewer_url("http://127.0.0.1:9876") {
+            Err(RecordError::InvalidUrl { url, .. }) => assert_eq!(url, "http://127.0.0.1:9876"),
+            other => panic!("expected InvalidUrl, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_refused_port_is_no_viewer_at_once() {
+        let port = {
+            let l = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
+            l.local_addr().expect("addr").port()
+        };
+        let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+        let started = std::time::Instant::now();
+        let link = LiveLink::open(&url, PROBE_TIMEOUT).expect("a link");
+        assert!(started.elapsed() < Duration::from_secs(1));
+        assert!(!link.is_open());
+        assert!(matches!(link.status().state, LiveState::NoViewer { .. }));
+        link.close();
+    }
+}

@@ -13,6 +13,7 @@ mod blueprint;
 mod columns;
 mod csv;
 mod error;
+mod events;
 mod handle;
 mod live;
 mod options;

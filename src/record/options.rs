@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 /// What to record to and how often.
-#[derive(Clone)]
+#[derive(Debug, Clone)]
 pub struct RecordOptions {
     /// Write an `.rrd` file here (created or truncated at start).
     pub file: Option<PathBuf>,

@@ -23,6 +23,12 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 #[derive(Clone, Default)]
 pub struct MemoryCapture(Arc<Mutex<Vec<LogMsg>>>);
 
+impl std::fmt::Debug for MemoryCapture {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "MemoryCapture({} messages)", lock(&self.0).len())
+    }
+}
+
 impl MemoryCapture {
     pub fn new() -> Self {
         Self::default()

@@ -90,3 +90,35 @@ pub fn open_in_rerun(target: &ViewerTarget) -> Result<Child, ViewerError> {
             reason: e.to_string(),
         })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_viewer_opens_a_file_or_listens() {
+        let rerun = Path::new("/opt/rerun/bin/rerun");
+        let cmd = viewer_command(rerun, &ViewerTarget::File("a b.rrd".into()));
+        assert_eq!(cmd.get_program(), "/opt/rerun/bin/rerun");
+        let args: Vec<_> = cmd.get_args().collect();
+        assert_eq!(args, ["a b.rrd"]);
+        let cmd = viewer_command(rerun, &ViewerTarget::Listen);
+        assert_eq!(cmd.get_args().count(), 0);
+    }
+
+    #[test]
+    fn a_missing_recording_is_named_before_looking_for_the_viewer() {
+        let err = open_in_rerun(&ViewerTarget::File("/nonexistent/x.rrd".into()))
+            .err()
+            .map(|e| e.to_string());
+        assert_eq!(
+            err.as_deref(),
+            Some("the recording /nonexistent/x.rrd does not exist")
+        );
+    }
+
+    #[test]
+    fn the_install_hint_names_the_pinned_version() {
+        assert!(install_hint().contains("pip install rerun-sdk==0.36.3"));
+    }
+}

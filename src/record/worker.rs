@@ -3,11 +3,11 @@
 
 use super::columns::ColumnBatch;
 use super::options::{RecordSummary, RecorderState};
-use super::session::{SessionInfo, format_gain, log_provenance};
+use super::session::{SessionInfo, log_provenance};
 use super::session_time::SessionTime;
 use super::tee::Tee;
 use super::{RecordError, paths};
-use crate::backend::{Event, RunState, TelemetryBlock};
+use crate::backend::{Event, TelemetryBlock};
 use crate::control::GainId;
 use crossbeam_channel::{Receiver, never, select};
 use rerun::{RecordingStream, RecordingStreamResult, TextLogLevel, TimeColumn};
@@ -26,14 +26,14 @@ pub enum Control {
     Note(String),
 }
 
-fn wall_now_s() -> f64 {
+pub(super) fn wall_now_s() -> f64 {
     SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map_or(0.0, |d| d.as_secs_f64())
 }
 
 /// A text log row waiting for the next batch.
-struct TextRow {
+pub(super) struct TextRow {
     t_s: f64,
     wall_s: f64,
     text: String,
@@ -41,20 +41,20 @@ struct TextRow {
 }
 
 /// An event whose time is not known yet (its epoch's samples have not arrived).
-struct Deferred {
+pub(super) struct Deferred {
     epoch: Option<u32>,
     k: u64,
     wall_s: f64,
     what: DeferredWhat,
 }
 
-enum DeferredWhat {
+pub(super) enum DeferredWhat {
     Text(String, &'static str),
     Gains(Vec<(GainId, f64)>),
 }
 
 /// Gain changes announced for sample `k` of an epoch: (epoch, k, new values).
-type GainChangeAt = (Option<u32>, u64, Vec<(GainId, f64)>);
+pub(super) type GainChangeAt = (Option<u32>, u64, Vec<(GainId, f64)>);
 
 /// Counters the status line shows, shared with the handle.
 #[derive(Debug, Default)]
@@ -86,18 +86,17 @@ pub struct Worker<const N: usize> {
     /// The gains in force at the latest recorded sample.
     pub gains: Vec<(GainId, f64)>,
     /// Announced changes not yet reached by the samples: (epoch, k, values).
-    gain_changes: Vec<GainChangeAt>,
-    file_path: Option<std::path::PathBuf>,
-    texts: Vec<TextRow>,
-    gain_rows: Vec<(GainId, f64, f64, f64)>,
-    deferred: Vec<Deferred>,
-    event_epoch: Option<u32>,
-    segments_seen: usize,
-    last_wall_s: f64,
-    samples_written: u64,
-    batches_sent: u64,
-    dropped_total: u64,
-    errors: Vec<String>,
+    pub(super) gain_changes: Vec<GainChangeAt>,
+    pub(super) file_path: Option<std::path::PathBuf>,
+    pub(super) texts: Vec<TextRow>,
+    pub(super) gain_rows: Vec<(GainId, f64, f64, f64)>,
+    pub(super) deferred: Vec<Deferred>,
+    pub(super) event_epoch: Option<u32>,
+    pub(super) segments_seen: usize,
+    pub(super) last_wall_s: f64,
+    pub(super) samples_written: u64,
+    pub(super) batches_sent: u64,
+    pub(super) dropped_total: u64,
 }
 
 impl<const N: usize> Worker<N> {
@@ -134,13 +133,11 @@ impl<const N: usize> Worker<N> {
             samples_written: 0,
             batches_sent: 0,
             dropped_total: 0,
-            errors: Vec::new(),
         }
     }
 
-    fn note_error(&mut self, message: String) {
-        lock(&self.counters).last_error = Some(message.clone());
-        self.errors.push(message);
+    pub(super) fn note_error(&mut self, message: String) {
+        lock(&self.counters).last_error = Some(message);
     }
 
     /// The thread body. Returns how the recording ended.
@@ -318,7 +315,7 @@ impl<const N: usize> Worker<N> {
         }
     }
 
-    fn push_text(&mut self, t_s: f64, wall_s: f64, text: String, level: &'static str) {
+    pub(super) fn push_text(&mut self, t_s: f64, wall_s: f64, text: String, level: &'static str) {
         self.texts.push(TextRow {
             t_s,
             wall_s,
@@ -328,7 +325,7 @@ impl<const N: usize> Worker<N> {
     }
 
     /// Queues an event at sample `k` of `epoch` (or of the latest epoch the events named).
-    fn at_sample(&mut self, epoch: Option<u32>, k: u64, what: DeferredWhat) {
+    pub(super) fn at_sample(&mut self, epoch: Option<u32>, k: u64, what: DeferredWhat) {
         self.deferred.push(Deferred {
             epoch: epoch.or(self.event_epoch),
             k,
@@ -366,7 +363,7 @@ impl<const N: usize> Worker<N> {
         }
     }
 
-    fn set_session(&mut self, info: SessionInfo) {
+    pub(super) fn set_session(&mut self, info: SessionInfo) {
         if let Err(e) = log_provenance(&self.rec, &info) {
             self.note_error(format!("logging the session description: {e}"));
         }
@@ -378,137 +375,6 @@ impl<const N: usize> Worker<N> {
         self.push_text(t, wall, text, TextLogLevel::INFO);
         self.time.set_nominal_dt(1.0 / info.rate_hz);
         self.session = info;
-    }
-
-    /// Handles one event; `true` when it ends the run (stop, fault, end, shutdown).
-    fn handle_event(&mut self, event: Event<N>) -> bool {
-        use DeferredWhat::{Gains, Text};
-        match event {
-            Event::GainsApplied {
-                k,
-                epoch,
-                changes,
-                warnings,
-            } => {
-                if !changes.is_empty() {
-                    let text: Vec<String> = changes
-                        .iter()
-                        .map(|c| {
-                            format!(
-                                "{} {} → {}",
-                                c.id.symbol(),
-                                format_gain(c.old),
-                                format_gain(c.new)
-                            )
-                        })
-                        .collect();
-                    self.at_sample(
-                        Some(epoch),
-                        k,
-                        Text(
-                            format!("gains at sample {k}: {}", text.join(", ")),
-                            TextLogLevel::INFO,
-                        ),
-                    );
-                    let values: Vec<(GainId, f64)> =
-                        changes.iter().map(|c| (c.id, c.new)).collect();
-                    self.gain_changes.push((Some(epoch), k, values.clone()));
-                    self.at_sample(Some(epoch), k, Gains(values));
-                }
-                for w in warnings {
-                    self.at_sample(Some(epoch), k, Text(w, TextLogLevel::WARN));
-                }
-                false
-            }
-            Event::GainsRejected { field, reason } => {
-                let text = format!("gain {field} rejected: {reason}");
-                let (t, wall) = (self.time.now_s(), wall_now_s());
-                self.push_text(t, wall, text, TextLogLevel::WARN);
-                false
-            }
-            Event::AlgorithmChanged { k, algorithm } => {
-                let text = format!("algorithm → {algorithm}");
-                self.at_sample(None, k, Text(text, TextLogLevel::INFO));
-                false
-            }
-            Event::DemandChanged { k, demand } => {
-                let text = format!(
-                    "demand changed: {}",
-                    serde_json::to_string(&demand).unwrap_or_else(|e| e.to_string())
-                );
-                self.at_sample(None, k, Text(text, TextLogLevel::INFO));
-                false
-            }
-            Event::DisturbanceChanged { k, enabled } => {
-                let text = format!("disturbance {}", if enabled { "on" } else { "off" });
-                self.at_sample(None, k, Text(text, TextLogLevel::INFO));
-                false
-            }
-            Event::ScenarioChanged { name, rate_hz } => {
-                self.time.set_nominal_dt(1.0 / rate_hz);
-                let text = format!("scenario → {name} at {rate_hz} Hz");
-                let (t, wall) = (self.time.now_s(), wall_now_s());
-                self.push_text(t, wall, text, TextLogLevel::INFO);
-                false
-            }
-            Event::Ready { plant, rate_hz } => {
-                self.time.set_nominal_dt(1.0 / rate_hz);
-                let text = format!("backend ready: {plant} at {rate_hz} Hz");
-                let (t, wall) = (self.time.now_s(), wall_now_s());
-                self.push_text(t, wall, text, TextLogLevel::INFO);
-                false
-            }
-            Event::Reset { epoch } => {
-                self.event_epoch = Some(epoch);
-                let text = format!("reset: estimates and states back to initial (epoch {epoch})");
-                self.at_sample(Some(epoch), 0, Text(text, TextLogLevel::INFO));
-                false
-            }
-            Event::Fault { k, cause } => {
-                let text = format!("FAULT at sample {k}: {cause}");
-                self.at_sample(None, k, Text(text, TextLogLevel::ERROR));
-                true
-            }
-            Event::FaultCleared => {
-                let (t, wall) = (self.time.now_s(), wall_now_s());
-                self.push_text(t, wall, "fault cleared".into(), TextLogLevel::INFO);
-                false
-            }
-            Event::StateChanged { from, to, k } => {
-                let text = format!("state {from:?} → {to:?}");
-                self.at_sample(None, k, Text(text, TextLogLevel::DEBUG));
-                to == RunState::Stopped
-            }
-            Event::RunComplete { k, epoch } => {
-                let text = format!("run complete at sample {k}");
-                self.at_sample(Some(epoch), k, Text(text, TextLogLevel::INFO));
-                false
-            }
-            Event::TelemetryDropped {
-                consumer,
-                dropped_samples_total,
-            } => {
-                let text =
-                    format!("{consumer} fell behind: {dropped_samples_total} samples dropped");
-                let (t, wall) = (self.time.now_s(), wall_now_s());
-                self.push_text(t, wall, text, TextLogLevel::WARN);
-                false
-            }
-            Event::Refused { command, reason } => {
-                let text = format!("refused {command}: {reason}");
-                let (t, wall) = (self.time.now_s(), wall_now_s());
-                self.push_text(t, wall, text, TextLogLevel::WARN);
-                false
-            }
-            Event::Pong(_) => false,
-            Event::ShutdownAck => true,
-            Event::Crashed { message } => {
-                let text = format!("the backend crashed: {message}");
-                let (t, wall) = (self.time.now_s(), wall_now_s());
-                self.push_text(t, wall, text, TextLogLevel::CRITICAL);
-                true
-            }
-        }
     }
 
     /// Sends what waits: samples, block statistics, poses, texts and gain steps.
