@@ -80,6 +80,23 @@ pub fn probe_viewer(uri: &ProxyUri, timeout: Duration) -> Result<SocketAddr, Str
     Err(last)
 }
 
+/// Polls until a viewer accepts TCP connections at `url` or `within` has passed; for
+/// "Open in Rerun" followed by streaming, since a freshly started viewer takes a moment to
+/// listen. `Ok(false)` when none came up in time.
+pub fn wait_for_viewer(url: &str, within: Duration) -> Result<bool, RecordError> {
+    let uri = parse_viewer_url(url)?;
+    let deadline = std::time::Instant::now() + within;
+    loop {
+        if probe_viewer(&uri, PROBE_TIMEOUT.min(within)).is_ok() {
+            return Ok(true);
+        }
+        if std::time::Instant::now() >= deadline {
+            return Ok(false);
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
 enum LiveMsg {
     Log(LogMsg),
     Close,
@@ -222,6 +239,26 @@ mod tests {
             Err(RecordError::InvalidUrl { url, .. }) => assert_eq!(url, "http://127.0.0.1:9876"),
             other => panic!("expected InvalidUrl, got {other:?}"),
         }
+    }
+
+    #[test]
+    fn waiting_for_a_viewer_sees_a_listener_and_gives_up_on_silence() {
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
+        let url = format!(
+            "rerun+http://{}/proxy",
+            listener.local_addr().expect("addr")
+        );
+        assert_eq!(
+            wait_for_viewer(&url, Duration::from_secs(2)).ok(),
+            Some(true)
+        );
+        drop(listener);
+        let started = std::time::Instant::now();
+        assert_eq!(
+            wait_for_viewer(&url, Duration::from_millis(300)).ok(),
+            Some(false)
+        );
+        assert!(started.elapsed() < Duration::from_secs(2));
     }
 
     #[test]

@@ -31,6 +31,7 @@ pub use error::RecordError;
 pub use handle::{FINALIZE_TIMEOUT, RecorderHandle};
 pub use live::{
     DEFAULT_VIEWER_URL, LiveState, LiveStatus, PROBE_TIMEOUT, parse_viewer_url, probe_viewer,
+    wait_for_viewer,
 };
 pub use options::{RecordOptions, RecordSummary, RecorderState, RecorderStatus};
 pub use session::{ADAPTUNE_VERSION, SessionInfo, arm_names, format_gain, gain_values};
