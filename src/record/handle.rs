@@ -155,6 +155,8 @@ impl RecorderHandle {
     /// Starts (`Some(url)`) or stops (`None`) live streaming during the recording. A viewer
     /// connected later gets the session header and everything from then on. Returns the
     /// new live status (e.g. `NoViewer` with the reason, at once, when nothing listens).
+    /// Probing takes at most [`RecordOptions::probe_timeout`]; closing a stalled viewer's
+    /// stream waits at most about 6 s.
     pub fn set_live(&self, url: Option<&str>) -> Result<Option<LiveStatus>, RecordError> {
         match url {
             None => Ok(self.tee.detach_live()),

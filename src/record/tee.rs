@@ -83,13 +83,16 @@ impl Tee {
     /// Attaches a live viewer, first replaying the opening messages to it.
     pub fn attach_live(&self, link: LiveLink) {
         let mut live = lock(&self.live);
-        if let Some(old) = live.take() {
-            old.close();
-        }
+        let old = live.take();
         for msg in lock(&self.preamble).0.iter() {
             link.send(msg.clone());
         }
         *live = Some(link);
+        drop(live);
+        // Closing can wait on a stalled viewer: not while the file's writer needs the lock.
+        if let Some(old) = old {
+            old.close();
+        }
     }
 
     /// Ends the live stream, if any, and returns its last status.
