@@ -252,37 +252,44 @@ fn batches_through_the_memory_sink_lose_nothing_and_keep_the_order() {
     assert_eq!(m_hat.t_ns, want_k, "t is k·dt");
 }
 
-#[test]
-fn in_real_time_samples_leave_in_batches_every_few_tens_of_milliseconds() {
+/// Records 0.8 s of real time at 1 kHz to memory; the per-chunk row counts of q.
+fn real_time_chunks(options: RecordOptions) -> Vec<usize> {
     let s = scenario_1khz();
     let memory = MemoryCapture::new();
     let config = adaptune::backend::BackendConfig::new(s.clone(), s.limits);
     let backend = adaptune::backend::Backend::spawn(config, SimPlant::from_scenario(&s)).unwrap();
-    let mut recorder = attach(
-        &backend,
-        RecordOptions::default().with_memory(memory.clone()),
-    );
+    let mut recorder = attach(&backend, options.with_memory(memory.clone()));
     backend.send(Command::Start).unwrap();
-    std::thread::sleep(Duration::from_millis(600));
+    std::thread::sleep(Duration::from_millis(800));
     backend.send(Command::Stop).unwrap();
     let summary = finished(&mut recorder);
     let rec = read_messages(memory.take());
     let q = rec.series("/joint/shoulder/q");
     let rows: usize = q.chunk_rows.iter().sum();
     assert_eq!(rows as u64, summary.samples_written);
-    assert!(rows > 300, "about 600 samples, got {rows}");
-    // 40 ms batches at 1 kHz: about 40 rows each, 15 batches in 0.6 s.
-    assert!(q.chunks >= 6, "time-driven batches, got {:?}", q.chunk_rows);
-    assert!(
-        q.chunk_rows.iter().all(|&n| n <= 200),
-        "no batch held much longer than the interval: {:?}",
-        q.chunk_rows
-    );
+    assert!(rows > 400, "about 800 samples, got {rows}");
     let period = rec.series("/loop/period_us");
     assert!(
         period.scalars.iter().all(|r| r.len() == 3),
         "p50, p99, max per row"
     );
+    q.chunk_rows.clone()
+}
+
+#[test]
+fn in_real_time_samples_leave_in_batches_on_the_interval() {
+    // The live interval (40 ms): about 40 rows a chunk, 20 chunks in 0.8 s.
+    let live = real_time_chunks(RecordOptions {
+        file_batch_interval: Duration::from_millis(40),
+        ..RecordOptions::default()
+    });
+    assert!(live.len() >= 8, "time-driven batches, got {live:?}");
+    assert!(live.iter().all(|&n| n <= 200), "none held long: {live:?}");
+    // Without a viewer, a batch every 250 ms: about 250 rows a chunk.
+    let file = real_time_chunks(RecordOptions::default());
+    assert!((3..=8).contains(&file.len()), "{file:?}");
+    let inner = &file[1..file.len() - 1];
+    assert!(inner.iter().all(|&n| (100..=500).contains(&n)), "{file:?}");
 }
 
 #[test]

@@ -198,6 +198,26 @@ fn bench_record() -> anyhow::Result<()> {
             bytes as f64 / 1e6
         );
     }
+    // Chunk size decides the file size: real time batches by time (40 ms with a viewer,
+    // 250 ms without), which at 1 kHz is 40 or 250 rows a chunk.
+    let mut scenario = load_scenario("table4")?;
+    scenario.rate_hz = 1000.0;
+    scenario.duration_s = 60.0;
+    let mut sizes = Vec::new();
+    for rows in [40usize, 250, 8192] {
+        let options = RecordOptions {
+            max_batch_samples: rows,
+            ..RecordOptions::to_file(&file)
+        };
+        let (_, recording) =
+            adaptune::cli::run_scenario_recorded(&scenario, Some(options), |_| Ok(()))?;
+        let bytes = recording.map_or(Ok(0), |r| r.map(|s| s.file_bytes))?;
+        sizes.push(format!("{rows} rows: {:.1} MB", bytes as f64 / 1e6));
+    }
+    println!(
+        ".rrd per minute at 1 kHz by rows per chunk: {}",
+        sizes.join(", ")
+    );
     let seconds = 12.0;
     for round in 1..=2 {
         for (label, path) in [

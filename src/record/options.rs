@@ -15,8 +15,14 @@ pub struct RecordOptions {
     pub live_url: Option<String>,
     /// Also keep every message in memory (tests).
     pub memory: Option<MemoryCapture>,
-    /// Samples wait at most this long before they are sent (the brief's 20–50 ms).
+    /// While a live viewer is attached, samples wait at most this long before they are
+    /// sent (20–50 ms keeps the viewer live).
     pub batch_interval: Duration,
+    /// Without a live viewer, the batch interval. Every chunk carries about 2 KB of
+    /// overhead per entity, so at 1 kHz 40 ms batches make 63 MB per minute and 250 ms
+    /// batches 29 MB; the periodic flush sends the batch anyway, so the durability bound
+    /// is the same.
+    pub file_batch_interval: Duration,
     /// A batch is sent early once this many samples wait (as-fast-as-possible runs).
     pub max_batch_samples: usize,
     /// Buffered file data reaches the OS at least this often: a killed process loses at
@@ -43,6 +49,7 @@ impl Default for RecordOptions {
             live_url: None,
             memory: None,
             batch_interval: Duration::from_millis(40),
+            file_batch_interval: Duration::from_millis(250),
             max_batch_samples: 8192,
             file_flush_interval: Duration::from_millis(250),
             pose_rate_hz: 50.0,

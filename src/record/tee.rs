@@ -102,6 +102,11 @@ impl Tee {
         Some(link.status())
     }
 
+    /// Whether a viewer is being streamed to (connecting or connected).
+    pub fn live_is_open(&self) -> bool {
+        lock(&self.live).as_ref().is_some_and(LiveLink::is_open)
+    }
+
     pub fn live_status(&self) -> Option<LiveStatus> {
         lock(&self.live).as_ref().map(LiveLink::status)
     }

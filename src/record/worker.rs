@@ -80,6 +80,7 @@ pub struct Worker<const N: usize> {
     pub batch: ColumnBatch<N>,
     pub time: SessionTime,
     pub batch_interval: Duration,
+    pub file_batch_interval: Duration,
     pub max_batch_samples: usize,
     pub file_flush_interval: Duration,
     pub finalize_on_run_end: bool,
@@ -118,6 +119,7 @@ impl<const N: usize> Worker<N> {
             batch,
             time,
             batch_interval: options.batch_interval,
+            file_batch_interval: options.file_batch_interval,
             max_batch_samples: options.max_batch_samples.max(1),
             file_flush_interval: options.file_flush_interval,
             finalize_on_run_end: options.finalize_on_run_end,
@@ -199,7 +201,12 @@ impl<const N: usize> Worker<N> {
             if self.batch.is_empty() && self.texts.is_empty() && self.gain_rows.is_empty() {
                 batch_due = None;
             } else if batch_due.is_none() {
-                batch_due = Some(now + self.batch_interval);
+                let interval = if self.tee.live_is_open() {
+                    self.batch_interval
+                } else {
+                    self.file_batch_interval
+                };
+                batch_due = Some(now + interval);
             }
             if batch_due.is_some_and(|d| now >= d)
                 || self.batch.pending_samples() >= self.max_batch_samples
@@ -208,8 +215,10 @@ impl<const N: usize> Worker<N> {
                 batch_due = None;
             }
             if now >= next_flush {
+                // The flush sends the batch too: the next one starts from here.
                 self.periodic_flush();
                 next_flush = now + self.file_flush_interval;
+                batch_due = None;
             }
         }
         self.drain(&telemetry, &events);
