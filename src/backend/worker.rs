@@ -357,6 +357,8 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
                 self.emit(Event::RunComplete { k, epoch });
             }
             EndAction::Loop => {
+                // The epoch's tail leaves in its own block, labelled with its own epoch.
+                self.flush_block();
                 let (k, epoch) = (self.k, self.epoch);
                 self.emit(Event::RunComplete { k, epoch });
                 self.reset_states();

@@ -9,6 +9,9 @@
 //! - `can`: the CAN cycle latency, SYNC sent → last RPDO sent, over the in-memory bus
 //!   (controller, CanPlant and two virtual EPOS drives on the simulated arm), with the
 //!   drives answering synchronously and on their own thread; plus the bus-load figure.
+//! - `record`: the Rerun recorder: throughput as fast as possible (simulated seconds
+//!   recorded per wall second), `.rrd` size per minute at 1 kHz, and the control thread's
+//!   loop statistics in real time with the recorder on and off.
 
 #[path = "bench/loop_timing.rs"]
 mod loop_timing;
@@ -19,7 +22,7 @@ use adaptune::sim::Simulation;
 use std::hint::black_box;
 use std::time::Instant;
 
-fn median(mut v: Vec<f64>) -> f64 {
+pub(crate) fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
@@ -90,6 +93,8 @@ fn bench_core() -> anyhow::Result<()> {
 
 #[path = "bench/can_bench.rs"]
 mod can_bench;
+#[path = "bench/record_bench.rs"]
+mod record_bench;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -98,6 +103,11 @@ fn main() -> anyhow::Result<()> {
         "core" => bench_core(),
         "loop" => loop_timing::bench_loop(&args[1..]),
         "can" => can_bench::bench(),
-        other => anyhow::bail!("unknown benchmark '{other}'; the benchmarks are: core, loop, can"),
+        "record" => record_bench::bench_record(),
+        other => {
+            anyhow::bail!(
+                "unknown benchmark '{other}'; the benchmarks are: core, loop, can, record"
+            )
+        }
     }
 }
