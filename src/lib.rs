@@ -8,12 +8,14 @@
 //! - [`config`]: TOML scenario/preset files, parsed then validated;
 //! - [`sim`]: the paper's stepping scheme (forward-Euler controller, RK4 arm);
 //! - [`metrics`]: the paper's performance index and the extra bench figures;
-//! - [`cli`]: the headless `adaptune run` command.
+//! - [`cli`]: the headless `adaptune run` command;
+//! - [`gui`]: the desktop window (the default command).
 
 pub mod backend;
 pub mod cli;
 pub mod config;
 pub mod control;
+pub mod gui;
 pub mod metrics;
 pub mod model;
 pub mod plant;

@@ -1,6 +1,7 @@
-//! The adaptune binary: dispatches to the headless command; errors become exit codes here.
+//! The adaptune binary: the GUI by default, `adaptune run ...` headless; errors become exit
+//! codes here.
 
-use adaptune::cli::{Cli, Command, RunArgs, run_command};
+use adaptune::cli::{Cli, Command, run_command};
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -8,16 +9,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Run(args)) => run_command(&args),
-        // Until the GUI lands, the default is the paper's Table 4 with all three laws.
-        None => run_command(&RunArgs {
-            scenario: "table4".into(),
-            algo: Some(adaptune::cli::AlgoChoice::All),
-            seed: None,
-            rate_hz: None,
-            duration: None,
-            csv: None,
-            json: false,
-        }),
+        None => adaptune::gui::run_window().map_err(|e| anyhow::anyhow!("the GUI: {e}")),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,344 @@
+//! The gains panel: a slider and a typed field per gain, linked vector gains, reset to
+//! Table 2, inline validation and the paper's warnings, and pending/confirmed marks.
+//!
+//! Sends only `SetGains` / `SetAllGains` / `SetBaselineKr1` through the [`Session`]; what
+//! it shows as confirmed comes from the backend's `GainsApplied` events.
+
+use super::session::{Session, fmt_num};
+use crate::control::{GainId, Gains};
+use eframe::egui;
+use egui::{Color32, RichText, SliderClamping};
+
+/// Colours shared by the panels.
+pub const OK_GREEN: Color32 = Color32::from_rgb(90, 190, 110);
+pub const PENDING_AMBER: Color32 = Color32::from_rgb(230, 170, 40);
+pub const ERROR_RED: Color32 = Color32::from_rgb(235, 80, 70);
+
+/// The slider's span: the useful bench range (the typed field takes the spec's full range).
+pub fn slider_range(id: GainId) -> (f64, f64) {
+    match id {
+        GainId::Gamma(_) => (0.1, 1e4),
+        GainId::KFf => (1e-3, 100.0),
+        GainId::Kappa => (1e-4, 10.0),
+        GainId::Omega1 => (0.0, 200.0),
+        GainId::Omega2 => (0.0, 20.0),
+        GainId::Kr1 => (0.0, 100.0),
+        GainId::Kr2 => (0.0, 100.0),
+        GainId::Lambda(_) => (1e-2, 1e3),
+        GainId::W0K => (1e-4, 1e3),
+        GainId::LsBeta => (0.0, 20.0),
+        GainId::LsP0 => (1e-2, 1e6),
+        GainId::EpsR => (0.0, 1.0),
+        GainId::EpsW => (0.0, 10.0),
+    }
+}
+
+/// Text for display: the few symbols the GUI font lacks spelled in ASCII.
+pub fn displayable(text: &str) -> String {
+    text.replace('≪', "<<").replace('‖', "|").replace('→', "->")
+}
+
+/// A small coloured dot (confirmed green, pending amber) with an explanation on hover.
+pub fn status_dot(ui: &mut egui::Ui, colour: Color32, hover: &str) {
+    let (rect, resp) = ui.allocate_exact_size(egui::vec2(10.0, 10.0), egui::Sense::hover());
+    ui.painter().circle_filled(rect.center(), 4.0, colour);
+    resp.on_hover_text(hover);
+}
+
+/// The label of a gain's typed field (also its accessible name).
+pub fn field_name(id: GainId) -> String {
+    format!("{} value", id.symbol())
+}
+
+#[derive(Debug, Clone, Default)]
+struct FieldState {
+    text: String,
+    /// The value the text was last filled from, and the text it was filled with.
+    shown: Option<f64>,
+    filled: String,
+    error: Option<String>,
+}
+
+/// One row per gain, grouped as in the paper.
+pub struct GainsPanel {
+    fields: Vec<(GainId, FieldState)>,
+    /// Move all elements of Γ together.
+    pub link_gamma: bool,
+    /// Move all elements of Λ together.
+    pub link_lambda: bool,
+}
+
+impl Default for GainsPanel {
+    fn default() -> Self {
+        Self {
+            fields: GainId::all::<2>()
+                .into_iter()
+                .map(|id| (id, FieldState::default()))
+                .collect(),
+            link_gamma: false,
+            link_lambda: false,
+        }
+    }
+}
+
+impl GainsPanel {
+    /// The typed-field error shown for a gain, if any.
+    pub fn error(&self, id: GainId) -> Option<&str> {
+        self.field(id).and_then(|f| f.error.as_deref())
+    }
+
+    fn field(&self, id: GainId) -> Option<&FieldState> {
+        self.fields.iter().find(|(g, _)| *g == id).map(|(_, f)| f)
+    }
+
+    fn field_mut(&mut self, id: GainId) -> Option<&mut FieldState> {
+        self.fields
+            .iter_mut()
+            .find(|(g, _)| *g == id)
+            .map(|(_, f)| f)
+    }
+
+    fn linked(&self, id: GainId) -> Vec<GainId> {
+        match id {
+            GainId::Gamma(_) if self.link_gamma => (0..2).map(GainId::Gamma).collect(),
+            GainId::Lambda(_) if self.link_lambda => (0..2).map(GainId::Lambda).collect(),
+            other => vec![other],
+        }
+    }
+
+    /// Checks a typed value against the gain's range and the rate, as the backend will.
+    fn check(session: &Session, ids: &[GainId], value: f64) -> Result<(), String> {
+        let mut candidate: Gains<2> = session.desired;
+        for id in ids {
+            candidate.set(*id, value).map_err(|e| e.to_string())?;
+        }
+        candidate
+            .validate(session.scenario.rate_hz)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+
+    pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
+        ui.horizontal(|ui| {
+            if ui
+                .button("Reset all to Table 2")
+                .on_hover_text("Send the paper's Table 2 gains (and the project's defaults)")
+                .clicked()
+            {
+                session.request_all_gains(Gains::default());
+            }
+            let pending = GainId::all::<2>().iter().any(|id| session.is_pending(*id));
+            if pending {
+                status_dot(ui, PENDING_AMBER, "a change awaits the backend");
+                ui.colored_label(PENDING_AMBER, "pending");
+            } else {
+                status_dot(ui, OK_GREEN, "every gain applied by the backend");
+                ui.colored_label(OK_GREEN, "confirmed");
+            }
+        });
+        let warnings = session.desired.warnings();
+        let groups: [(&str, Vec<GainId>); 5] = [
+            ("Adaptation Γ", (0..2).map(GainId::Gamma).collect()),
+            (
+                "Auxiliary filter and sliding adaptation",
+                vec![GainId::KFf, GainId::Kappa, GainId::Omega1, GainId::Omega2],
+            ),
+            ("Tracking", vec![GainId::Kr1, GainId::Kr2]),
+            ("Sliding surface Λ", (0..2).map(GainId::Lambda).collect()),
+            (
+                "Initial W, LS baseline, boundary layers",
+                vec![
+                    GainId::W0K,
+                    GainId::LsBeta,
+                    GainId::LsP0,
+                    GainId::EpsR,
+                    GainId::EpsW,
+                ],
+            ),
+        ];
+        for (title, ids) in groups {
+            ui.add_space(4.0);
+            ui.horizontal(|ui| {
+                ui.label(RichText::new(title).strong());
+                match ids.first() {
+                    Some(GainId::Gamma(_)) => {
+                        ui.checkbox(&mut self.link_gamma, "link γ1 = γ2");
+                    }
+                    Some(GainId::Lambda(_)) => {
+                        ui.checkbox(&mut self.link_lambda, "link λ1 = λ2");
+                    }
+                    _ => {}
+                }
+            });
+            for id in ids {
+                self.row(ui, session, id, &warnings);
+            }
+        }
+        ui.add_space(4.0);
+        let mut kr1 = session.desired.baseline_kr1;
+        let resp = ui
+            .checkbox(&mut kr1, "Baselines use the Kr1 sliding term")
+            .on_hover_text(
+                "Off (the default) is the plain Slotine-Li law τ = φΘ + Kr2·r for gradient and LS",
+            );
+        if resp.changed() {
+            session.request_baseline_kr1(kr1);
+        }
+        if let Some((None, reason)) = &session.last_rejection {
+            ui.colored_label(ERROR_RED, displayable(reason));
+        }
+    }
+
+    fn row(
+        &mut self,
+        ui: &mut egui::Ui,
+        session: &mut Session,
+        id: GainId,
+        warnings: &[crate::control::GainWarning],
+    ) {
+        let spec = id.spec();
+        let desired = session.desired.get(id).unwrap_or(0.0);
+        let pending = session.is_pending(id);
+        let (lo, hi) = slider_range(id);
+        ui.horizontal(|ui| {
+            let label = if spec.unit.is_empty() {
+                id.symbol()
+            } else {
+                format!("{} ({})", id.symbol(), spec.unit)
+            };
+            let mut v = desired;
+            let slider = egui::Slider::new(&mut v, lo..=hi)
+                .text(id.symbol())
+                .show_value(false)
+                .logarithmic(spec.log_scale)
+                .clamping(SliderClamping::Edits);
+            let resp = ui.add_sized([150.0, 18.0], slider).on_hover_text(format!(
+                "{}: {} {}",
+                label,
+                spec.doc,
+                spec.range_text()
+            ));
+            if resp.changed() && v != desired {
+                let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
+                session.request_gains(changes);
+            }
+            let Some(field) = self.field_mut(id) else {
+                return;
+            };
+            let focused_id = ui.memory(|m| m.focused());
+            let edit_id = ui.make_persistent_id(("gain-field", id.name()));
+            if focused_id != Some(edit_id) && field.shown != Some(desired) {
+                field.text = fmt_num(desired);
+                field.filled = field.text.clone();
+                field.shown = Some(desired);
+                field.error = None;
+            }
+            let edit = egui::TextEdit::singleline(&mut field.text)
+                .id(edit_id)
+                .desired_width(64.0);
+            let resp = ui.add(edit).accessible_name(field_name(id));
+            let mut commit = None;
+            // Leaving a field that was not edited sends nothing (its text may be rounded).
+            if resp.lost_focus() && field.text != field.filled {
+                commit = Some(field.text.trim().to_string());
+            }
+            if let Some(unit) = (!spec.unit.is_empty()).then_some(spec.unit) {
+                ui.label(RichText::new(unit).small());
+            }
+            if ui
+                .small_button("def")
+                .on_hover_text(format!("Reset {} to its default", id.symbol()))
+                .clicked()
+            {
+                let default = Gains::<2>::default().get(id).unwrap_or(desired);
+                let changes = vec![(id, default)];
+                self.set_error(id, None);
+                session.request_gains(changes);
+            }
+            if pending {
+                status_dot(
+                    ui,
+                    PENDING_AMBER,
+                    "sent; waiting for the backend to apply it",
+                );
+            } else {
+                status_dot(ui, OK_GREEN, "applied by the backend");
+            }
+            if let Some(text) = commit {
+                self.commit(session, id, &text, desired);
+            }
+        });
+        if let Some(err) = self.error(id) {
+            ui.colored_label(ERROR_RED, displayable(err));
+        }
+        if let Some((Some(rid), reason)) = &session.last_rejection
+            && *rid == id
+        {
+            ui.colored_label(ERROR_RED, format!("backend: {}", displayable(reason)));
+        }
+        let base = id.base_name();
+        for w in warnings.iter().filter(|w| w.field == base) {
+            ui.colored_label(
+                PENDING_AMBER,
+                format!("warning: {}", displayable(&w.message)),
+            );
+        }
+    }
+
+    fn set_error(&mut self, id: GainId, error: Option<String>) {
+        if let Some(f) = self.field_mut(id) {
+            f.error = error;
+        }
+    }
+
+    fn commit(&mut self, session: &mut Session, id: GainId, text: &str, desired: f64) {
+        let value: f64 = match text.parse() {
+            Ok(v) => v,
+            Err(_) => {
+                let spec = id.spec();
+                let unit = if spec.unit.is_empty() {
+                    String::new()
+                } else {
+                    format!(" {}", spec.unit)
+                };
+                self.set_error(
+                    id,
+                    Some(format!(
+                        "'{text}' is not a number; {} takes {}{unit}",
+                        id.name(),
+                        spec.range_text()
+                    )),
+                );
+                return;
+            }
+        };
+        if value == desired {
+            self.set_error(id, None);
+            return;
+        }
+        let ids = self.linked(id);
+        match Self::check(session, &ids, value) {
+            Ok(()) => {
+                self.set_error(id, None);
+                session.request_gains(ids.into_iter().map(|g| (g, value)).collect());
+            }
+            Err(e) => {
+                self.set_error(id, Some(format!("not sent: {e}")));
+                if let Some(f) = self.field_mut(id) {
+                    // Keep the rejected text visible beside the message.
+                    f.shown = Some(desired);
+                }
+            }
+        }
+    }
+}
+
+/// `fmt_num` for a gain value with its unit, e.g. "0.02 s".
+pub fn with_unit(id: GainId, v: f64) -> String {
+    let unit = id.spec().unit;
+    if unit.is_empty() {
+        fmt_num(v)
+    } else {
+        format!("{} {unit}", fmt_num(v))
+    }
+}

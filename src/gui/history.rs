@@ -1,0 +1,430 @@
+//! Plot history: fixed-capacity ring buffers of every plotted series (preallocated, no
+//! NaN ever stored), on one monotonic session timeline, with per-pixel-column min/max
+//! decimation so a 10-minute window draws as fast as a 10-second one.
+//!
+//! Owns only plot data. Epochs (resets) are kept apart: each epoch continues the session
+//! timeline where the last one ended, and lines are drawn per epoch segment, so a reset
+//! never draws a line back to the start.
+
+use crate::sample::Sample;
+use egui_plot::PlotPoint;
+use std::collections::VecDeque;
+
+/// Samples aggregated per min/max chunk.
+pub const CHUNK: usize = 64;
+/// Ring capacity in samples: 10.24 minutes at 1 kHz (a multiple of [`CHUNK`]).
+pub const CAPACITY_SAMPLES: usize = 9600 * CHUNK;
+/// The history keeps at most this many samples per second of run time; faster controllers
+/// are stored every n-th sample so the history still covers 10 minutes.
+pub const STORED_RATE_HZ: f64 = 1000.0;
+
+/// One plotted quantity per sample, in display units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(usize)]
+pub enum Series {
+    Q1Deg,
+    Q2Deg,
+    Qd1Deg,
+    Qd2Deg,
+    E1Deg,
+    E2Deg,
+    M1Kg,
+    M2Kg,
+    Log10CondW,
+    Log10LambdaMinW,
+    R1,
+    R2,
+    WErr1,
+    WErr2,
+    Tau1Nm,
+    Tau2Nm,
+}
+
+/// How many series [`Series`] has.
+pub const SERIES_COUNT: usize = 16;
+
+/// λmin(W) below this is stored as this (its log would be −∞).
+pub const LAMBDA_FLOOR: f64 = 1e-12;
+
+/// The values of every series for one sample, or `None` if any is not finite.
+fn row(s: &Sample<2>) -> Option<[f32; SERIES_COUNT]> {
+    let deg = |x: f64| x.to_degrees();
+    let e = s.error_rad();
+    let vals = [
+        deg(s.q_rad[0]),
+        deg(s.q_rad[1]),
+        deg(s.qd_rad[0]),
+        deg(s.qd_rad[1]),
+        deg(e[0]),
+        deg(e[1]),
+        s.theta_hat_kg[0],
+        s.theta_hat_kg[1],
+        s.cond_w.max(1.0).log10(),
+        s.lambda_min_w.max(LAMBDA_FLOOR).log10(),
+        s.big_r[0],
+        s.big_r[1],
+        s.w_err[0],
+        s.w_err[1],
+        s.tau_nm[0],
+        s.tau_nm[1],
+    ];
+    let mut out = [0.0f32; SERIES_COUNT];
+    for (o, v) in out.iter_mut().zip(vals) {
+        let v32 = v as f32;
+        if !v32.is_finite() {
+            return None;
+        }
+        *o = v32;
+    }
+    Some(out)
+}
+
+/// Where an epoch starts on the session timeline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpochMark {
+    pub epoch: u32,
+    /// The sequence number (count of samples ever stored) of its first sample.
+    pub first_seq: u64,
+    /// Session time of its t = 0 (s).
+    pub offset_s: f64,
+}
+
+/// The ring buffers. Logical index 0 is the oldest stored sample.
+pub struct History {
+    t_s: Vec<f64>,
+    values: Vec<Vec<f32>>,
+    chunk_min: Vec<Vec<f32>>,
+    chunk_max: Vec<Vec<f32>>,
+    /// Physical index of the next write.
+    head: usize,
+    len: usize,
+    /// Samples ever stored.
+    seq: u64,
+    epochs: VecDeque<EpochMark>,
+    last_t_s: f64,
+    dt_s: f64,
+    /// Samples refused because a value was not finite.
+    pub skipped_non_finite: u64,
+}
+
+impl Default for History {
+    fn default() -> Self {
+        Self::new(CAPACITY_SAMPLES)
+    }
+}
+
+impl History {
+    /// Preallocates `capacity` samples (rounded up to whole chunks).
+    pub fn new(capacity: usize) -> Self {
+        let cap = capacity.div_ceil(CHUNK).max(1) * CHUNK;
+        let chunks = cap / CHUNK;
+        Self {
+            t_s: vec![0.0; cap],
+            values: (0..SERIES_COUNT).map(|_| vec![0.0; cap]).collect(),
+            chunk_min: (0..SERIES_COUNT).map(|_| vec![0.0; chunks]).collect(),
+            chunk_max: (0..SERIES_COUNT).map(|_| vec![0.0; chunks]).collect(),
+            head: 0,
+            len: 0,
+            seq: 0,
+            epochs: VecDeque::new(),
+            last_t_s: 0.0,
+            dt_s: 1e-3,
+            skipped_non_finite: 0,
+        }
+    }
+
+    pub fn capacity(&self) -> usize {
+        self.t_s.len()
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The session time of the newest sample (s), or 0 when empty.
+    pub fn latest_t_s(&self) -> f64 {
+        if self.is_empty() { 0.0 } else { self.last_t_s }
+    }
+
+    /// The session time of the oldest stored sample (s).
+    pub fn oldest_t_s(&self) -> f64 {
+        if self.is_empty() { 0.0 } else { self.t_at(0) }
+    }
+
+    /// Drops every sample and epoch (capacity is kept).
+    pub fn clear(&mut self) {
+        self.head = 0;
+        self.len = 0;
+        self.epochs.clear();
+        self.last_t_s = 0.0;
+    }
+
+    /// The session time (s) of sample `k` of `epoch` (e.g. a gain change), if that epoch
+    /// has started in the history.
+    pub fn session_time_s(&self, epoch: u32, t_epoch_s: f64) -> Option<f64> {
+        self.epochs
+            .iter()
+            .rev()
+            .find(|m| m.epoch == epoch)
+            .map(|m| m.offset_s + t_epoch_s)
+    }
+
+    /// The epoch starts still in the history, oldest first.
+    pub fn epochs(&self) -> impl Iterator<Item = &EpochMark> {
+        self.epochs.iter()
+    }
+
+    fn phys(&self, i: usize) -> usize {
+        let cap = self.capacity();
+        (self.head + cap - self.len + i) % cap
+    }
+
+    fn t_at(&self, i: usize) -> f64 {
+        self.t_s[self.phys(i)]
+    }
+
+    /// The value of `series` at logical index `i`.
+    pub fn value(&self, series: Series, i: usize) -> f32 {
+        self.values[series as usize][self.phys(i)]
+    }
+
+    /// Stores one sample of `epoch`; returns false if it was refused (a non-finite value).
+    pub fn push(&mut self, epoch: u32, dt_s: f64, s: &Sample<2>) -> bool {
+        let Some(vals) = row(s) else {
+            self.skipped_non_finite += 1;
+            return false;
+        };
+        if self.epochs.back().is_none_or(|m| m.epoch != epoch) {
+            let offset_s = if self.epochs.is_empty() {
+                0.0
+            } else {
+                self.last_t_s + self.dt_s - s.t_s
+            };
+            self.epochs.push_back(EpochMark {
+                epoch,
+                first_seq: self.seq,
+                offset_s,
+            });
+        }
+        self.dt_s = dt_s;
+        let offset_s = self.epochs.back().map_or(0.0, |m| m.offset_s);
+        let t_s = offset_s + s.t_s;
+        let cap = self.capacity();
+        let p = self.head;
+        self.t_s[p] = t_s;
+        let c = p / CHUNK;
+        let fresh_chunk = p.is_multiple_of(CHUNK);
+        for (k, v) in vals.into_iter().enumerate() {
+            self.values[k][p] = v;
+            if fresh_chunk {
+                self.chunk_min[k][c] = v;
+                self.chunk_max[k][c] = v;
+            } else {
+                self.chunk_min[k][c] = self.chunk_min[k][c].min(v);
+                self.chunk_max[k][c] = self.chunk_max[k][c].max(v);
+            }
+        }
+        self.head = (p + 1) % cap;
+        self.len = (self.len + 1).min(cap);
+        self.seq += 1;
+        self.last_t_s = t_s;
+        // Forget epochs whose every sample has been overwritten (keep the oldest live one).
+        let oldest_seq = self.seq - self.len as u64;
+        while self.epochs.len() > 1 && self.epochs[1].first_seq <= oldest_seq {
+            self.epochs.pop_front();
+        }
+        true
+    }
+
+    /// The first logical index in `[lo, hi)` whose time is `>= t`.
+    fn lower_bound(&self, mut lo: usize, mut hi: usize, t: f64) -> usize {
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if self.t_at(mid) < t {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
+    /// The logical index ranges of each epoch segment, oldest first.
+    fn segments(&self) -> Vec<(usize, usize)> {
+        let oldest_seq = self.seq - self.len as u64;
+        let mut out = Vec::with_capacity(self.epochs.len());
+        for (j, m) in self.epochs.iter().enumerate() {
+            let start = m.first_seq.max(oldest_seq) - oldest_seq;
+            let end = self
+                .epochs
+                .get(j + 1)
+                .map_or(self.len as u64, |n| n.first_seq - oldest_seq);
+            if end > start {
+                out.push((start as usize, end as usize));
+            }
+        }
+        out
+    }
+
+    /// Min and max of `series` over logical `[a, b)`, using chunk aggregates where whole
+    /// chunks lie inside.
+    fn min_max(&self, k: usize, a: usize, b: usize) -> (f32, f32) {
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        let mut i = a;
+        while i < b {
+            let p = self.phys(i);
+            if p.is_multiple_of(CHUNK) && i + CHUNK <= b {
+                let c = p / CHUNK;
+                lo = lo.min(self.chunk_min[k][c]);
+                hi = hi.max(self.chunk_max[k][c]);
+                i += CHUNK;
+            } else {
+                let v = self.values[k][p];
+                lo = lo.min(v);
+                hi = hi.max(v);
+                i += 1;
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Fills `out` with one line per epoch segment of `series` over `[x0_s, x1_s]`, at most
+    /// about two points per pixel column (min and max of the column), each segment's
+    /// points appended to `out` and its range recorded in `ranges`.
+    pub fn decimate(
+        &self,
+        series: Series,
+        x0_s: f64,
+        x1_s: f64,
+        columns: usize,
+        out: &mut Vec<PlotPoint>,
+        ranges: &mut Vec<(usize, usize)>,
+    ) {
+        out.clear();
+        ranges.clear();
+        if self.is_empty() || x1_s <= x0_s {
+            return;
+        }
+        let k = series as usize;
+        let columns = columns.max(1);
+        let col_w = (x1_s - x0_s) / columns as f64;
+        for (a, b) in self.segments() {
+            // One sample beyond each edge, so lines run to the plot's border.
+            let i0 = self.lower_bound(a, b, x0_s).saturating_sub(1).max(a);
+            let i1 = (self.lower_bound(a, b, x1_s) + 1).min(b);
+            if i1 <= i0 {
+                continue;
+            }
+            let start = out.len();
+            if i1 - i0 <= 4 * columns {
+                for i in i0..i1 {
+                    let p = self.phys(i);
+                    out.push(PlotPoint::new(self.t_s[p], f64::from(self.values[k][p])));
+                }
+            } else {
+                let mut i = i0;
+                while i < i1 {
+                    let t = self.t_at(i);
+                    let col = ((t - x0_s) / col_w).floor();
+                    let col_end = x0_s + (col + 1.0) * col_w;
+                    let j = self.lower_bound(i + 1, i1, col_end).max(i + 1);
+                    let (lo, hi) = self.min_max(k, i, j);
+                    let (t_a, t_b) = (t, self.t_at(j - 1));
+                    let prev = out.last().map(|p: &PlotPoint| p.y as f32);
+                    let min_first = prev.is_none_or(|y| (y - lo).abs() <= (y - hi).abs());
+                    let (first, second) = if min_first { (lo, hi) } else { (hi, lo) };
+                    out.push(PlotPoint::new(t_a, f64::from(first)));
+                    if j - i > 1 {
+                        out.push(PlotPoint::new(t_b, f64::from(second)));
+                    }
+                    i = j;
+                }
+            }
+            ranges.push((start, out.len()));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::VecN;
+
+    fn sample(k: u64, dt: f64, y: f64) -> Sample<2> {
+        let z = VecN::<2>::zeros();
+        Sample {
+            k,
+            t_s: k as f64 * dt,
+            q_rad: VecN::<2>::new(y.to_radians(), 0.0),
+            qd_rad: z,
+            qd_dot_rad_s: z,
+            qdot_rad_s: z,
+            tau_nm: z,
+            td_nm: z,
+            theta_hat_kg: z,
+            cond_w: 10.0,
+            lambda_min_w: 0.1,
+            big_r: z,
+            w_err: z,
+            r: z,
+            flags: 0,
+        }
+    }
+
+    #[test]
+    fn ring_keeps_the_newest_samples_and_refuses_nan() {
+        let mut h = History::new(128);
+        for k in 0..300 {
+            assert!(h.push(0, 1e-3, &sample(k, 1e-3, k as f64)));
+        }
+        assert_eq!(h.len(), 128);
+        assert!((h.value(Series::Q1Deg, 0) - 172.0).abs() < 1e-3);
+        assert!((h.latest_t_s() - 0.299).abs() < 1e-12);
+        let mut bad = sample(300, 1e-3, 0.0);
+        bad.tau_nm[1] = f64::NAN;
+        assert!(!h.push(0, 1e-3, &bad));
+        assert_eq!(h.len(), 128);
+        assert_eq!(h.skipped_non_finite, 1);
+    }
+
+    #[test]
+    fn decimation_keeps_extremes_and_bounds_the_point_count() {
+        let mut h = History::new(100_000);
+        for k in 0..100_000u64 {
+            let y = if k == 54_321 {
+                1000.0
+            } else {
+                (k as f64 * 0.01).sin()
+            };
+            h.push(0, 1e-3, &sample(k, 1e-3, y));
+        }
+        let (mut out, mut ranges) = (Vec::new(), Vec::new());
+        h.decimate(Series::Q1Deg, 0.0, 100.0, 500, &mut out, &mut ranges);
+        // Two points per column; a sample on a column boundary may split one column.
+        assert!(out.len() <= 2 * 500 + 50, "{} points", out.len());
+        let max = out.iter().map(|p| p.y).fold(f64::MIN, f64::max);
+        assert!((max - 1000.0).abs() < 1e-3, "the spike survives: {max}");
+        assert!(out.windows(2).all(|w| w[0].x <= w[1].x), "time ordered");
+    }
+
+    #[test]
+    fn a_new_epoch_continues_the_timeline_in_its_own_segment() {
+        let mut h = History::new(1024);
+        for k in 0..100 {
+            h.push(0, 1e-3, &sample(k, 1e-3, 1.0));
+        }
+        for k in 0..50 {
+            h.push(1, 1e-3, &sample(k, 1e-3, 2.0));
+        }
+        let t1 = h.session_time_s(1, 0.0).expect("epoch 1 known");
+        assert!((t1 - 0.1).abs() < 1e-12, "{t1}");
+        let (mut out, mut ranges) = (Vec::new(), Vec::new());
+        h.decimate(Series::Q1Deg, 0.0, 1.0, 100, &mut out, &mut ranges);
+        assert_eq!(ranges.len(), 2);
+        assert_eq!(out.len(), 150);
+    }
+}

@@ -1,0 +1,168 @@
+//! Run controls: the toolbar (Start, Pause, Stop, Reset, the E-STOP and Clear fault) and
+//! the plant, algorithm and end-of-run settings.
+//!
+//! Sends run commands through the [`Session`]; the state it shows is what the backend
+//! reported. The E-STOP works from every state (also on the Escape key, see `mod.rs`).
+
+use super::gains_panel::{ERROR_RED, OK_GREEN, PENDING_AMBER};
+use super::session::Session;
+use crate::backend::{Command, EndAction, RunState};
+use crate::control::Algorithm;
+use eframe::egui;
+use egui::{Color32, RichText};
+
+/// The label of the e-stop button (tests find it by this name).
+pub const ESTOP_LABEL: &str = "E-STOP";
+
+/// The colour of a run state in the toolbar and status bar.
+pub fn state_colour(state: RunState) -> Color32 {
+    match state {
+        RunState::Running => OK_GREEN,
+        RunState::Paused | RunState::Stopped | RunState::Idle => PENDING_AMBER,
+        RunState::Faulted => ERROR_RED,
+    }
+}
+
+/// Run controls and run settings.
+#[derive(Default)]
+pub struct RunPanel;
+
+impl RunPanel {
+    /// The toolbar row: run controls and the e-stop.
+    pub fn toolbar(&mut self, ui: &mut egui::Ui, session: &mut Session) {
+        ui.horizontal(|ui| {
+            ui.heading("adaptune");
+            ui.separator();
+            let state = session.state;
+            let faulted = state == RunState::Faulted;
+            let start_text = if state == RunState::Paused {
+                "Resume"
+            } else {
+                "Start"
+            };
+            if ui
+                .add_enabled(
+                    !faulted && state != RunState::Running,
+                    egui::Button::new(start_text),
+                )
+                .on_hover_text("Start a run (a stopped run starts afresh); resumes when paused")
+                .clicked()
+            {
+                session.command(Command::Start, "start");
+            }
+            if ui
+                .add_enabled(state == RunState::Running, egui::Button::new("Pause"))
+                .on_hover_text("Suspend stepping, keeping every state")
+                .clicked()
+            {
+                session.command(Command::Pause, "pause");
+            }
+            if ui
+                .add_enabled(
+                    matches!(state, RunState::Running | RunState::Paused),
+                    egui::Button::new("Stop"),
+                )
+                .on_hover_text("Stop the run; the next Start begins afresh")
+                .clicked()
+            {
+                session.command(Command::Stop, "stop");
+            }
+            if ui
+                .button("Reset")
+                .on_hover_text("Estimates, filters and the arm back to their initial values")
+                .clicked()
+            {
+                session.command(Command::Reset, "reset");
+            }
+            ui.separator();
+            ui.label(
+                RichText::new(format!("{state:?}"))
+                    .color(state_colour(state))
+                    .strong(),
+            );
+            ui.separator();
+            let estop = egui::Button::new(
+                RichText::new(ESTOP_LABEL)
+                    .color(Color32::WHITE)
+                    .strong()
+                    .size(20.0),
+            )
+            .fill(Color32::from_rgb(200, 20, 20))
+            .min_size(egui::vec2(130.0, 34.0));
+            if ui
+                .add(estop)
+                .on_hover_text("Zero torque and a fault, from any state (also the Escape key)")
+                .clicked()
+            {
+                session.estop();
+            }
+            if ui
+                .add_enabled(faulted, egui::Button::new("Clear fault"))
+                .on_hover_text("Release the e-stop latch and leave the faulted state")
+                .clicked()
+            {
+                session.command(Command::ClearFault, "clear fault");
+            }
+            if let Some(cause) = &session.fault {
+                ui.colored_label(ERROR_RED, format!("FAULT: {cause}"));
+            }
+        });
+    }
+
+    /// Plant, algorithm and end-of-run settings.
+    pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
+        ui.label(RichText::new("Plant").strong());
+        ui.horizontal(|ui| {
+            let _ = ui.radio(true, "Simulated BERT II arm (RK4)");
+        });
+        ui.add_enabled(
+            false,
+            egui::RadioButton::new(false, "CAN: not available yet (see issue 6)"),
+        )
+        .on_disabled_hover_text("There is no CANopen plant yet; a real arm never starts by itself");
+        if !session.plant_description.is_empty() {
+            ui.label(RichText::new(&session.plant_description).small().weak());
+        }
+        ui.add_space(4.0);
+        ui.horizontal(|ui| {
+            ui.label(RichText::new("Algorithm").strong());
+            for algorithm in Algorithm::ALL {
+                let text = match algorithm {
+                    Algorithm::Novel => "novel",
+                    Algorithm::Gradient => "gradient",
+                    Algorithm::Ls => "LS",
+                };
+                if ui
+                    .selectable_label(session.algorithm_desired == algorithm, text)
+                    .clicked()
+                    && session.algorithm_desired != algorithm
+                {
+                    session.request_algorithm(algorithm);
+                }
+            }
+            if session.algorithm_desired != session.scenario.algorithm {
+                super::gains_panel::status_dot(ui, PENDING_AMBER, "sent; waiting for the backend");
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label(RichText::new("At the end").strong());
+            let options = [
+                (EndAction::Continue, "continue"),
+                (EndAction::Loop, "loop"),
+                (EndAction::Stop, "stop"),
+            ];
+            for (action, text) in options {
+                if ui
+                    .selectable_label(session.end_action == action, text)
+                    .on_hover_text(format!(
+                        "What happens after {} s: keep running, reset and run again, or stop",
+                        session.scenario.duration_s
+                    ))
+                    .clicked()
+                {
+                    session.request_end_action(action);
+                }
+            }
+        });
+    }
+}

@@ -1,0 +1,483 @@
+//! The GUI's link to the backend: commands out, telemetry and events in.
+//!
+//! Owns the [`BackendHandle`], the GUI's picture of what the backend runs (confirmed
+//! gains, algorithm, scenario), what the user asked for and is not yet confirmed, the plot
+//! history, running metrics, the gain-change log and the event log. It never touches
+//! controller state: everything it knows arrives as an event or a telemetry block.
+
+use super::history::{History, STORED_RATE_HZ};
+use crate::backend::GainChange;
+use crate::backend::{
+    Backend, BackendConfig, BackendError, BackendHandle, Command, EndAction, Event, FaultCause,
+    LoopStats, Pacing, RunState, SubscribeOptions, TelemetryBlock,
+};
+use crate::config::{DemandFile, demand_from_file};
+use crate::control::{Algorithm, GainId, Gains};
+use crate::metrics::MetricsAccumulator;
+use crate::plant::SimPlant;
+use crate::sample::Sample;
+use crate::scenario::Scenario;
+use crossbeam_channel::Receiver;
+use std::collections::VecDeque;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// The shipped bench preset: Table 2 gains, SR demand with disturbance, 1 kHz.
+pub const TABLE2_PRESET: &str = include_str!("../../assets/presets/table2.toml");
+/// Telemetry blocks the GUI's stream buffers (2.5 s at 1 kHz) before the loop drops.
+pub const TELEMETRY_CAPACITY_BLOCKS: usize = 256;
+/// Backend events kept for the event log.
+pub const EVENT_LOG_LEN: usize = 200;
+/// Gain changes kept in the history list.
+pub const GAIN_LOG_LEN: usize = 1000;
+
+/// One applied gain change, as the backend confirmed it.
+#[derive(Debug, Clone)]
+pub struct GainLogEntry {
+    /// Seconds since the GUI started, when the confirmation arrived.
+    pub wall_s: f64,
+    pub epoch: u32,
+    /// The first sample computed with the new gains, and its run time k·dt (s).
+    pub k: u64,
+    pub t_epoch_s: f64,
+    pub changes: Vec<GainChange>,
+    pub warnings: Vec<String>,
+    /// The whole set in force after this change (what "revert" sends back).
+    pub gains_after: Gains<2>,
+}
+
+impl GainLogEntry {
+    /// "Kr2 5 -> 8, κ 0.02 -> 0.03".
+    pub fn summary(&self) -> String {
+        if self.changes.is_empty() {
+            return self.warnings.join("; ");
+        }
+        self.changes
+            .iter()
+            .map(|c| format!("{} {} -> {}", c.id.symbol(), fmt_num(c.old), fmt_num(c.new)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// A number in the shortest readable form (4 significant digits).
+pub fn fmt_num(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    let a = x.abs();
+    if (1e-3..1e5).contains(&a) {
+        let s = format!("{:.6}", x);
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// The backend as the GUI sees it.
+pub struct Session {
+    handle: BackendHandle<2>,
+    telemetry: Receiver<TelemetryBlock<2>>,
+    started: Instant,
+    /// What the backend runs, as far as events have confirmed it.
+    pub scenario: Scenario<2>,
+    /// The gains the backend confirmed (GainsApplied).
+    pub confirmed: Gains<2>,
+    /// The gains the user asked for; differs from `confirmed` while a change is pending.
+    pub desired: Gains<2>,
+    pub algorithm_desired: Algorithm,
+    pub end_action: EndAction,
+    pub state: RunState,
+    pub fault: Option<FaultCause>,
+    pub plant_description: String,
+    /// The last gain refusal: the gain (if it names one) and the backend's reason.
+    pub last_rejection: Option<(Option<GainId>, String)>,
+    /// The last refused command or failed send, in words.
+    pub last_error: Option<String>,
+    pending_scenario: Option<Scenario<2>>,
+    pub history: History,
+    pub metrics: MetricsAccumulator<2>,
+    metrics_epoch: Option<u32>,
+    pub latest: Option<Sample<2>>,
+    pub epoch: u32,
+    pub loop_stats: LoopStats,
+    pub dropped_samples_total: u64,
+    pub telemetry_drop_reports: u64,
+    pub blocks_received: u64,
+    pub gain_log: VecDeque<GainLogEntry>,
+    pub event_log: VecDeque<(f64, String)>,
+    next_ping: u64,
+}
+
+impl Session {
+    /// Starts a backend on the simulated arm of `scenario` and subscribes to it.
+    /// `on_telemetry` is called after each block (the window uses it to repaint).
+    pub fn spawn(
+        scenario: Scenario<2>,
+        pacing: Pacing,
+        end_action: EndAction,
+        on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
+    ) -> Result<Self, BackendError> {
+        let mut config = BackendConfig::new(scenario.clone(), scenario.limits)
+            .with_pacing(pacing)
+            .with_end_action(end_action);
+        config.on_telemetry = on_telemetry;
+        let handle = Backend::spawn(config, SimPlant::from_scenario(&scenario))?;
+        let telemetry = handle.subscribe(SubscribeOptions {
+            name: "gui".into(),
+            capacity_blocks: TELEMETRY_CAPACITY_BLOCKS,
+            lossless: false,
+        })?;
+        let metrics = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
+        Ok(Self {
+            handle,
+            telemetry,
+            started: Instant::now(),
+            confirmed: scenario.gains,
+            desired: scenario.gains,
+            algorithm_desired: scenario.algorithm,
+            end_action,
+            scenario,
+            state: RunState::Idle,
+            fault: None,
+            plant_description: String::new(),
+            last_rejection: None,
+            last_error: None,
+            pending_scenario: None,
+            history: History::default(),
+            metrics,
+            metrics_epoch: None,
+            latest: None,
+            epoch: 0,
+            loop_stats: LoopStats::default(),
+            dropped_samples_total: 0,
+            telemetry_drop_reports: 0,
+            blocks_received: 0,
+            gain_log: VecDeque::new(),
+            event_log: VecDeque::new(),
+            next_ping: 1,
+        })
+    }
+
+    /// The bench default: the Table 2 preset in real time, running until told otherwise.
+    pub fn bench_default(
+        on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
+    ) -> Result<Self, String> {
+        let scenario =
+            crate::config::scenario_from_str(TABLE2_PRESET, "assets/presets/table2.toml")
+                .map_err(|e| e.to_string())?;
+        let mut session = Self::spawn(
+            scenario,
+            Pacing::RealTime,
+            EndAction::Continue,
+            on_telemetry,
+        )
+        .map_err(|e| e.to_string())?;
+        session.command(Command::Start, "start");
+        Ok(session)
+    }
+
+    /// Seconds since the GUI started.
+    pub fn wall_s(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    fn send(&self, command: Command<2>) -> bool {
+        self.handle.send(command).is_ok()
+    }
+
+    /// Queues a command; a full queue or a dead backend is reported in the status bar.
+    pub fn command(&mut self, command: Command<2>, what: &str) -> bool {
+        let ok = self.send(command);
+        if !ok {
+            self.last_error = Some(format!("{what}: the backend did not take the command"));
+        }
+        ok
+    }
+
+    /// Asks for new values of some gains; shown as pending until the backend confirms.
+    pub fn request_gains(&mut self, changes: Vec<(GainId, f64)>) {
+        if changes.is_empty() {
+            return;
+        }
+        for &(id, v) in &changes {
+            let _ = self.desired.set(id, v);
+        }
+        if !self.command(Command::SetGains(changes), "set gains") {
+            self.desired = self.confirmed;
+        }
+    }
+
+    /// Sends a whole gain set (revert to an earlier one, reset all to defaults).
+    pub fn request_all_gains(&mut self, gains: Gains<2>) {
+        self.desired = gains;
+        if !self.command(Command::SetAllGains(Box::new(gains)), "set all gains") {
+            self.desired = self.confirmed;
+        }
+    }
+
+    pub fn request_algorithm(&mut self, algorithm: Algorithm) {
+        self.algorithm_desired = algorithm;
+        self.command(Command::SetAlgorithm(algorithm), "set algorithm");
+    }
+
+    pub fn request_baseline_kr1(&mut self, on: bool) {
+        self.desired.baseline_kr1 = on;
+        self.command(Command::SetBaselineKr1(on), "baseline Kr1");
+    }
+
+    pub fn request_end_action(&mut self, action: EndAction) {
+        if self.command(Command::SetEndAction(action), "end action") {
+            // The backend sends no event for this; it takes it at the next period.
+            self.end_action = action;
+        }
+    }
+
+    pub fn request_disturbance(&mut self, enabled: bool) {
+        self.command(Command::SetDisturbance(enabled), "disturbance");
+    }
+
+    /// Checks and sends a new demand; the error (naming the field) if it is invalid.
+    pub fn request_demand(&mut self, file: DemandFile) -> Result<(), String> {
+        let demand = demand_from_file::<2>(&file, "demand").map_err(|e| e.to_string())?;
+        self.command(
+            Command::SetDemand(Box::new(demand), Box::new(file)),
+            "set demand",
+        );
+        Ok(())
+    }
+
+    /// Sends a whole scenario (a preset, or a new rate or noise power); the run resets.
+    pub fn request_scenario(&mut self, scenario: Scenario<2>) -> Result<(), String> {
+        scenario
+            .gains
+            .validate(scenario.rate_hz)
+            .map_err(|e| e.to_string())?;
+        if self.command(
+            Command::SetScenario(Box::new(scenario.clone())),
+            "set scenario",
+        ) {
+            self.pending_scenario = Some(scenario);
+        }
+        Ok(())
+    }
+
+    /// Whether a scenario change is waiting for the backend.
+    pub fn scenario_pending(&self) -> bool {
+        self.pending_scenario.is_some()
+    }
+
+    /// The e-stop: zero torque and a fault, from any state.
+    pub fn estop(&mut self) {
+        self.command(Command::EStop, "E-STOP");
+        self.log_event("E-STOP requested".into());
+    }
+
+    /// Whether this gain's asked-for value still awaits the backend's confirmation.
+    pub fn is_pending(&self, id: GainId) -> bool {
+        self.desired.get(id) != self.confirmed.get(id)
+    }
+
+    fn log_event(&mut self, text: String) {
+        let t = self.wall_s();
+        self.event_log.push_back((t, text));
+        while self.event_log.len() > EVENT_LOG_LEN {
+            self.event_log.pop_front();
+        }
+    }
+
+    /// Drains telemetry and events (never blocks). Call once per frame.
+    pub fn poll(&mut self) {
+        while let Ok(block) = self.telemetry.try_recv() {
+            self.ingest(&block);
+        }
+        while let Ok(event) = self.handle.events().try_recv() {
+            self.on_event(event);
+        }
+        if let Err(e) = self.handle.check_alive()
+            && self.last_error.as_deref() != Some(&e.to_string())
+        {
+            self.last_error = Some(e.to_string());
+        }
+    }
+
+    /// Pings the backend and processes everything up to the answer (tests and benchmarks;
+    /// the window itself never waits).
+    pub fn sync(&mut self, timeout: Duration) -> Result<(), String> {
+        let id = self.next_ping;
+        self.next_ping += 1;
+        if !self.send(Command::Ping(id)) {
+            return Err("the backend did not take the ping".into());
+        }
+        let deadline = Instant::now() + timeout;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match self.handle.events().recv_timeout(left) {
+                Ok(Event::Pong(p)) if p == id => break,
+                Ok(e) => self.on_event(e),
+                Err(e) => return Err(format!("no answer from the backend: {e}")),
+            }
+        }
+        while let Ok(block) = self.telemetry.try_recv() {
+            self.ingest(&block);
+        }
+        Ok(())
+    }
+
+    /// Stepped pacing only: runs `n` periods and processes what they produced.
+    pub fn step_backend(&mut self, n: u64) -> Result<(), String> {
+        self.send(Command::Step(n));
+        self.sync(Duration::from_secs(30))
+    }
+
+    fn ingest(&mut self, block: &TelemetryBlock<2>) {
+        self.blocks_received += 1;
+        self.loop_stats = block.loop_stats;
+        self.dropped_samples_total = block.dropped_samples_total;
+        self.state = block.state;
+        if self.metrics_epoch != Some(block.epoch) {
+            self.metrics =
+                MetricsAccumulator::new(self.scenario.dt_secs(), self.scenario.arm.masses_kg);
+            self.metrics_epoch = Some(block.epoch);
+        }
+        self.epoch = block.epoch;
+        let dt_s = self.scenario.dt_secs();
+        let stride = (self.scenario.rate_hz / STORED_RATE_HZ).round().max(1.0) as u64;
+        for s in block.samples() {
+            self.metrics.push(s);
+            if s.k.is_multiple_of(stride) {
+                self.history.push(block.epoch, dt_s * stride as f64, s);
+            }
+        }
+        if let Some(last) = block.samples().last() {
+            self.latest = Some(*last);
+        }
+    }
+
+    fn gain_from_field(field: &str) -> Option<GainId> {
+        GainId::all::<2>().into_iter().find(|id| id.name() == field)
+    }
+
+    /// Applies one backend event to the GUI's picture.
+    pub fn on_event(&mut self, event: Event<2>) {
+        let text = match &event {
+            Event::Pong(_) => return,
+            Event::Ready { plant, rate_hz } => {
+                self.plant_description = plant.clone();
+                format!("ready: {plant} at {rate_hz} Hz")
+            }
+            Event::StateChanged { from, to, k } => {
+                self.state = *to;
+                if *to != RunState::Faulted {
+                    self.fault = None;
+                }
+                format!("{from:?} -> {to:?} at k = {k}")
+            }
+            Event::GainsApplied {
+                k,
+                epoch,
+                changes,
+                warnings,
+            } => {
+                for c in changes {
+                    let _ = self.confirmed.set(c.id, c.new);
+                }
+                if changes.is_empty() {
+                    // Only the baseline Kr1 switch sends an empty change list.
+                    self.confirmed.baseline_kr1 = self.desired.baseline_kr1;
+                }
+                self.scenario.gains = self.confirmed;
+                self.last_rejection = None;
+                let entry = GainLogEntry {
+                    wall_s: self.wall_s(),
+                    epoch: *epoch,
+                    k: *k,
+                    t_epoch_s: *k as f64 * self.scenario.dt_secs(),
+                    changes: changes.clone(),
+                    warnings: warnings.clone(),
+                    gains_after: self.confirmed,
+                };
+                let text = format!("applied at k = {k}: {}", entry.summary());
+                self.gain_log.push_back(entry);
+                while self.gain_log.len() > GAIN_LOG_LEN {
+                    self.gain_log.pop_front();
+                }
+                text
+            }
+            Event::GainsRejected { field, reason } => {
+                let id = Self::gain_from_field(field);
+                self.desired = self.confirmed;
+                if self.pending_scenario.take().is_some() {
+                    self.last_error = Some(format!("scenario refused: {reason}"));
+                }
+                self.last_rejection = Some((id, reason.clone()));
+                format!("rejected: {reason}")
+            }
+            Event::AlgorithmChanged { k, algorithm } => {
+                self.scenario.algorithm = *algorithm;
+                self.algorithm_desired = *algorithm;
+                format!("algorithm {algorithm} from k = {k}")
+            }
+            Event::DemandChanged { k, demand } => {
+                if let Ok(d) = demand_from_file::<2>(demand, "demand") {
+                    self.scenario.demand = d;
+                    self.scenario.demand_spec = (**demand).clone();
+                }
+                format!("demand changed at k = {k}")
+            }
+            Event::DisturbanceChanged { k, enabled } => {
+                self.scenario.disturbance.enabled = *enabled;
+                format!(
+                    "disturbance {} at k = {k}",
+                    if *enabled { "on" } else { "off" }
+                )
+            }
+            Event::ScenarioChanged { name, rate_hz } => {
+                if let Some(s) = self.pending_scenario.take() {
+                    self.confirmed = s.gains;
+                    self.desired = s.gains;
+                    self.algorithm_desired = s.algorithm;
+                    self.scenario = s;
+                }
+                format!("scenario '{name}' at {rate_hz} Hz")
+            }
+            Event::Reset { epoch } => format!("reset: epoch {epoch}"),
+            Event::Fault { k, cause } => {
+                self.fault = Some(cause.clone());
+                self.state = RunState::Faulted;
+                format!("FAULT at k = {k}: {cause}")
+            }
+            Event::FaultCleared => {
+                self.fault = None;
+                "fault cleared".into()
+            }
+            Event::RunComplete { k, epoch } => format!("run complete: epoch {epoch}, k = {k}"),
+            Event::TelemetryDropped {
+                consumer,
+                dropped_samples_total,
+            } => {
+                self.telemetry_drop_reports += 1;
+                format!("telemetry dropped ({consumer}): {dropped_samples_total} samples so far")
+            }
+            Event::Refused { command, reason } => {
+                if command == "set scenario" {
+                    self.pending_scenario = None;
+                }
+                self.last_error = Some(format!("{command} refused: {reason}"));
+                format!("{command} refused: {reason}")
+            }
+            Event::ShutdownAck => "backend stopped".into(),
+            Event::Crashed { message } => {
+                self.last_error = Some(format!("backend crashed: {message}"));
+                format!("backend crashed: {message}")
+            }
+        };
+        self.log_event(text);
+    }
+
+    /// Stops the backend thread (on window close).
+    pub fn shutdown(&mut self) {
+        let _ = self.handle.shutdown();
+    }
+}

@@ -1,0 +1,458 @@
+//! The GUI driven like a user would (egui_kittest, no display) against a real backend in
+//! stepped pacing: gains reach the backend exactly and are confirmed by its events, bad
+//! values are refused visibly, the e-stop faults from any state, run controls do what they
+//! say, presets round-trip, and the plots survive 10 minutes of 1 kHz history.
+
+use adaptune::backend::{Command, EndAction, FaultCause, Pacing, RunState};
+use adaptune::config::{DemandFile, scenario_from_str, scenario_to_toml};
+use adaptune::control::{Algorithm, GainId, Gains};
+use adaptune::gui::gain_history::revert_label;
+use adaptune::gui::gains_panel::{field_name, slider_range};
+use adaptune::gui::run_panel::ESTOP_LABEL;
+use adaptune::gui::session::TABLE2_PRESET;
+use adaptune::gui::{AdaptuneApp, Session};
+use adaptune::model::VecN;
+use adaptune::sample::Sample;
+use eframe::egui;
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use std::time::Duration;
+
+const SYNC: Duration = Duration::from_secs(20);
+
+fn table2() -> adaptune::scenario::Scenario<2> {
+    scenario_from_str(TABLE2_PRESET, "table2").expect("the shipped preset parses")
+}
+
+/// The window's app on a stepped backend; started and 200 periods in unless `idle`.
+fn app(idle: bool) -> AdaptuneApp {
+    let mut session =
+        Session::spawn(table2(), Pacing::Stepped, EndAction::Continue, None).expect("spawn");
+    if !idle {
+        session.command(Command::Start, "start");
+        session.step_backend(200).expect("steps");
+    }
+    AdaptuneApp::new(session)
+}
+
+fn harness(app: AdaptuneApp) -> Harness<'static, AdaptuneApp> {
+    Harness::builder()
+        .with_size([1800.0, 2300.0])
+        .build_ui_state(|ui, app: &mut AdaptuneApp| app.show(ui), app)
+}
+
+/// Lets the GUI send what the last input produced, then waits for the backend's answer.
+fn settle(h: &mut Harness<'static, AdaptuneApp>) {
+    h.run_steps(2);
+    h.state_mut().session.sync(SYNC).expect("backend answers");
+    h.run_steps(1);
+}
+
+/// A value inside the slider's span, different from `current`.
+fn another_value(id: GainId, current: f64) -> f64 {
+    let (lo, hi) = slider_range(id);
+    if id.spec().log_scale {
+        (current * 2.0).min(hi)
+    } else if current + 1.0 <= hi {
+        current + 1.0
+    } else {
+        (lo + hi) / 2.0
+    }
+}
+
+fn assert_one_change_confirmed(h: &Harness<'static, AdaptuneApp>, id: GainId, log_before: usize) {
+    let session = &h.state().session;
+    assert_eq!(
+        session.gain_log.len(),
+        log_before + 1,
+        "{}: exactly one GainsApplied; log: {:?}",
+        id.name(),
+        session
+            .gain_log
+            .iter()
+            .map(|e| e.summary())
+            .collect::<Vec<_>>()
+    );
+    let entry = session.gain_log.back().expect("an entry");
+    assert_eq!(
+        entry.changes.len(),
+        1,
+        "{}: only that gain was sent: {}",
+        id.name(),
+        entry.summary()
+    );
+    assert_eq!(entry.changes[0].id, id);
+    assert_eq!(session.confirmed.get(id), Some(entry.changes[0].new));
+    assert!(!session.is_pending(id), "{}: shown as confirmed", id.name());
+}
+
+#[test]
+fn moving_each_gain_slider_sends_exactly_that_gain() {
+    let mut h = harness(app(false));
+    for id in GainId::all::<2>() {
+        let before = h.state().session.confirmed.get(id).expect("gain");
+        let target = another_value(id, before);
+        let log_before = h.state().session.gain_log.len();
+        h.get_by_role_and_label(Role::Slider, &id.symbol())
+            .set_value_accesskit(target);
+        settle(&mut h);
+        assert_one_change_confirmed(&h, id, log_before);
+        let new = h.state().session.confirmed.get(id).expect("gain");
+        assert!(
+            (new - target).abs() <= 1e-6 * target.abs().max(1.0),
+            "{}: slider {target}, backend {new}",
+            id.name()
+        );
+        assert_eq!(
+            h.state().session.gain_log.back().expect("entry").changes[0].old,
+            before
+        );
+    }
+}
+
+fn type_into(h: &mut Harness<'static, AdaptuneApp>, name: &str, text: &str) {
+    h.get_by_role_and_label(Role::TextInput, name).focus();
+    h.run_steps(1);
+    h.get_by_role_and_label(Role::TextInput, name)
+        .set_text_value_accesskit(text);
+    h.run_steps(1);
+    h.key_press(egui::Key::Enter);
+}
+
+#[test]
+fn typing_into_each_gain_field_sends_exactly_that_gain() {
+    let mut h = harness(app(false));
+    for id in GainId::all::<2>() {
+        let before = h.state().session.confirmed.get(id).expect("gain");
+        let target = if before == 0.0 { 0.25 } else { before * 1.5 };
+        let log_before = h.state().session.gain_log.len();
+        type_into(&mut h, &field_name(id), &target.to_string());
+        settle(&mut h);
+        assert_one_change_confirmed(&h, id, log_before);
+        assert_eq!(
+            h.state().session.confirmed.get(id),
+            Some(target),
+            "{}",
+            id.name()
+        );
+    }
+}
+
+#[test]
+fn an_out_of_range_value_is_refused_with_a_visible_message_and_not_sent() {
+    let mut h = harness(app(false));
+    let cases = [
+        (GainId::Kr2, "-3", "out of range"),
+        (GainId::Kappa, "0.0001", "too small for the 1000 Hz"),
+        (GainId::Gamma(1), "twelve", "not a number"),
+    ];
+    for (id, text, message) in cases {
+        let before = h.state().session.confirmed;
+        let log_before = h.state().session.gain_log.len();
+        type_into(&mut h, &field_name(id), text);
+        settle(&mut h);
+        let _ = h.get_by_label_contains(message);
+        assert!(
+            h.state()
+                .gains
+                .error(id)
+                .is_some_and(|e| e.contains(&id.name())),
+            "the message names the gain: {:?}",
+            h.state().gains.error(id)
+        );
+        assert_eq!(
+            h.state().session.confirmed,
+            before,
+            "{text}: nothing changed"
+        );
+        assert_eq!(
+            h.state().session.gain_log.len(),
+            log_before,
+            "{text}: nothing sent"
+        );
+    }
+    // The range itself is named.
+    let _ = h.get_by_label_contains("[0, 10000]");
+}
+
+#[test]
+fn the_papers_kappa_warning_is_shown_beside_the_field() {
+    let mut h = harness(app(false));
+    assert!(h.query_by_label_contains("not well below 1/kFF").is_none());
+    type_into(&mut h, &field_name(GainId::Kappa), "2");
+    settle(&mut h);
+    assert_eq!(h.state().session.confirmed.kappa_s, 2.0, "valid, so sent");
+    let _ = h.get_by_label_contains("not well below 1/kFF");
+}
+
+#[test]
+fn the_link_toggle_moves_both_elements_together() {
+    let mut h = harness(app(false));
+    h.get_by_label("link γ1 = γ2").click();
+    h.run_steps(1);
+    h.get_by_role_and_label(Role::Slider, "γ1")
+        .set_value_accesskit(40.0);
+    settle(&mut h);
+    let session = &h.state().session;
+    let entry = session.gain_log.back().expect("applied");
+    let ids: Vec<GainId> = entry.changes.iter().map(|c| c.id).collect();
+    assert_eq!(ids, [GainId::Gamma(0), GainId::Gamma(1)]);
+    assert_eq!(session.confirmed.gamma, [40.0, 40.0]);
+}
+
+#[test]
+fn reset_buttons_and_history_revert_send_earlier_sets() {
+    let mut h = harness(app(false));
+    h.get_by_role_and_label(Role::Slider, "Kr2")
+        .set_value_accesskit(20.0);
+    settle(&mut h);
+    h.get_by_role_and_label(Role::Slider, "Kr2")
+        .set_value_accesskit(30.0);
+    settle(&mut h);
+    assert_eq!(h.state().session.confirmed.kr2, 30.0);
+    h.get_by_label(&revert_label(0)).click();
+    settle(&mut h);
+    assert_eq!(
+        h.state().session.confirmed.kr2,
+        20.0,
+        "back to the set after change #0"
+    );
+    h.get_by_label("Reset all to Table 2").click();
+    settle(&mut h);
+    assert_eq!(h.state().session.confirmed, Gains::default());
+}
+
+fn assert_faulted_by_estop(h: &Harness<'static, AdaptuneApp>) {
+    let session = &h.state().session;
+    assert_eq!(session.state, RunState::Faulted);
+    assert_eq!(session.fault, Some(FaultCause::EStop));
+}
+
+#[test]
+fn the_estop_button_faults_the_backend_from_running_and_idle() {
+    for idle in [false, true] {
+        let mut h = harness(app(idle));
+        h.get_by_label(ESTOP_LABEL).click();
+        settle(&mut h);
+        assert_faulted_by_estop(&h);
+        let _ = h.get_by_label("FAULT: e-stop pressed");
+        // Start is refused until the deliberate clear.
+        h.state_mut().session.command(Command::Start, "start");
+        settle(&mut h);
+        assert_eq!(h.state().session.state, RunState::Faulted);
+        h.get_by_label("Clear fault").click();
+        settle(&mut h);
+        assert_eq!(h.state().session.state, RunState::Stopped);
+    }
+}
+
+#[test]
+fn the_escape_key_is_the_estop_even_while_paused() {
+    let mut h = harness(app(false));
+    h.get_by_label("Pause").click();
+    settle(&mut h);
+    assert_eq!(h.state().session.state, RunState::Paused);
+    h.key_press(egui::Key::Escape);
+    settle(&mut h);
+    assert_faulted_by_estop(&h);
+}
+
+#[test]
+fn start_pause_resume_stop_and_reset_do_what_they_say() {
+    let mut h = harness(app(true));
+    assert_eq!(h.state().session.state, RunState::Idle);
+    h.get_by_label("Start").click();
+    settle(&mut h);
+    assert_eq!(h.state().session.state, RunState::Running);
+    h.state_mut().session.step_backend(100).expect("step");
+    assert_eq!(h.state().session.latest.map(|s| s.k), Some(99));
+
+    h.get_by_label("Pause").click();
+    settle(&mut h);
+    assert_eq!(h.state().session.state, RunState::Paused);
+    h.state_mut().session.step_backend(50).expect("step");
+    assert_eq!(
+        h.state().session.latest.map(|s| s.k),
+        Some(99),
+        "paused: no periods"
+    );
+
+    h.get_by_label("Resume").click();
+    settle(&mut h);
+    h.state_mut().session.step_backend(50).expect("step");
+    assert_eq!(
+        h.state().session.latest.map(|s| s.k),
+        Some(149),
+        "resumed where it was"
+    );
+
+    h.get_by_label("Reset").click();
+    settle(&mut h);
+    h.state_mut().session.step_backend(10).expect("step");
+    let session = &h.state().session;
+    assert_eq!(
+        session.latest.map(|s| s.k),
+        Some(9),
+        "a new epoch from k = 0"
+    );
+    assert_eq!(session.epoch, 1);
+    assert_eq!(
+        session.history.epochs().count(),
+        2,
+        "the epochs are kept apart"
+    );
+    assert!(
+        session.metrics.finish().duration_s < 0.011,
+        "metrics restart per epoch"
+    );
+
+    h.get_by_label("Stop").click();
+    settle(&mut h);
+    assert_eq!(h.state().session.state, RunState::Stopped);
+}
+
+#[test]
+fn a_preset_save_then_load_round_trips_every_field_and_a_bad_file_changes_nothing() {
+    let dir = std::env::temp_dir().join(format!("adaptune-gui-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("preset.toml");
+    let mut h = harness(app(false));
+    {
+        let s = &mut h.state_mut().session;
+        let changes: Vec<(GainId, f64)> = GainId::all::<2>()
+            .into_iter()
+            .map(|id| (id, another_value(id, s.confirmed.get(id).expect("gain"))))
+            .collect();
+        s.request_gains(changes);
+        s.request_baseline_kr1(true);
+        s.request_algorithm(Algorithm::Gradient);
+        s.request_disturbance(false);
+        s.request_demand(DemandFile::Hold {
+            q_deg: vec![10.0, 30.0],
+        })
+        .expect("valid demand");
+    }
+    settle(&mut h);
+    let expected = {
+        let s = &h.state().session;
+        assert_eq!(s.scenario.algorithm, Algorithm::Gradient);
+        assert!(!s.scenario.disturbance.enabled);
+        assert!(s.confirmed.baseline_kr1);
+        let mut e = s.scenario.clone();
+        e.gains = s.confirmed;
+        e
+    };
+    h.get_by_role_and_label(Role::TextInput, "Preset path")
+        .set_text_value_accesskit(path.to_str().expect("utf-8 path"));
+    h.run_steps(1);
+    h.get_by_label("Save").click();
+    h.run_steps(2);
+    let text = std::fs::read_to_string(&path).expect("saved");
+    assert_eq!(scenario_from_str(&text, "saved").expect("parses"), {
+        scenario_from_str(&scenario_to_toml(&expected), "expected").expect("parses")
+    });
+
+    // Change everything back, then load.
+    h.get_by_label("Reset all to Table 2").click();
+    h.state_mut().session.request_algorithm(Algorithm::Novel);
+    settle(&mut h);
+    assert_eq!(h.state().session.confirmed, Gains::default());
+    h.get_by_label("Load").click();
+    settle(&mut h);
+    let s = &h.state().session;
+    assert!(!s.scenario_pending(), "the backend confirmed the scenario");
+    assert_eq!(s.confirmed, expected.gains, "every gain, bit for bit");
+    assert_eq!(scenario_to_toml(&s.scenario), scenario_to_toml(&expected));
+
+    // A bad file shows the parser's message and changes nothing.
+    std::fs::write(&path, "rate_hz = 1000.0\n[gains]\nkappa_s = -1.0\n").expect("write");
+    let before = scenario_to_toml(&h.state().session.scenario);
+    let events_before = h.state().session.event_log.len();
+    h.get_by_label("Load").click();
+    settle(&mut h);
+    let message = h.state().scenario.preset_message.clone();
+    assert!(
+        matches!(&message, Some(Err(m)) if m.contains("gains.kappa_s")),
+        "{message:?}"
+    );
+    let _ = h.get_by_label_contains("gains.kappa_s");
+    assert_eq!(scenario_to_toml(&h.state().session.scenario), before);
+    assert_eq!(
+        h.state().session.event_log.len(),
+        events_before,
+        "nothing sent"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn synthetic(k: u64) -> Sample<2> {
+    let t = k as f64 * 1e-3;
+    let v = |a: f64, w: f64| VecN::<2>::new(a * (w * t).sin(), a * (w * t).cos());
+    Sample {
+        k,
+        t_s: t,
+        q_rad: v(0.3, 0.2),
+        qd_rad: v(0.31, 0.2),
+        qd_dot_rad_s: v(0.06, 0.2),
+        qdot_rad_s: v(0.06, 0.2),
+        tau_nm: v(10.0, 30.0),
+        td_nm: v(2.0, 50.0),
+        theta_hat_kg: VecN::<2>::new(2.35, 3.0) + v(0.1, 1.0),
+        cond_w: 50.0 + 40.0 * (t * 0.1).sin(),
+        lambda_min_w: 0.01 + 0.005 * (t * 0.1).cos(),
+        big_r: v(40.0, 300.0),
+        w_err: v(0.5, 0.05),
+        r: v(0.01, 3.0),
+        flags: 1,
+    }
+}
+
+#[test]
+fn the_plots_draw_ten_minutes_of_1khz_history_in_bounded_points() {
+    let mut app = app(true);
+    for k in 0..600_000 {
+        assert!(app.session.history.push(0, 1e-3, &synthetic(k)));
+    }
+    assert!(app.session.history.latest_t_s() - app.session.history.oldest_t_s() >= 599.9);
+    let mut h = harness(app);
+    h.run_steps(2);
+    let follow_points = h.state().plots.last_points_drawn;
+    assert!(
+        follow_points > 1000,
+        "the follow window is drawn: {follow_points}"
+    );
+    h.get_by_label("show all (10 min)").click();
+    h.run_steps(3);
+    let state = h.state();
+    assert!(!state.plots.follow);
+    let all_points = state.plots.last_points_drawn;
+    // 16 series, at most ~2 points per column of a plot less than 1000 px wide.
+    assert!(
+        all_points > 1000 && all_points < 16 * 2 * 1000,
+        "10 minutes decimated to {all_points} points"
+    );
+}
+
+#[test]
+fn the_first_screen_is_the_simulated_arm_alive_at_1khz_with_table2() {
+    let session = Session::bench_default(None).expect("the bench default starts");
+    let mut h = harness(AdaptuneApp::new(session));
+    let deadline = std::time::Instant::now() + Duration::from_secs(10);
+    while h.state().session.latest.is_none_or(|s| s.k < 100) {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "no telemetry in real time"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+        h.run_steps(1);
+    }
+    let s = &h.state().session;
+    assert_eq!(s.state, RunState::Running, "alive at once");
+    assert_eq!(s.scenario.rate_hz, 1000.0);
+    assert_eq!(s.confirmed, Gains::default(), "Table 2");
+    assert_eq!(s.scenario.demand_spec, DemandFile::Sr);
+    assert!(s.scenario.disturbance.enabled);
+    assert_eq!(s.end_action, EndAction::Continue);
+    let _ = h.get_by_label("CAN: not available yet (see issue 6)");
+}
