@@ -23,6 +23,8 @@ use std::time::{Duration, Instant};
 
 /// How often the backend's telemetry asks for a repaint at most (about 30 frames/s).
 pub const REPAINT_INTERVAL: Duration = Duration::from_millis(33);
+/// How often the window polls for events when no telemetry flows (paused, stopped).
+pub const IDLE_POLL_INTERVAL: Duration = Duration::from_millis(200);
 
 /// The whole window: the panels and the session they share.
 pub struct AdaptuneApp {
@@ -102,6 +104,10 @@ impl AdaptuneApp {
                     });
             });
         egui::CentralPanel::default().show(ui, |ui| self.plots.ui(ui, &self.session));
+        if self.session.state != crate::backend::RunState::Running {
+            // No telemetry, so no repaint from the backend: keep draining its events.
+            ui.ctx().request_repaint_after(IDLE_POLL_INTERVAL);
+        }
         self.metrics
             .record_frame_ms(started.elapsed().as_secs_f64() * 1e3);
     }

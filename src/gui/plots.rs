@@ -267,7 +267,8 @@ impl PlotsPanel {
             self.pending_x.unwrap_or(self.view)
         };
         let span = (x1 - x0).max(1e-3);
-        let columns = ((ui.available_width() / 2.0).max(100.0)) as usize;
+        // One column per physical pixel of a plot (two plots side by side).
+        let columns = ((ui.available_width() / 2.0 * ui.pixels_per_point()).max(100.0)) as usize;
         let (q0, q1) = (x0 - 0.05 * span, (x1 + 0.05 * span).min(end));
         self.last_points_drawn = 0;
         for k in 0..SERIES_COUNT {

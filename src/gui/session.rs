@@ -335,7 +335,8 @@ impl Session {
         self.blocks_received += 1;
         self.loop_stats = block.loop_stats;
         self.dropped_samples_total = block.dropped_samples_total;
-        self.state = block.state;
+        // The run state comes from StateChanged events only: a block is flushed before a
+        // transition (e.g. a fault) and would otherwise bring the old state back.
         if self.metrics_epoch != Some(block.epoch) {
             self.metrics =
                 MetricsAccumulator::new(self.scenario.dt_secs(), self.scenario.arm.masses_kg);
@@ -434,6 +435,8 @@ impl Session {
                 )
             }
             Event::ScenarioChanged { name, rate_hz } => {
+                // The new scenario's masses and rate apply to the metrics from here.
+                self.metrics_epoch = None;
                 if let Some(s) = self.pending_scenario.take() {
                     self.confirmed = s.gains;
                     self.desired = s.gains;
