@@ -32,7 +32,7 @@ impl GainHistoryPanel {
         let mut revert = None;
         egui::ScrollArea::vertical()
             .id_salt("gain-history")
-            .max_height(180.0)
+            .max_height(150.0)
             .show(ui, |ui| {
                 for (i, entry) in session.gain_log.iter().enumerate().rev() {
                     ui.horizontal_wrapped(|ui| {

@@ -81,7 +81,7 @@ impl MetricsPanel {
                 );
                 let t2 = |i: usize| match m.time_to_2pct_s.get(i).copied().flatten() {
                     Some(t) => format!("{t:.2} s"),
-                    None => "not within 2%".into(),
+                    None => "not yet".into(),
                 };
                 row(ui, "entered 2% at", [t2(0), t2(1)]);
                 row(

@@ -77,13 +77,7 @@ impl AdaptuneApp {
                             .show(ui, |ui| self.gains.ui(ui, &mut self.session));
                         egui::CollapsingHeader::new("Scenario")
                             .default_open(true)
-                            .show(ui, |ui| {
-                                self.scenario.ui(ui, &mut self.session);
-                                ui.add_space(6.0);
-                                self.scenario.presets_ui(ui, &mut self.session);
-                                ui.add_space(6.0);
-                                self.scenario.limits_ui(ui, &self.session);
-                            });
+                            .show(ui, |ui| self.scenario.ui(ui, &mut self.session));
                     });
             });
         egui::Panel::right("side")
@@ -98,6 +92,10 @@ impl AdaptuneApp {
                         self.metrics.ui(ui, &self.session);
                         ui.separator();
                         self.gain_history.ui(ui, &mut self.session);
+                        ui.separator();
+                        self.scenario.presets_ui(ui, &mut self.session);
+                        ui.separator();
+                        self.scenario.limits_ui(ui, &self.session);
                         ui.separator();
                         ui.label(egui::RichText::new("Backend events").strong());
                         self.status.event_log_ui(ui, &self.session);

@@ -386,7 +386,13 @@ impl PlotsPanel {
             .width(width)
             .link_axis(egui::Id::unique("adaptune-time"), [true, false])
             .link_cursor(egui::Id::unique("adaptune-cursor"), [true, false])
-            .legend(Legend::default().position(egui_plot::Corner::LeftTop))
+            .legend(
+                Legend::default()
+                    .position(egui_plot::Corner::LeftTop)
+                    .background_alpha(0.55)
+                    .follow_insertion_order(true)
+                    .text_style(egui::TextStyle::Small),
+            )
             .x_axis_formatter(|m, _| format!("{:.0} s", m.value))
             .y_axis_min_width(36.0)
             .allow_boxed_zoom(true);

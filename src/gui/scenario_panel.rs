@@ -304,7 +304,7 @@ impl ScenarioPanel {
     pub fn presets_ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
         ui.label(RichText::new("Preset (TOML, scenario format)").strong());
         ui.horizontal(|ui| {
-            ui.add(egui::TextEdit::singleline(&mut self.preset_path).desired_width(200.0))
+            ui.add(egui::TextEdit::singleline(&mut self.preset_path).desired_width(190.0))
                 .accessible_name("Preset path");
             if ui.button("Save").clicked() {
                 self.preset_message = Some(self.save(session));
@@ -345,16 +345,16 @@ impl ScenarioPanel {
 
     /// The safety limits of the running scenario, per joint.
     pub fn limits_ui(&mut self, ui: &mut egui::Ui, session: &Session) {
-        ui.label(RichText::new("Safety limits (clamp τ; fault on q, dq/dt)").strong());
+        ui.label(RichText::new("Safety limits (τ clamped; q, dq/dt fault)").strong());
         let l = &session.scenario.limits;
         egui::Grid::new("limits")
             .striped(true)
             .num_columns(4)
             .show(ui, |ui| {
                 ui.label("joint");
-                ui.label("|τ| max (N·m)");
-                ui.label("q range (deg)");
-                ui.label("|dq/dt| max (deg/s)");
+                ui.label("|τ| max N·m");
+                ui.label("q range deg");
+                ui.label("|dq/dt| deg/s");
                 ui.end_row();
                 for j in 0..2 {
                     ui.label(crate::model::BERT2_JOINT_NAMES[j]);

@@ -46,7 +46,7 @@ impl StatusBar {
     pub fn event_log_ui(&mut self, ui: &mut egui::Ui, session: &Session) {
         egui::ScrollArea::vertical()
             .id_salt("event-log")
-            .max_height(140.0)
+            .max_height(120.0)
             .show(ui, |ui| {
                 for (t, text) in session.event_log.iter().rev() {
                     ui.label(RichText::new(format!("{t:7.1} s  {}", displayable(text))).small());
