@@ -456,3 +456,93 @@ fn the_first_screen_is_the_simulated_arm_alive_at_1khz_with_table2() {
     assert_eq!(s.end_action, EndAction::Continue);
     let _ = h.get_by_label("CAN: not available yet (see issue 6)");
 }
+
+#[test]
+fn algorithm_end_action_disturbance_demand_and_rate_controls_reach_the_backend() {
+    let mut h = harness(app(false));
+    h.get_by_label("gradient").click();
+    h.get_by_label("loop").click();
+    h.get_by_label("band-limited white noise Td").click();
+    settle(&mut h);
+    {
+        let s = &h.state().session;
+        assert_eq!(
+            s.scenario.algorithm,
+            Algorithm::Gradient,
+            "AlgorithmChanged"
+        );
+        assert_eq!(s.end_action, EndAction::Loop);
+        assert!(!s.scenario.disturbance.enabled, "DisturbanceChanged");
+    }
+    h.get_by_label("hold").click();
+    h.run_steps(1);
+    h.get_by_role_and_label(Role::SpinButton, "q1 (deg)")
+        .set_value_accesskit(30.0);
+    h.run_steps(1);
+    h.get_by_label("Apply demand").click();
+    settle(&mut h);
+    assert_eq!(
+        h.state().session.scenario.demand_spec,
+        DemandFile::Hold {
+            q_deg: vec![30.0, 24.0]
+        },
+        "DemandChanged"
+    );
+    h.state_mut().session.step_backend(10).expect("step");
+    let q1_deg = h.state().session.latest.expect("sample").qd_rad[0].to_degrees();
+    assert!(
+        (q1_deg - 30.0).abs() < 1e-9,
+        "the loop now demands the hold: {q1_deg}"
+    );
+
+    h.get_by_role_and_label(Role::SpinButton, "controller rate (Hz)")
+        .set_value_accesskit(2000.0);
+    h.run_steps(1);
+    h.get_by_label("Apply power and rate (resets the run)")
+        .click();
+    settle(&mut h);
+    let s = &h.state().session;
+    assert!(!s.scenario_pending());
+    assert_eq!(
+        s.scenario.rate_hz, 2000.0,
+        "ScenarioChanged at the new rate"
+    );
+    assert_eq!(
+        s.scenario.algorithm,
+        Algorithm::Gradient,
+        "the rest is kept"
+    );
+}
+
+#[test]
+fn freeze_view_stops_the_plots_while_the_history_grows() {
+    let mut app = app(true);
+    for k in 0..30_000 {
+        app.session.history.push(0, 1e-3, &synthetic(k));
+    }
+    let mut h = harness(app);
+    h.run_steps(2);
+    let (_, end_before) = h.state().plots.view_s();
+    assert!(
+        (end_before - 29.999).abs() < 0.01,
+        "following: {end_before}"
+    );
+    h.get_by_label("freeze view").click();
+    h.run_steps(1);
+    for k in 30_000..40_000 {
+        h.state_mut().session.history.push(0, 1e-3, &synthetic(k));
+    }
+    h.run_steps(2);
+    let (_, end_frozen) = h.state().plots.view_s();
+    assert!(
+        (end_frozen - end_before).abs() < 0.01,
+        "frozen at {end_before}: {end_frozen}"
+    );
+    h.get_by_label("freeze view").click();
+    h.run_steps(2);
+    let (_, end_after) = h.state().plots.view_s();
+    assert!(
+        (end_after - 39.999).abs() < 0.01,
+        "following again: {end_after}"
+    );
+}

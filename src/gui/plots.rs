@@ -185,6 +185,11 @@ fn log_label(v: f64) -> String {
 }
 
 impl PlotsPanel {
+    /// The time range the plots showed in the last frame (s, session time).
+    pub fn view_s(&self) -> (f64, f64) {
+        self.view
+    }
+
     /// Shows the whole stored history (up to 10 minutes) and leaves follow mode.
     pub fn show_all(&mut self, history: &History) {
         self.follow = false;
