@@ -546,3 +546,78 @@ fn freeze_view_stops_the_plots_while_the_history_grows() {
         "following again: {end_after}"
     );
 }
+
+#[test]
+fn the_steps_of_one_slider_drag_make_one_gain_history_entry() {
+    let mut app = app(false);
+    let s = &mut app.session;
+    s.gain_drag_active();
+    for kr2 in [6.0, 7.0, 8.0] {
+        s.request_gains(vec![(GainId::Kr2, kr2)]);
+        s.sync(SYNC).expect("sync");
+    }
+    s.gain_drag_ended();
+    s.request_gains(vec![(GainId::Kr2, 9.0)]);
+    s.sync(SYNC).expect("sync");
+    assert_eq!(s.gain_log.len(), 1, "one entry for the drag");
+    let entry = &s.gain_log[0];
+    assert_eq!((entry.changes[0].old, entry.changes[0].new), (5.0, 9.0));
+    assert_eq!(entry.gains_after.kr2, 9.0);
+    // Once the tail has passed, a new change is a new entry.
+    std::thread::sleep(Duration::from_secs_f64(
+        adaptune::gui::session::DRAG_MERGE_TAIL_S + 0.1,
+    ));
+    s.request_gains(vec![(GainId::Kr2, 10.0)]);
+    s.sync(SYNC).expect("sync");
+    assert_eq!(s.gain_log.len(), 2);
+    assert_eq!(s.gain_log[1].changes[0].old, 9.0);
+    // Without a drag, every change is its own entry.
+    s.request_gains(vec![(GainId::Kr2, 11.0)]);
+    s.sync(SYNC).expect("sync");
+    assert_eq!(s.gain_log.len(), 3);
+}
+
+#[test]
+fn dragging_a_slider_is_live_and_logs_one_entry() {
+    let mut h = harness(app(false));
+    let rect = h.get_by_role_and_label(Role::Slider, "Kr2").rect();
+    let y = rect.center().y;
+    let press = |pos: egui::Pos2, pressed: bool| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    let start = egui::pos2(rect.left() + 0.10 * rect.width(), y);
+    h.event(egui::Event::PointerMoved(start));
+    h.event(press(start, true));
+    h.run_steps(2);
+    let mut sent_while_dragging = 0;
+    for f in [0.15, 0.2, 0.25, 0.3] {
+        h.event(egui::Event::PointerMoved(egui::pos2(
+            rect.left() + f * rect.width(),
+            y,
+        )));
+        h.run_steps(1);
+        h.state_mut().session.sync(SYNC).expect("sync");
+        if h.state().session.confirmed.kr2 != 5.0 {
+            sent_while_dragging += 1;
+        }
+    }
+    let end = egui::pos2(rect.left() + 0.3 * rect.width(), y);
+    h.event(press(end, false));
+    settle(&mut h);
+    assert!(
+        sent_while_dragging >= 3,
+        "live during the drag: {sent_while_dragging}"
+    );
+    let s = &h.state().session;
+    assert!(
+        s.confirmed.kr2 > 20.0,
+        "dragged to about 30: {}",
+        s.confirmed.kr2
+    );
+    assert_eq!(s.gain_log.len(), 1, "one entry for the whole drag");
+    assert_eq!(s.gain_log[0].changes[0].old, 5.0);
+    assert_eq!(s.gain_log[0].changes[0].new, s.confirmed.kr2);
+}

@@ -218,6 +218,13 @@ impl GainsPanel {
                 spec.doc,
                 spec.range_text()
             ));
+            // Live while dragging; the steps of one drag make one gain-history entry.
+            if resp.dragged() {
+                session.gain_drag_active();
+            }
+            if resp.drag_stopped() {
+                session.gain_drag_ended();
+            }
             if resp.changed() && v != desired {
                 let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
                 session.request_gains(changes);

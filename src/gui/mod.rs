@@ -136,5 +136,7 @@ pub fn run_window() -> Result<(), String> {
             Ok(Box::new(AdaptuneApp::new(session)))
         }),
     )
-    .map_err(|e| e.to_string())
+    .map_err(|e| {
+        format!("{e} (no display? `adaptune run --scenario table4` runs without a window)")
+    })
 }

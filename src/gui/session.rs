@@ -30,6 +30,8 @@ pub const TELEMETRY_CAPACITY_BLOCKS: usize = 256;
 pub const EVENT_LOG_LEN: usize = 200;
 /// Gain changes kept in the history list.
 pub const GAIN_LOG_LEN: usize = 1000;
+/// Confirmations arriving this long after a slider drag ends still join its entry (s).
+pub const DRAG_MERGE_TAIL_S: f64 = 0.5;
 
 /// One applied gain change, as the backend confirmed it.
 #[derive(Debug, Clone)]
@@ -44,6 +46,8 @@ pub struct GainLogEntry {
     pub warnings: Vec<String>,
     /// The whole set in force after this change (what "revert" sends back).
     pub gains_after: Gains<2>,
+    /// Made by dragging a slider (later steps of the same drag are folded in).
+    pub dragged: bool,
 }
 
 impl GainLogEntry {
@@ -108,6 +112,9 @@ pub struct Session {
     pub gain_log: VecDeque<GainLogEntry>,
     pub event_log: VecDeque<(f64, String)>,
     next_ping: u64,
+    /// While a slider is dragged (and shortly after), changes of the same gains merge into
+    /// one gain-log entry: the wall time until which they still merge.
+    merge_until_s: Option<f64>,
 }
 
 impl Session {
@@ -157,6 +164,7 @@ impl Session {
             gain_log: VecDeque::new(),
             event_log: VecDeque::new(),
             next_ping: 1,
+            merge_until_s: None,
         })
     }
 
@@ -272,6 +280,41 @@ impl Session {
     pub fn estop(&mut self) {
         self.command(Command::EStop, "E-STOP");
         self.log_event("E-STOP requested".into());
+    }
+
+    /// A slider is being dragged: the changes it sends form one gain-history entry.
+    pub fn gain_drag_active(&mut self) {
+        self.merge_until_s = Some(f64::INFINITY);
+    }
+
+    /// The drag ended; confirmations still in flight (within 0.5 s) join its entry.
+    pub fn gain_drag_ended(&mut self) {
+        if self.merge_until_s.is_some() {
+            self.merge_until_s = Some(self.wall_s() + DRAG_MERGE_TAIL_S);
+        }
+    }
+
+    /// Folds `changes` into the newest log entry if it is the same gains in the same epoch
+    /// during a drag; returns whether it did.
+    fn merge_into_last(&mut self, epoch: u32, changes: &[GainChange]) -> bool {
+        let now = self.wall_s();
+        let open = self.merge_until_s.is_some_and(|until| now <= until);
+        if !open {
+            self.merge_until_s = None;
+        }
+        let Some(last) = self.gain_log.back_mut() else {
+            return false;
+        };
+        let same_ids = last.changes.len() == changes.len()
+            && last.changes.iter().zip(changes).all(|(a, b)| a.id == b.id);
+        if !(open && last.dragged && same_ids && last.epoch == epoch) {
+            return false;
+        }
+        for (a, b) in last.changes.iter_mut().zip(changes) {
+            a.new = b.new;
+        }
+        last.gains_after = self.confirmed;
+        true
     }
 
     /// Whether this gain's asked-for value still awaits the backend's confirmation.
@@ -390,7 +433,13 @@ impl Session {
                 }
                 self.scenario.gains = self.confirmed;
                 self.last_rejection = None;
+                if !changes.is_empty() && self.merge_into_last(*epoch, changes) {
+                    return;
+                }
+                let now = self.wall_s();
+                let dragged = self.merge_until_s.is_some_and(|until| now <= until);
                 let entry = GainLogEntry {
+                    dragged,
                     wall_s: self.wall_s(),
                     epoch: *epoch,
                     k: *k,
