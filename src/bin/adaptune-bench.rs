@@ -12,6 +12,11 @@
 //! - `record`: the Rerun recorder: throughput as fast as possible (simulated seconds
 //!   recorded per wall second), `.rrd` size per minute at 1 kHz, and the control thread's
 //!   loop statistics in real time with the recorder on and off.
+//! - `gui`: the whole GUI frame (every panel, egui layout and tessellation, without the
+//!   GPU) with 10 minutes of 1 kHz history, in follow mode and zoomed out to all 10
+//!   minutes, and the resident memory once that history is stored.
+//! - `gui-window`: the same in a real window (needs a display, e.g. Xvfb), repainting
+//!   continuously, timing frame to frame including the renderer (Mesa llvmpipe here).
 
 #[path = "bench/loop_timing.rs"]
 mod loop_timing;
@@ -93,6 +98,8 @@ fn bench_core() -> anyhow::Result<()> {
 
 #[path = "bench/can_bench.rs"]
 mod can_bench;
+#[path = "bench/gui_bench.rs"]
+mod gui_bench;
 #[path = "bench/record_bench.rs"]
 mod record_bench;
 
@@ -104,9 +111,11 @@ fn main() -> anyhow::Result<()> {
         "loop" => loop_timing::bench_loop(&args[1..]),
         "can" => can_bench::bench(),
         "record" => record_bench::bench_record(),
+        "gui" => gui_bench::bench_gui(),
+        "gui-window" => gui_bench::bench_gui_window(),
         other => {
             anyhow::bail!(
-                "unknown benchmark '{other}'; the benchmarks are: core, loop, can, record"
+                "unknown benchmark '{other}'; the benchmarks are: core, loop, can, record, gui, gui-window"
             )
         }
     }
