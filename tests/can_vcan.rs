@@ -78,7 +78,7 @@ fn can_plant_runs_the_closed_loop_over_socketcan() {
         Some(spawn_bench(bench, Box::new(bus), 0.0).expect("bench thread"))
     };
     let bus = SocketCanBus::open(&iface).expect("master socket");
-    let mut plant = Limited::new(CanPlant::new(Box::new(bus), settings), limits());
+    let mut plant = Limited::new(CanPlant::new(Box::new(bus), settings), vm_limits());
     plant.configure().expect("bring-up over SocketCAN");
     plant.activate().expect("enable over SocketCAN");
     let report = paced_loop(&mut plant, 2000);
@@ -173,7 +173,10 @@ fn an_emcy_from_the_virtual_drive_process_quick_stops_the_plant() {
         return;
     }
     let bus = SocketCanBus::open(&iface).expect("master socket");
-    let mut plant = Limited::new(CanPlant::new(Box::new(bus), vm_settings(&iface)), limits());
+    let mut plant = Limited::new(
+        CanPlant::new(Box::new(bus), vm_settings(&iface)),
+        vm_limits(),
+    );
     plant.configure().expect("bring-up");
     plant.activate().expect("enable");
     let report = paced_loop(&mut plant, 3000);
@@ -189,4 +192,14 @@ fn an_emcy_from_the_virtual_drive_process_quick_stops_the_plant() {
     assert!((495..=505).contains(&report.cycles), "{report:?}");
     assert_eq!(plant.lifecycle(), adaptune::plant::Lifecycle::Inactive);
     assert!(plant.inner().fault().is_some());
+}
+
+/// The rig's limits with a lenient velocity limit: under the emulated VM a late TPDO can
+/// make the filtered difference spike past 6 rad/s for a cycle (seen once at 6.2 rad/s).
+/// These tests are about the SocketCAN path; the velocity fault is tested in can_faults.
+fn vm_limits() -> adaptune::plant::Limits<2> {
+    adaptune::plant::Limits {
+        qdot_max_rad_s: [20.0; 2],
+        ..limits()
+    }
 }

@@ -3,12 +3,15 @@
 //! Owns argument parsing, the printed tables, `--csv` and `--json` output and progress on
 //! stderr. `main.rs` only dispatches; errors propagate here as `anyhow` for exit codes.
 
+mod can_run;
 mod progress;
 mod run;
 mod table;
 mod virtual_drive;
 
-pub use run::{RunOutcome, run_command, run_scenario, run_scenario_recorded, scenario_for};
+pub use run::{
+    RunOutcome, run_command, run_on_plant, run_scenario, run_scenario_recorded, scenario_for,
+};
 pub use table::format_report;
 pub use virtual_drive::{VirtualDriveArgs, virtual_drive_command};
 
@@ -42,11 +45,32 @@ pub enum AlgoChoice {
     All,
 }
 
+/// Which plant `run` drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ValueEnum)]
+pub enum PlantChoice {
+    /// The simulated arm, as fast as possible.
+    #[default]
+    Sim,
+    /// The real arm over CANopen (SocketCAN), in real time at the SYNC rate.
+    Can,
+}
+
 #[derive(Debug, Clone, clap::Args)]
 pub struct RunArgs {
-    /// A shipped scenario (table3, table4, table5) or a scenario .toml file.
-    #[arg(long, default_value = "table4")]
+    /// A shipped scenario (table3, table4, table5) or a scenario/preset .toml file.
+    #[arg(long, visible_alias = "preset", default_value = "table4")]
     pub scenario: String,
+    /// The plant: the simulated arm, or the real arm over CAN (needs the file's [can]
+    /// section).
+    #[arg(long, value_enum, default_value_t = PlantChoice::Sim)]
+    pub plant: PlantChoice,
+    /// With --plant can: the SocketCAN interface, overriding can.bus.interface.
+    #[arg(long)]
+    pub iface: Option<String>,
+    /// In real time (--plant can): fault when more deadlines than this are missed in one
+    /// second (default: 10% of the rate; 0 turns the check off, for emulated machines).
+    #[arg(long)]
+    pub overrun_storm_per_s: Option<u64>,
     /// The adaptation law(s) to run; defaults to the scenario's own.
     #[arg(long, value_enum)]
     pub algo: Option<AlgoChoice>,

@@ -1,7 +1,7 @@
 //! `adaptune run`: load a scenario, apply overrides, run each algorithm, report.
 
 use super::progress::Progress;
-use super::{AlgoChoice, RunArgs};
+use super::{AlgoChoice, PlantChoice, RunArgs};
 use crate::backend::{
     Backend, BackendConfig, Command, EndAction, Event, Pacing, SubscribeOptions, TelemetryBlock,
 };
@@ -48,14 +48,37 @@ pub fn run_scenario<const N: usize>(
 pub fn run_scenario_recorded<const N: usize>(
     scenario: &Scenario<N>,
     record: Option<RecordOptions>,
+    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+) -> anyhow::Result<(RunOutcome, Option<Result<RecordSummary, RecordError>>)> {
+    let plant = SimPlant::from_scenario(scenario);
+    run_on_plant(scenario, plant, Pacing::AsFastAsPossible, record, sink)
+}
+
+/// Runs a scenario to its end on any plant through the backend thread, with the given
+/// pacing (real time for a real arm), recorded when `record` is given.
+pub fn run_on_plant<P: Plant<N> + 'static, const N: usize>(
+    scenario: &Scenario<N>,
+    plant: P,
+    pacing: Pacing,
+    record: Option<RecordOptions>,
+    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+) -> anyhow::Result<(RunOutcome, Option<Result<RecordSummary, RecordError>>)> {
+    let config = BackendConfig::new(scenario.clone(), scenario.limits)
+        .with_pacing(pacing)
+        .with_end_action(EndAction::Stop);
+    run_with_config(config, plant, record, sink)
+}
+
+/// [`run_on_plant`] with a backend configuration of the caller's.
+pub fn run_with_config<P: Plant<N> + 'static, const N: usize>(
+    config: BackendConfig<N>,
+    plant: P,
+    record: Option<RecordOptions>,
     mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
 ) -> anyhow::Result<(RunOutcome, Option<Result<RecordSummary, RecordError>>)> {
+    let scenario = &config.scenario.clone();
     // Validate first, so bad gains are reported as such rather than as a refused spawn.
     let warnings = scenario.gains.validate(scenario.rate_hz)?;
-    let config = BackendConfig::new(scenario.clone(), scenario.limits)
-        .with_pacing(Pacing::AsFastAsPossible)
-        .with_end_action(EndAction::Stop);
-    let plant = SimPlant::from_scenario(scenario);
     let plant_text = plant.describe();
     let mut backend = Backend::spawn(config, plant)?;
     let mut recorder = match record {
@@ -197,6 +220,11 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         Some(AlgoChoice::Ls) => vec![Algorithm::Ls],
         Some(AlgoChoice::All) => Algorithm::ALL.to_vec(),
     };
+    if args.plant == PlantChoice::Can && algorithms.len() > 1 {
+        anyhow::bail!(
+            "--algo all runs one algorithm after another: on the real arm, run one at a time with --algo novel, gradient or ls"
+        );
+    }
     let mut outcomes = Vec::new();
     let mut recording_errors = Vec::new();
     for &algorithm in &algorithms {
@@ -213,8 +241,8 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         };
         let record = record_options(args, algorithm, algorithms.len() > 1);
         let mut progress = Progress::new(algorithm.name(), s.duration_s);
-        let outcome = run_scenario_recorded(&s, record, |sample| {
-            if sample.k % 1000 == 0 {
+        let sink = |sample: &Sample<2>| {
+            if sample.k.is_multiple_of(1000) {
                 progress.update(sample.t_s);
             }
             if let Some((w, path)) = csv.as_mut() {
@@ -222,7 +250,19 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
                     .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
             }
             Ok(())
-        });
+        };
+        let outcome = match args.plant {
+            PlantChoice::Sim => run_scenario_recorded(&s, record, sink),
+            PlantChoice::Can => {
+                let plant = super::can_run::connect(args, &s)?;
+                let mut config =
+                    BackendConfig::new(s.clone(), s.limits).with_end_action(EndAction::Stop);
+                if let Some(limit) = args.overrun_storm_per_s {
+                    config.overrun_storm_per_s = (limit > 0).then_some(limit);
+                }
+                run_with_config(config, plant, record, sink)
+            }
+        };
         progress.finish();
         let (outcome, recording) = outcome?;
         match recording {

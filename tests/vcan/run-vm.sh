@@ -91,6 +91,10 @@ done
 cp "$KDIR"/modules/*.ko "$R/lib/can/"
 strip --strip-debug -o "$R/bin/can_vcan" "$TEST_BIN"
 strip --strip-debug -o "$R/bin/adaptune" "$ADAPTUNE_BIN"
+# The shipped vcan preset, with the lenient timing the emulated VM needs (see the tests).
+sed -e 's/^watchdog_cycles = .*/watchdog_cycles = 100/' \
+    -e 's/^heartbeat_timeout_ms = .*/heartbeat_timeout_ms = 2000/' \
+    "$ROOT/assets/can/bert2-vcan.toml" >"$R/bert2-vcan.toml"
 for bin in "$TEST_BIN" "$ADAPTUNE_BIN"; do
   for lib in $(ldd "$bin" | grep -o '/[^ ]*'); do
     cp --parents -L "$lib" "$R/"
@@ -129,8 +133,20 @@ sleep 1
 ADAPTUNE_CAN_IFACE=vcan0 ADAPTUNE_CAN_DRIVES=external-emcy /bin/can_vcan --test-threads=1 --nocapture
 r3=$?
 kill $drive_pid 2>/dev/null
-echo "VM: in-process drives: exit $r1; external virtual-drive: exit $r2; external with EMCY: exit $r3"
-if [ "$r1" = 0 ] && [ "$r2" = 0 ] && [ "$r3" = 0 ]; then report 0; else report 1; fi
+wait $drive_pid 2>/dev/null
+echo "VM: adaptune run --plant can against a virtual-drive process (the CLI path, backend in real time)"
+/bin/adaptune virtual-drive --iface vcan0 &
+drive_pid=$!
+sleep 1
+/bin/adaptune run --plant can --iface vcan0 --preset /bert2-vcan.toml --algo novel --duration 2 \
+  --overrun-storm-per-s 0 --csv /tmp/can.csv
+r4=$?
+rows=$(($(wc -l </tmp/can.csv) - 1))
+echo "VM: adaptune run --plant can: exit $r4, $rows CSV rows (expected 2000)"
+[ "$rows" = 2000 ] || r4=1
+kill $drive_pid 2>/dev/null
+echo "VM: in-process drives: exit $r1; external virtual-drive: exit $r2; external with EMCY: exit $r3; CLI run: exit $r4"
+if [ "$r1" = 0 ] && [ "$r2" = 0 ] && [ "$r3" = 0 ] && [ "$r4" = 0 ]; then report 0; else report 1; fi
 INIT
 chmod +x "$R/init"
 (cd "$R" && find . | cpio -o -H newc --quiet | gzip -1 >"$WORK/initramfs.cpio.gz")
