@@ -6,10 +6,7 @@
 mod can_common;
 
 use adaptune::backend::{Backend, BackendConfig, Command, Event, RunState, SubscribeOptions};
-use adaptune::plant::can::{
-    CanPlant, DriveFaults, MemoryBus, VirtualBench, VirtualDrive, spawn_bench,
-};
-use adaptune::sim::SimArm;
+use adaptune::plant::can::{CanPlant, MemoryBus};
 use can_common::*;
 use std::time::{Duration, Instant};
 
@@ -26,26 +23,11 @@ fn events_until(backend: &adaptune::backend::BackendHandle<2>, wait: Duration) -
 
 #[test]
 fn the_backend_keeps_the_bus_alive_when_idle_and_runs_the_arm_over_can() {
-    // Lenient timing: this host is shared and not real-time (see tests/can_threaded.rs).
-    let mut file = adaptune::plant::can::settings::example_bert2("mem");
-    file.bus.tpdo_deadline_ms = 1.0;
-    file.bus.watchdog_cycles = 100;
-    file.bus.heartbeat_timeout_ms = 300;
-    let settings = file.validate::<2>().unwrap();
-    let period = settings.bus.sync_period_secs;
-    let drives = (0..2)
-        .map(|j| {
-            (
-                j,
-                VirtualDrive::new(settings.joints[j], period, DriveFaults::default(), 1),
-            )
-        })
-        .collect();
+    let settings = lenient_settings(300);
     let mut s = scenario();
     s.limits = limits();
-    let bench = VirtualBench::new(SimArm::from_scenario(&s), drives, period);
     let bus = MemoryBus::new(256);
-    let thread = spawn_bench(bench, Box::new(bus.endpoint("bench")), 0.0).unwrap();
+    let thread = threaded_bench(&settings, &bus);
     let plant = CanPlant::new(Box::new(bus.endpoint("master")), settings);
     let mut backend = Backend::spawn(BackendConfig::new(s.clone(), s.limits), plant).unwrap();
     let telemetry = backend

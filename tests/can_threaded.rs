@@ -4,34 +4,15 @@
 
 mod can_common;
 
-use adaptune::plant::can::{
-    CanPlant, DriveFaults, MemoryBus, VirtualBench, VirtualDrive, spawn_bench,
-};
+use adaptune::plant::can::{CanPlant, MemoryBus};
 use adaptune::plant::{Limited, Plant};
-use adaptune::sim::SimArm;
 use can_common::*;
 
 #[test]
 fn a_threaded_bench_runs_the_closed_loop_and_the_watchdog_trips() {
-    // This host is shared and not real-time: a thread can be descheduled for a few ms.
-    // A lenient watchdog keeps the test about the logic, not the scheduler.
-    let mut file = adaptune::plant::can::settings::example_bert2("mem");
-    file.bus.tpdo_deadline_ms = 1.0;
-    file.bus.watchdog_cycles = 100;
-    file.bus.heartbeat_timeout_ms = 2000;
-    let settings = file.validate::<2>().unwrap();
-    let period = settings.bus.sync_period_secs;
-    let drives = (0..2)
-        .map(|j| {
-            (
-                j,
-                VirtualDrive::new(settings.joints[j], period, DriveFaults::default(), 1),
-            )
-        })
-        .collect();
-    let bench = VirtualBench::new(SimArm::from_scenario(&scenario()), drives, period);
+    let settings = lenient_settings(2000);
     let bus = MemoryBus::new(256);
-    let thread = spawn_bench(bench, Box::new(bus.endpoint("bench")), 0.0).unwrap();
+    let thread = threaded_bench(&settings, &bus);
     let mut plant = Limited::new(
         CanPlant::new(Box::new(bus.endpoint("master")), settings),
         limits(),

@@ -151,3 +151,33 @@ pub fn wait_until(timeout: std::time::Duration, mut cond: impl FnMut() -> bool) 
     }
     cond()
 }
+
+/// The example settings with lenient timing for a shared, non-real-time host: a thread can
+/// be descheduled for a few ms, so a 100-cycle watchdog keeps a test about the logic.
+pub fn lenient_settings(heartbeat_timeout_ms: u16) -> CanSettings<2> {
+    let mut file = example_bert2("mem");
+    file.bus.tpdo_deadline_ms = 1.0;
+    file.bus.watchdog_cycles = 100;
+    file.bus.heartbeat_timeout_ms = heartbeat_timeout_ms;
+    file.validate::<2>().expect("CAN test rig")
+}
+
+/// Two healthy virtual drives on the simulated arm, on their own wall-clock thread, attached
+/// to `bus` (as `adaptune virtual-drive` runs them).
+pub fn threaded_bench(
+    settings: &CanSettings<2>,
+    bus: &MemoryBus,
+) -> adaptune::plant::can::virtual_bench::BenchThread<2> {
+    let period = settings.bus.sync_period_secs;
+    let drives = (0..2)
+        .map(|j| {
+            (
+                j,
+                VirtualDrive::new(settings.joints[j], period, DriveFaults::default(), 1),
+            )
+        })
+        .collect();
+    let bench = VirtualBench::new(SimArm::from_scenario(&scenario()), drives, period);
+    adaptune::plant::can::spawn_bench(bench, Box::new(bus.endpoint("bench")), 0.0)
+        .expect("bench thread")
+}
