@@ -11,6 +11,7 @@ pub mod gains_panel;
 pub mod history;
 pub mod metrics_panel;
 pub mod plots;
+pub mod record_panel;
 pub mod run_panel;
 pub mod scenario_panel;
 pub mod session;
@@ -36,6 +37,7 @@ pub struct AdaptuneApp {
     pub arm: arm_view::ArmView,
     pub metrics: metrics_panel::MetricsPanel,
     pub gain_history: gain_history::GainHistoryPanel,
+    pub record: record_panel::RecordPanel,
     pub status: status_bar::StatusBar,
 }
 
@@ -50,6 +52,7 @@ impl AdaptuneApp {
             arm: Default::default(),
             metrics: Default::default(),
             gain_history: Default::default(),
+            record: Default::default(),
             status: Default::default(),
         }
     }
@@ -71,6 +74,8 @@ impl AdaptuneApp {
                     .id_salt("controls-scroll")
                     .show(ui, |ui| {
                         self.run.ui(ui, &mut self.session);
+                        ui.separator();
+                        self.record.ui(ui, &self.session);
                         ui.separator();
                         egui::CollapsingHeader::new("Gains")
                             .default_open(true)
@@ -108,6 +113,13 @@ impl AdaptuneApp {
         }
         self.metrics
             .record_frame_ms(started.elapsed().as_secs_f64() * 1e3);
+    }
+}
+
+impl Drop for AdaptuneApp {
+    /// Window closed: finalize the recording while the backend still runs.
+    fn drop(&mut self) {
+        self.record.shutdown();
     }
 }
 

@@ -528,6 +528,11 @@ impl Session {
         self.log_event(text);
     }
 
+    /// The backend handle, for consumers with streams of their own (the recorder).
+    pub fn backend(&self) -> &BackendHandle<2> {
+        &self.handle
+    }
+
     /// Stops the backend thread (on window close).
     pub fn shutdown(&mut self) {
         let _ = self.handle.shutdown();

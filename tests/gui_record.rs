@@ -1,0 +1,251 @@
+//! The GUI's Record, Stream to Rerun and Open in Rerun controls, driven like a user would
+//! (egui_kittest, no display) against a real backend in stepped pacing: a recording is a
+//! valid `.rrd` while it runs and finalized when switched off, on e-stop it goes on, on
+//! window close it is finalized; an unwritable path, a missing viewer and a missing `rerun`
+//! are shown as messages, never a crash or a hang.
+
+#![allow(clippy::unwrap_used)]
+
+#[path = "record_support/mod.rs"]
+mod record_support;
+
+use adaptune::backend::{Command, EndAction, Pacing};
+use adaptune::config::scenario_from_str;
+use adaptune::gui::record_panel::{FILE_FIELD, OPEN_LABEL, RECORD_LABEL, STREAM_LABEL, URL_FIELD};
+use adaptune::gui::run_panel::ESTOP_LABEL;
+use adaptune::gui::session::TABLE2_PRESET;
+use adaptune::gui::{AdaptuneApp, Session};
+use eframe::egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use record_support::{has_footer, read_rrd, temp_dir};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+const SYNC: Duration = Duration::from_secs(20);
+
+/// The window's app on a stepped backend, started and 200 periods in.
+fn app() -> AdaptuneApp {
+    let scenario = scenario_from_str(TABLE2_PRESET, "table2").expect("the shipped preset parses");
+    let mut session =
+        Session::spawn(scenario, Pacing::Stepped, EndAction::Continue, None).expect("spawn");
+    session.command(Command::Start, "start");
+    session.step_backend(200).expect("steps");
+    AdaptuneApp::new(session)
+}
+
+fn harness(app: AdaptuneApp) -> Harness<'static, AdaptuneApp> {
+    Harness::builder()
+        .with_size([1800.0, 2300.0])
+        .build_ui_state(|ui, app: &mut AdaptuneApp| app.show(ui), app)
+}
+
+fn set_text(h: &mut Harness<'static, AdaptuneApp>, name: &str, text: &str) {
+    h.get_by_role_and_label(Role::TextInput, name)
+        .set_text_value_accesskit(text);
+    h.run_steps(2);
+}
+
+fn click_toggle(h: &mut Harness<'static, AdaptuneApp>, label: &str) {
+    h.get_by_role_and_label(Role::CheckBox, label).click();
+    h.run_steps(2);
+}
+
+/// Runs `n` periods and lets the GUI take in what they produced.
+fn step(h: &mut Harness<'static, AdaptuneApp>, n: u64) {
+    h.state_mut().session.step_backend(n).expect("steps");
+    h.run_steps(1);
+}
+
+/// Steps the window until `done` holds (at most 10 s).
+fn wait_until(
+    h: &mut Harness<'static, AdaptuneApp>,
+    what: &str,
+    done: impl Fn(&AdaptuneApp) -> bool,
+) {
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while !done(h.state()) {
+        assert!(Instant::now() < deadline, "timed out waiting for {what}");
+        std::thread::sleep(Duration::from_millis(20));
+        h.run_steps(1);
+    }
+}
+
+fn shows(h: &Harness<'static, AdaptuneApp>, text: &str) -> bool {
+    h.query_all_by_label_contains(text).next().is_some()
+}
+
+fn rrd_in(dir: &Path, name: &str) -> PathBuf {
+    dir.join(name)
+}
+
+#[test]
+fn record_on_writes_a_decodable_file_and_off_finalizes_it() {
+    let dir = temp_dir("gui-record");
+    let path = rrd_in(&dir, "session.rrd");
+    let mut h = harness(app());
+    set_text(&mut h, FILE_FIELD, path.to_str().unwrap());
+    click_toggle(&mut h, RECORD_LABEL);
+    assert!(
+        h.state().record.is_recording(),
+        "{:?}",
+        h.state().record.message()
+    );
+    step(&mut h, 1000);
+    wait_until(&mut h, "samples in the file", |app| {
+        app.record
+            .status()
+            .is_some_and(|s| s.samples_written >= 1000 && s.file_bytes > 0)
+    });
+    assert!(shows(&h, "samples"), "the live status line is shown");
+    assert!(shows(&h, &format!("recording {}", path.display())));
+
+    // While it runs the file decodes (up to where it is being written).
+    let partial = read_rrd(&path);
+    assert!(
+        partial.temporal.contains_key("/joint/shoulder/q"),
+        "{:?} {:?}",
+        partial.temporal.keys(),
+        partial.decode_error
+    );
+
+    // Stop/Start keeps the same file.
+    h.state_mut().session.command(Command::Stop, "stop");
+    h.state_mut().session.command(Command::Start, "start");
+    step(&mut h, 500);
+    assert!(h.state().record.is_recording());
+
+    click_toggle(&mut h, RECORD_LABEL);
+    assert!(!h.state().record.is_recording());
+    let message = h.state().record.message().unwrap().to_string();
+    assert!(
+        message.starts_with(&format!("saved {} (", path.display())),
+        "{message}"
+    );
+    assert!(message.ends_with(" MB)"), "{message}");
+    assert!(shows(&h, "saved "), "the saved line is shown");
+    assert!(has_footer(&path), "finalized");
+    let rec = read_rrd(&path);
+    assert!(rec.complete, "{:?}", rec.decode_error);
+    let rows = rec.series("/joint/shoulder/q").t_ns.len();
+    assert!(rows >= 1500, "both runs in one file: {rows} rows");
+    assert!(message.contains(&format!("({rows} samples,")), "{message}");
+    assert_eq!(h.state().record.last_saved(), Some(&path));
+}
+
+#[test]
+fn an_unwritable_path_shows_the_error_and_the_toggle_goes_back_off() {
+    let mut h = harness(app());
+    let path = "/proc/forbidden/x.rrd";
+    set_text(&mut h, FILE_FIELD, path);
+    click_toggle(&mut h, RECORD_LABEL);
+    let record = &h.state().record;
+    assert!(!record.is_recording());
+    let message = record.message().unwrap().to_string();
+    assert!(message.contains(path), "{message}");
+    assert!(shows(&h, path), "the error is on screen");
+    // The window goes on: the run steps and Record can be tried again.
+    step(&mut h, 100);
+    let dir = temp_dir("gui-record-retry");
+    let good = rrd_in(&dir, "retry.rrd");
+    set_text(&mut h, FILE_FIELD, good.to_str().unwrap());
+    click_toggle(&mut h, RECORD_LABEL);
+    assert!(
+        h.state().record.is_recording(),
+        "{:?}",
+        h.state().record.message()
+    );
+    click_toggle(&mut h, RECORD_LABEL);
+    assert!(has_footer(&good));
+}
+
+#[test]
+fn open_in_rerun_without_the_viewer_shows_the_install_hint() {
+    let mut h = harness(app());
+    h.state_mut().record.find_viewer = || None;
+    h.get_by_label(OPEN_LABEL).click();
+    h.run_steps(2);
+    let message = h.state().record.message().unwrap().to_string();
+    assert!(
+        message.contains("pip install rerun-sdk==0.36.3"),
+        "{message}"
+    );
+    assert!(shows(&h, "pip install rerun-sdk==0.36.3"));
+}
+
+#[test]
+fn open_in_rerun_opens_the_saved_file_with_the_viewer_it_finds() {
+    let dir = temp_dir("gui-record-open");
+    let path = rrd_in(&dir, "open.rrd");
+    let mut h = harness(app());
+    // A stand-in for `rerun` that accepts any argument and exits.
+    h.state_mut().record.find_viewer = || Some(PathBuf::from("/bin/true"));
+    set_text(&mut h, FILE_FIELD, path.to_str().unwrap());
+    click_toggle(&mut h, RECORD_LABEL);
+    step(&mut h, 200);
+    click_toggle(&mut h, RECORD_LABEL);
+    h.get_by_label(OPEN_LABEL).click();
+    h.run_steps(2);
+    let message = h.state().record.message().unwrap().to_string();
+    assert_eq!(message, format!("opened {} in Rerun", path.display()));
+}
+
+#[test]
+fn streaming_without_a_viewer_says_so_at_once() {
+    // Port 9 (discard) has no viewer on a test machine.
+    let url = "rerun+http://127.0.0.1:9/proxy";
+    let mut h = harness(app());
+    set_text(&mut h, URL_FIELD, url);
+    let started = Instant::now();
+    click_toggle(&mut h, STREAM_LABEL);
+    assert!(h.state().record.is_streaming());
+    assert!(started.elapsed() < Duration::from_secs(2), "no hang");
+    assert!(
+        shows(&h, &format!("no Rerun viewer at {url}")),
+        "{:?}",
+        h.state().record.status()
+    );
+    // Recording while streaming: the stream moves into the recording, the file is written.
+    let dir = temp_dir("gui-record-stream");
+    let path = rrd_in(&dir, "stream.rrd");
+    set_text(&mut h, FILE_FIELD, path.to_str().unwrap());
+    click_toggle(&mut h, RECORD_LABEL);
+    step(&mut h, 300);
+    assert!(h.state().record.is_recording());
+    assert!(shows(&h, &format!("no Rerun viewer at {url}")));
+    click_toggle(&mut h, RECORD_LABEL);
+    assert!(has_footer(&path));
+    assert!(h.state().record.is_streaming(), "the stream goes on alone");
+    let started = Instant::now();
+    click_toggle(&mut h, STREAM_LABEL);
+    assert!(!h.state().record.is_streaming());
+    assert!(started.elapsed() < Duration::from_secs(2), "no hang");
+}
+
+#[test]
+fn an_estop_keeps_recording_and_closing_the_window_finalizes_the_file() {
+    let dir = temp_dir("gui-record-close");
+    let path = rrd_in(&dir, "close.rrd");
+    let mut h = harness(app());
+    set_text(&mut h, FILE_FIELD, path.to_str().unwrap());
+    click_toggle(&mut h, RECORD_LABEL);
+    step(&mut h, 300);
+    h.get_by_label(ESTOP_LABEL).click();
+    h.run_steps(2);
+    h.state_mut().session.sync(SYNC).expect("backend answers");
+    h.run_steps(2);
+    assert!(h.state().session.fault.is_some(), "faulted");
+    assert!(h.state().record.is_recording(), "the file stays open");
+    // Closing the window drops the app.
+    drop(h);
+    assert!(has_footer(&path), "finalized on close");
+    let rec = read_rrd(&path);
+    assert!(rec.complete, "{:?}", rec.decode_error);
+    assert!(
+        rec.events()
+            .iter()
+            .any(|(_, e)| e.contains("FAULT") || e.contains("fault")),
+        "{:?}",
+        rec.events()
+    );
+}
