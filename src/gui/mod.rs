@@ -75,8 +75,6 @@ impl AdaptuneApp {
                     .show(ui, |ui| {
                         self.run.ui(ui, &mut self.session);
                         ui.separator();
-                        self.record.ui(ui, &self.session);
-                        ui.separator();
                         egui::CollapsingHeader::new("Gains")
                             .default_open(true)
                             .show(ui, |ui| self.gains.ui(ui, &mut self.session));
@@ -99,6 +97,8 @@ impl AdaptuneApp {
                         self.gain_history.ui(ui, &mut self.session);
                         ui.separator();
                         self.scenario.presets_ui(ui, &mut self.session);
+                        ui.separator();
+                        self.record.ui(ui, &self.session);
                         ui.separator();
                         self.scenario.limits_ui(ui, &self.session);
                         ui.separator();
