@@ -249,3 +249,75 @@ fn an_estop_keeps_recording_and_closing_the_window_finalizes_the_file() {
         rec.events()
     );
 }
+
+#[test]
+fn a_scenario_change_updates_the_recordings_session_but_a_gain_change_does_not() {
+    let dir = temp_dir("gui-record-session");
+    let path = rrd_in(&dir, "session.rrd");
+    let mut h = harness(app());
+    set_text(&mut h, FILE_FIELD, path.to_str().unwrap());
+    click_toggle(&mut h, RECORD_LABEL);
+    step(&mut h, 200);
+    h.state_mut()
+        .session
+        .request_gains(vec![(adaptune::control::GainId::Kr2, 8.0)]);
+    h.state_mut().session.sync(SYNC).expect("backend answers");
+    h.run_steps(2);
+    step(&mut h, 200);
+    let mut scenario = h.state().session.scenario.clone();
+    scenario.rate_hz = 500.0;
+    h.state_mut()
+        .session
+        .request_scenario(scenario)
+        .expect("a valid scenario");
+    h.state_mut().session.sync(SYNC).expect("backend answers");
+    h.run_steps(2);
+    assert_eq!(h.state().session.scenario.rate_hz, 500.0);
+    h.state_mut().session.command(Command::Start, "start");
+    step(&mut h, 200);
+    click_toggle(&mut h, RECORD_LABEL);
+    let rec = read_rrd(&path);
+    assert!(rec.complete, "{:?}", rec.decode_error);
+    let sessions: Vec<String> = rec
+        .events()
+        .into_iter()
+        .map(|(_, e)| e)
+        .filter(|e| e.starts_with("session: "))
+        .collect();
+    assert_eq!(sessions.len(), 1, "{sessions:?}");
+    assert!(sessions[0].ends_with("at 500 Hz)"), "{sessions:?}");
+}
+
+#[test]
+fn open_in_rerun_without_a_saved_file_starts_a_listening_viewer_and_streams_to_it() {
+    // A stand-in viewer: something that accepts TCP connections on a free port.
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
+    let url = format!(
+        "rerun+http://127.0.0.1:{}/proxy",
+        listener.local_addr().unwrap().port()
+    );
+    let mut h = harness(app());
+    h.state_mut().record.find_viewer = || Some(PathBuf::from("/bin/true"));
+    set_text(&mut h, URL_FIELD, &url);
+    h.get_by_label(OPEN_LABEL).click();
+    h.run_steps(2);
+    assert_eq!(
+        h.state().record.message(),
+        Some("started Rerun; waiting for it to listen")
+    );
+    wait_until(&mut h, "the stream to start", |app| {
+        app.record.is_streaming()
+    });
+    let live = h
+        .state()
+        .record
+        .status()
+        .and_then(|s| s.live)
+        .expect("live");
+    assert_eq!(live.url, url);
+    assert!(
+        !matches!(live.state, adaptune::record::LiveState::NoViewer { .. }),
+        "{live:?}"
+    );
+    drop(listener);
+}
