@@ -464,7 +464,8 @@ impl RecordPanel {
                     .desired_width(f32::INFINITY)
                     .hint_text(DEFAULT_VIEWER_URL),
             )
-            .accessible_name(URL_FIELD);
+            .accessible_name(URL_FIELD)
+            .on_hover_text(format!("The viewer to stream to: {}", self.url));
         });
         ui.horizontal(|ui| {
             if ui
