@@ -454,7 +454,7 @@ fn the_first_screen_is_the_simulated_arm_alive_at_1khz_with_table2() {
     assert_eq!(s.scenario.demand_spec, DemandFile::Sr);
     assert!(s.scenario.disturbance.enabled);
     assert_eq!(s.end_action, EndAction::Continue);
-    let _ = h.get_by_label("CAN: not available yet (see issue 6)");
+    let _ = h.get_by_label(adaptune::gui::plant_panel::CAN_LABEL);
 }
 
 #[test]

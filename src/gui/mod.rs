@@ -10,6 +10,7 @@ pub mod gain_history;
 pub mod gains_panel;
 pub mod history;
 pub mod metrics_panel;
+pub mod plant_panel;
 pub mod plots;
 pub mod run_panel;
 pub mod scenario_panel;
@@ -30,6 +31,7 @@ pub const IDLE_POLL_INTERVAL: Duration = Duration::from_millis(200);
 pub struct AdaptuneApp {
     pub session: Session,
     pub run: run_panel::RunPanel,
+    pub plant: plant_panel::PlantPanel,
     pub gains: gains_panel::GainsPanel,
     pub scenario: scenario_panel::ScenarioPanel,
     pub plots: plots::PlotsPanel,
@@ -44,6 +46,7 @@ impl AdaptuneApp {
         Self {
             session,
             run: Default::default(),
+            plant: Default::default(),
             gains: Default::default(),
             scenario: Default::default(),
             plots: Default::default(),
@@ -70,6 +73,9 @@ impl AdaptuneApp {
                 egui::ScrollArea::vertical()
                     .id_salt("controls-scroll")
                     .show(ui, |ui| {
+                        let preset = self.scenario.preset_path.clone();
+                        self.plant.ui(ui, &mut self.session, &preset);
+                        ui.add_space(4.0);
                         self.run.ui(ui, &mut self.session);
                         ui.separator();
                         egui::CollapsingHeader::new("Gains")

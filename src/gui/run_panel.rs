@@ -1,5 +1,5 @@
 //! Run controls: the toolbar (Start, Pause, Stop, Reset, the E-STOP and Clear fault) and
-//! the plant, algorithm and end-of-run settings.
+//! the algorithm and end-of-run settings.
 //!
 //! Sends run commands through the [`Session`]; the state it shows is what the backend
 //! reported. The E-STOP works from every state (also on the Escape key, see `mod.rs`).
@@ -109,21 +109,8 @@ impl RunPanel {
         });
     }
 
-    /// Plant, algorithm and end-of-run settings.
+    /// Algorithm and end-of-run settings (the plant selector is in `plant_panel`).
     pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
-        ui.label(RichText::new("Plant").strong());
-        ui.horizontal(|ui| {
-            let _ = ui.radio(true, "Simulated BERT II arm (RK4)");
-        });
-        ui.add_enabled(
-            false,
-            egui::RadioButton::new(false, "CAN: not available yet (see issue 6)"),
-        )
-        .on_disabled_hover_text("There is no CANopen plant yet; a real arm never starts by itself");
-        if !session.plant_description.is_empty() {
-            ui.label(RichText::new(&session.plant_description).small().weak());
-        }
-        ui.add_space(4.0);
         ui.horizontal(|ui| {
             ui.label(RichText::new("Algorithm").strong());
             for algorithm in Algorithm::ALL {

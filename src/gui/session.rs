@@ -126,11 +126,24 @@ impl Session {
         end_action: EndAction,
         on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
     ) -> Result<Self, BackendError> {
+        let plant = SimPlant::from_scenario(&scenario);
+        Self::spawn_with_plant(scenario, pacing, end_action, on_telemetry, plant)
+    }
+
+    /// [`Self::spawn`] on any plant (the CAN arm). The backend configures the plant at
+    /// spawn and does not start it.
+    pub fn spawn_with_plant<P: crate::plant::Plant<2> + 'static>(
+        scenario: Scenario<2>,
+        pacing: Pacing,
+        end_action: EndAction,
+        on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
+        plant: P,
+    ) -> Result<Self, BackendError> {
         let mut config = BackendConfig::new(scenario.clone(), scenario.limits)
             .with_pacing(pacing)
             .with_end_action(end_action);
         config.on_telemetry = on_telemetry;
-        let handle = Backend::spawn(config, SimPlant::from_scenario(&scenario))?;
+        let handle = Backend::spawn(config, plant)?;
         let telemetry = handle.subscribe(SubscribeOptions {
             name: "gui".into(),
             capacity_blocks: TELEMETRY_CAPACITY_BLOCKS,

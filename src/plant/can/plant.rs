@@ -77,14 +77,10 @@ impl<const N: usize> Plant<N> for CanPlant<N> {
     /// A real arm takes no simulated arm, disturbance or initial state; the controller
     /// rate must match the bus's SYNC period.
     fn apply_scenario(&mut self, scenario: &Scenario<N>) -> Result<(), PlantError> {
-        let sync_hz = 1.0 / self.settings.bus.sync_period_secs;
-        if (scenario.rate_hz - sync_hz).abs() > 1e-6 * sync_hz {
-            return Err(PlantError::Hardware(format!(
-                "the controller rate {} Hz does not match the CAN SYNC rate {sync_hz} Hz; set rate_hz = {sync_hz} or change can.bus.sync_period_ms",
-                scenario.rate_hz
-            )));
-        }
-        Ok(())
+        self.settings
+            .bus
+            .check_controller_rate(scenario.rate_hz)
+            .map_err(PlantError::Hardware)
     }
 
     /// Keeps SYNC and the master heartbeat going while the loop is not running.

@@ -233,6 +233,22 @@ impl BusSettings {
     pub fn master_heartbeat_cycles(&self) -> u64 {
         cycles(f64::from(self.master_heartbeat_ms), self.sync_period_secs).max(1)
     }
+
+    /// The SYNC rate (Hz): the controller must run at exactly this rate.
+    pub fn sync_rate_hz(&self) -> f64 {
+        1.0 / self.sync_period_secs
+    }
+
+    /// Whether a controller at `rate_hz` can run on this bus; the error says what to change.
+    pub fn check_controller_rate(&self, rate_hz: f64) -> Result<(), String> {
+        let sync_hz = self.sync_rate_hz();
+        if (rate_hz - sync_hz).abs() > 1e-6 * sync_hz {
+            return Err(format!(
+                "the controller rate {rate_hz} Hz does not match the CAN SYNC rate {sync_hz} Hz; set rate_hz = {sync_hz} or change can.bus.sync_period_ms"
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// Whole periods in `ms` milliseconds (rounded up).

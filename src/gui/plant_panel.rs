@@ -1,0 +1,441 @@
+//! The plant selector: the simulated arm, or the real one over CAN (issue 6).
+//!
+//! CAN shows the interface, the drives' node ids and profiles (from the preset's `[can]`
+//! section, or the `example_bert2` defaults) and a Connect button. Connect first checks
+//! what can fail without touching the running backend (the settings, the controller
+//! rate against the SYNC rate, opening the bus); only then is the simulation's backend
+//! shut down and a real-time backend on the [`CanPlant`] spawned, **not started**. That
+//! backend brings the drives up at spawn (NMT, SDO configuration); nothing is enabled
+//! until Start. "Back to simulation" shuts the CAN backend down (quick stop, drives
+//! disabled) and restores the simulation.
+//!
+//! The drive states shown are what the backend reports: the bring-up result, the run
+//! state and fault events naming a node. The GUI does not read each drive's CiA 402
+//! statusword, and says so.
+
+use super::gains_panel::{ERROR_RED, OK_GREEN, PENDING_AMBER, displayable};
+use super::session::Session;
+use crate::backend::{Command, EndAction, FaultCause, Pacing, RunState};
+use crate::config::load_scenario_file;
+use crate::model::BERT2_JOINT_NAMES;
+use crate::plant::can::settings::example_bert2;
+use crate::plant::can::{CanBus, CanFile, CanPlant, SocketCanBus};
+use crate::scenario::Scenario;
+use eframe::egui;
+use egui::RichText;
+use std::sync::Arc;
+
+/// Opens a CAN interface by name; the error in words.
+pub type BusOpener = Box<dyn Fn(&str) -> Result<Box<dyn CanBus>, String>>;
+
+/// The default interface when the preset has no `[can]` section.
+pub const DEFAULT_IFACE: &str = "can0";
+/// The Connect button's label (tests find it by this name).
+pub const CONNECT_LABEL: &str = "Connect";
+/// The label of the button that restores the simulation.
+pub const BACK_TO_SIM_LABEL: &str = "Back to simulation";
+/// The radio buttons' labels.
+pub const SIM_LABEL: &str = "Simulated BERT II arm (RK4)";
+pub const CAN_LABEL: &str = "Real arm over CAN (CANopen, EPOS)";
+
+/// The opener of the real thing: a SocketCAN socket on the interface.
+pub fn socketcan_opener() -> BusOpener {
+    Box::new(|iface| {
+        SocketCanBus::open(iface)
+            .map(|bus| Box::new(bus) as Box<dyn CanBus>)
+            .map_err(|e| e.to_string())
+    })
+}
+
+/// Which plant the user is looking at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlantChoice {
+    Sim,
+    Can,
+}
+
+/// What the session's backend runs, as far as the plant panel knows.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CanLink {
+    /// The session runs the simulation.
+    Off,
+    /// The CAN backend is bringing the drives up (no Ready event yet).
+    BringingUp,
+    /// Bring-up done, nothing enabled: "node 1 epos2, node 2 epos4".
+    Connected(String),
+    /// Bring-up failed: the backend's error, naming the node and object.
+    BringUpFailed(String),
+}
+
+/// The plant section of the controls.
+pub struct PlantPanel {
+    pub choice: PlantChoice,
+    /// The CAN settings Connect uses (the interface and node ids are editable).
+    pub can: CanFile,
+    /// Where [`Self::can`] came from, in words.
+    pub can_source: String,
+    /// Opens the bus on Connect; SocketCAN unless a test injects another.
+    pub open_bus: BusOpener,
+    /// The pacing of the simulation "Back to simulation" restores.
+    pub sim_pacing: Pacing,
+    pub link: CanLink,
+    /// Why the last Connect did not get as far as a backend (settings, rate, bus).
+    pub connect_error: Option<String>,
+    /// The simulation to restore: its scenario and end action when Connect replaced it.
+    sim: Option<(Scenario<2>, EndAction)>,
+    can_loaded: bool,
+}
+
+impl Default for PlantPanel {
+    fn default() -> Self {
+        Self {
+            choice: PlantChoice::Sim,
+            can: example_bert2(DEFAULT_IFACE),
+            can_source: "the example_bert2 defaults".into(),
+            open_bus: socketcan_opener(),
+            sim_pacing: Pacing::RealTime,
+            link: CanLink::Off,
+            connect_error: None,
+            sim: None,
+            can_loaded: false,
+        }
+    }
+}
+
+/// Whether `text` names node `node` ("node 1:" but not "node 12").
+pub fn mentions_node(text: &str, node: u8) -> bool {
+    let needle = format!("node {node}");
+    text.match_indices(&needle).any(|(i, m)| {
+        !text[i + m.len()..]
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_digit())
+    })
+}
+
+fn repaint_for(ctx: &egui::Context) -> Option<Arc<dyn Fn() + Send + Sync>> {
+    let ctx = ctx.clone();
+    Some(Arc::new(move || {
+        ctx.request_repaint_after(super::REPAINT_INTERVAL)
+    }))
+}
+
+impl PlantPanel {
+    /// "node 1 epos2, node 2 epos4".
+    pub fn drives_summary(&self) -> String {
+        self.can
+            .joints
+            .iter()
+            .map(|j| format!("node {} {:?}", j.node_id, j.profile).to_lowercase())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// Takes the `[can]` section of the preset file (name or path), or the
+    /// `example_bert2` defaults on `can0` when it has none.
+    pub fn load_can_from_preset(&mut self, preset: &str) {
+        self.can_loaded = true;
+        match load_scenario_file(preset.trim()) {
+            Ok((file, origin)) => match file.can {
+                Some(can) => {
+                    self.can = can;
+                    self.can_source = format!("the [can] section of {origin}");
+                }
+                None => {
+                    self.can = example_bert2(DEFAULT_IFACE);
+                    self.can_source =
+                        format!("the example_bert2 defaults ({origin} has no [can] section)");
+                }
+            },
+            Err(e) => {
+                self.can = example_bert2(DEFAULT_IFACE);
+                self.can_source = format!("the example_bert2 defaults (preset: {e})");
+            }
+        }
+    }
+
+    /// Follows the CAN backend's bring-up through the session's events.
+    pub fn observe(&mut self, session: &Session) {
+        if self.link != CanLink::BringingUp || session.plant_description.is_empty() {
+            return;
+        }
+        // The backend reports a failed bring-up as a fault before its Ready event.
+        self.link = match (&session.fault, session.state) {
+            (Some(FaultCause::Plant(text)), RunState::Faulted) => {
+                CanLink::BringUpFailed(text.clone())
+            }
+            (Some(cause), RunState::Faulted) => CanLink::BringUpFailed(cause.to_string()),
+            _ => CanLink::Connected(self.drives_summary()),
+        };
+    }
+
+    /// The plant section: the radio, and for CAN the settings, Connect and drive states.
+    pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session, preset_path: &str) {
+        self.observe(session);
+        ui.label(RichText::new("Plant").strong());
+        let can_live = self.link != CanLink::Off;
+        let before = self.choice;
+        ui.add_enabled_ui(!can_live, |ui| {
+            ui.radio_value(&mut self.choice, PlantChoice::Sim, SIM_LABEL)
+                .on_disabled_hover_text("Use \"Back to simulation\" to leave the CAN arm");
+            ui.radio_value(&mut self.choice, PlantChoice::Can, CAN_LABEL)
+                .on_hover_text("A real arm never starts by itself: Connect, then Start");
+        });
+        if before != self.choice && self.choice == PlantChoice::Can && !self.can_loaded {
+            self.load_can_from_preset(preset_path);
+        }
+        if self.choice == PlantChoice::Can || can_live {
+            self.can_ui(ui, session, preset_path);
+        }
+        if !session.plant_description.is_empty() {
+            ui.label(
+                RichText::new(displayable(&session.plant_description))
+                    .small()
+                    .weak(),
+            );
+        }
+    }
+
+    fn can_ui(&mut self, ui: &mut egui::Ui, session: &mut Session, preset_path: &str) {
+        let editable = self.link == CanLink::Off;
+        ui.add_enabled_ui(editable, |ui| {
+            ui.horizontal(|ui| {
+                let l = ui.label("Interface");
+                ui.add(egui::TextEdit::singleline(&mut self.can.bus.interface).desired_width(90.0))
+                    .labelled_by(l.id);
+                if ui
+                    .button("Reload [can] from preset")
+                    .on_hover_text(format!("Read the [can] section of {}", preset_path.trim()))
+                    .clicked()
+                {
+                    self.load_can_from_preset(preset_path);
+                }
+            });
+        });
+        ui.label(
+            RichText::new(format!("Settings: {}", displayable(&self.can_source)))
+                .small()
+                .weak(),
+        );
+        let states = self.drive_states(session);
+        egui::Grid::new("can-drives")
+            .striped(true)
+            .num_columns(4)
+            .show(ui, |ui| {
+                ui.label("joint");
+                ui.label("node id");
+                ui.label("profile");
+                ui.label("drive");
+                ui.end_row();
+                for (i, joint) in self.can.joints.iter_mut().enumerate() {
+                    let name = BERT2_JOINT_NAMES.get(i).copied().unwrap_or("joint");
+                    ui.label(name);
+                    ui.add_enabled(
+                        editable,
+                        egui::DragValue::new(&mut joint.node_id).range(1..=127),
+                    )
+                    .accessible_name(format!("node id of the {name}"));
+                    ui.label(format!("{:?}", joint.profile).to_lowercase());
+                    let (colour, text) = states
+                        .get(i)
+                        .cloned()
+                        .unwrap_or((PENDING_AMBER, String::new()));
+                    ui.colored_label(colour, displayable(&text));
+                    ui.end_row();
+                }
+            });
+        let sync_ms = self.can.bus.sync_period_ms;
+        let rate_ok = (session.scenario.rate_hz * sync_ms * 1e-3 - 1.0).abs() < 1e-6;
+        let rate_text = format!(
+            "SYNC every {sync_ms} ms ({} Hz); the scenario runs at {} Hz",
+            1e3 / sync_ms,
+            session.scenario.rate_hz
+        );
+        if rate_ok {
+            ui.label(RichText::new(rate_text).small().weak());
+        } else {
+            ui.colored_label(ERROR_RED, format!("{rate_text}: they must be equal"));
+        }
+        ui.horizontal(|ui| {
+            if ui
+                .add_enabled(editable, egui::Button::new(CONNECT_LABEL))
+                .on_hover_text(
+                    "Shut the simulation down, open the bus and bring the drives up; nothing is enabled until Start",
+                )
+                .clicked()
+            {
+                let repaint = repaint_for(ui.ctx());
+                self.connect_error = self.connect(session, repaint).err();
+            }
+            if ui
+                .button(BACK_TO_SIM_LABEL)
+                .on_hover_text("Shut the CAN backend down (drives disabled) and run the simulation")
+                .clicked()
+            {
+                let repaint = repaint_for(ui.ctx());
+                self.connect_error = self.back_to_simulation(session, repaint).err();
+            }
+        });
+        self.status_ui(ui, session);
+    }
+
+    fn status_ui(&self, ui: &mut egui::Ui, session: &Session) {
+        if let Some(e) = &self.connect_error {
+            ui.colored_label(ERROR_RED, displayable(e));
+        }
+        match &self.link {
+            CanLink::Off => {
+                ui.label(
+                    RichText::new("Not connected: the simulation runs until Connect succeeds.")
+                        .small()
+                        .weak(),
+                );
+            }
+            CanLink::BringingUp => {
+                ui.colored_label(PENDING_AMBER, "bringing the drives up…");
+            }
+            CanLink::Connected(drives) => {
+                let text = match session.state {
+                    RunState::Idle | RunState::Stopped => {
+                        format!("connected: {drives} — press Start to enable")
+                    }
+                    RunState::Running => format!("connected: {drives} — enabled, running"),
+                    RunState::Paused => format!("connected: {drives} — disabled (paused)"),
+                    RunState::Faulted => {
+                        format!("connected: {drives} — quick stop sent (fault); clear it first")
+                    }
+                };
+                ui.colored_label(OK_GREEN, text);
+            }
+            CanLink::BringUpFailed(text) => {
+                ui.colored_label(ERROR_RED, format!("bring-up failed: {}", displayable(text)));
+                ui.label(
+                    RichText::new("Go back to the simulation, fix the bench or the settings, and Connect again.")
+                        .small()
+                        .weak(),
+                );
+            }
+        }
+        if self.link != CanLink::Off {
+            ui.label(
+                RichText::new(
+                    "Drive states follow the backend's bring-up result, run state and fault events; the GUI does not read each drive's CiA 402 statusword.",
+                )
+                .small()
+                .weak(),
+            );
+        }
+    }
+
+    /// Per joint: the colour and words of its drive's state, as far as the backend says.
+    pub fn drive_states(&self, session: &Session) -> Vec<(egui::Color32, String)> {
+        let fault = session.fault.as_ref().map(|f| f.to_string());
+        self.can
+            .joints
+            .iter()
+            .map(|j| {
+                let named = fault
+                    .as_deref()
+                    .filter(|f| mentions_node(f, j.node_id))
+                    .map(str::to_string);
+                match &self.link {
+                    CanLink::Off => (PENDING_AMBER, "not connected".into()),
+                    CanLink::BringingUp => (PENDING_AMBER, "bringing up…".into()),
+                    CanLink::BringUpFailed(_) => match named {
+                        Some(f) => (ERROR_RED, format!("bring-up failed: {f}")),
+                        None => (ERROR_RED, "not brought up".into()),
+                    },
+                    CanLink::Connected(_) => match (session.state, named) {
+                        (RunState::Running, _) => (OK_GREEN, "enabled".into()),
+                        (RunState::Faulted, Some(f)) => {
+                            (ERROR_RED, format!("quick stop sent: {f}"))
+                        }
+                        (RunState::Faulted, None) => (ERROR_RED, "quick stop sent".into()),
+                        _ => (PENDING_AMBER, "configured, not enabled".into()),
+                    },
+                }
+            })
+            .collect()
+    }
+
+    /// Checks the settings and the rate and opens the bus; only then replaces the
+    /// simulation's backend by a CAN backend (real time, not started). The error says
+    /// what stopped it; before a backend exists the simulation keeps running.
+    pub fn connect(
+        &mut self,
+        session: &mut Session,
+        repaint: Option<Arc<dyn Fn() + Send + Sync>>,
+    ) -> Result<(), String> {
+        if self.link != CanLink::Off {
+            return Err("already on the CAN arm; go back to the simulation first".into());
+        }
+        let settings = self
+            .can
+            .validate::<2>()
+            .map_err(|e| format!("the CAN settings: {e}"))?;
+        let mut scenario = session.scenario.clone();
+        scenario.gains = session.confirmed;
+        settings.bus.check_controller_rate(scenario.rate_hz)?;
+        let iface = settings.bus.interface.clone();
+        let bus = (self.open_bus)(&iface).map_err(|e| {
+            let prefix = format!("CAN interface {iface}: ");
+            let detail = e.strip_prefix(&prefix).unwrap_or(&e);
+            format!("cannot open CAN interface {iface}: {detail}")
+        })?;
+        let plant = CanPlant::new(bus, settings);
+        self.sim = Some((scenario.clone(), session.end_action));
+        // The real arm has no simulated disturbance; a run stops at the scenario's end.
+        scenario.disturbance.enabled = false;
+        session.shutdown();
+        match Session::spawn_with_plant(
+            scenario,
+            Pacing::RealTime,
+            EndAction::Stop,
+            repaint.clone(),
+            plant,
+        ) {
+            Ok(can) => {
+                *session = can;
+                self.link = CanLink::BringingUp;
+                self.choice = PlantChoice::Can;
+                Ok(())
+            }
+            Err(e) => {
+                self.link = CanLink::BringingUp;
+                let restored = self.back_to_simulation(session, repaint);
+                Err(format!(
+                    "cannot start the CAN backend: {e}{}",
+                    match restored {
+                        Ok(()) => "; back on the simulation".to_string(),
+                        Err(r) => format!("; {r}"),
+                    }
+                ))
+            }
+        }
+    }
+
+    /// Shuts the CAN backend down (its drives get a quick stop and are disabled) and
+    /// runs the simulation again, started as at launch. Without a CAN backend it only
+    /// switches the selector back.
+    pub fn back_to_simulation(
+        &mut self,
+        session: &mut Session,
+        repaint: Option<Arc<dyn Fn() + Send + Sync>>,
+    ) -> Result<(), String> {
+        self.choice = PlantChoice::Sim;
+        if self.link == CanLink::Off {
+            return Ok(());
+        }
+        let (scenario, end_action) = self
+            .sim
+            .take()
+            .unwrap_or_else(|| (session.scenario.clone(), EndAction::Continue));
+        session.shutdown();
+        let mut sim = Session::spawn(scenario, self.sim_pacing, end_action, repaint)
+            .map_err(|e| format!("cannot restart the simulation: {e}"))?;
+        sim.command(Command::Start, "start");
+        *session = sim;
+        self.link = CanLink::Off;
+        Ok(())
+    }
+}

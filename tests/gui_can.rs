@@ -1,0 +1,292 @@
+//! The GUI's plant selector with the CAN arm (issue 6), driven like a user would
+//! (egui_kittest, no display): Connect with the real SocketCAN opener fails clearly on a
+//! host without CAN and the simulation carries on; with an injected in-memory bus and a
+//! threaded virtual bench, Connect brings the drives up without enabling them, Start
+//! enables them and telemetry flows, the E-STOP quick-stops both, and "Back to
+//! simulation" shuts the CAN backend down.
+
+use adaptune::backend::{EndAction, Pacing, RunState};
+use adaptune::config::scenario_from_str;
+use adaptune::gui::plant_panel::{
+    BACK_TO_SIM_LABEL, CAN_LABEL, CONNECT_LABEL, CanLink, PlantChoice, mentions_node,
+};
+use adaptune::gui::run_panel::ESTOP_LABEL;
+use adaptune::gui::session::TABLE2_PRESET;
+use adaptune::gui::{AdaptuneApp, Session};
+use adaptune::plant::can::memory_bus::MemoryBus;
+use adaptune::plant::can::settings::{CanFile, example_bert2};
+use adaptune::plant::can::virtual_bench::BenchThread;
+use adaptune::plant::can::{CanBus, DriveFaults, VirtualBench, VirtualDrive, spawn_bench};
+use adaptune::sim::SimArm;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use std::cell::{Cell, RefCell};
+use std::rc::Rc;
+use std::time::{Duration, Instant};
+
+const SYNC: Duration = Duration::from_secs(20);
+
+fn table2() -> adaptune::scenario::Scenario<2> {
+    scenario_from_str(TABLE2_PRESET, "table2").expect("the shipped preset parses")
+}
+
+/// The window's app on a stepped, idle simulation (restored as such, too).
+fn app() -> AdaptuneApp {
+    let session =
+        Session::spawn(table2(), Pacing::Stepped, EndAction::Continue, None).expect("spawn");
+    let mut app = AdaptuneApp::new(session);
+    app.plant.sim_pacing = Pacing::Stepped;
+    app
+}
+
+fn harness(app: AdaptuneApp) -> Harness<'static, AdaptuneApp> {
+    Harness::builder()
+        .with_size([1800.0, 2300.0])
+        .build_ui_state(|ui, app: &mut AdaptuneApp| app.show(ui), app)
+}
+
+/// Frames (with the backend's events drained in each) until `done` or `wait` has passed.
+fn frames_until(
+    h: &mut Harness<'static, AdaptuneApp>,
+    wait: Duration,
+    mut done: impl FnMut(&AdaptuneApp) -> bool,
+) -> bool {
+    let end = Instant::now() + wait;
+    loop {
+        h.run_steps(1);
+        if done(h.state()) {
+            return true;
+        }
+        if Instant::now() > end {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// The bench's settings with lenient timing: this host is shared and not real-time (see
+/// tests/can_threaded.rs).
+fn lenient(iface: &str) -> CanFile {
+    let mut file = example_bert2(iface);
+    file.bus.tpdo_deadline_ms = 1.0;
+    file.bus.watchdog_cycles = 100;
+    file.bus.heartbeat_timeout_ms = 300;
+    file
+}
+
+fn select_can(h: &mut Harness<'static, AdaptuneApp>) {
+    h.get_by_label(CAN_LABEL).click();
+    h.run_steps(2);
+    assert_eq!(h.state().plant.choice, PlantChoice::Can);
+}
+
+#[test]
+fn connect_with_socketcan_shows_the_open_error_and_the_simulation_carries_on() {
+    let mut h = harness(app());
+    select_can(&mut h);
+    // The shipped preset has no [can] section: the example BERT II drives on can0.
+    assert_eq!(h.state().plant.can.bus.interface, "can0");
+    let _ = h.get_by_label_contains("example_bert2 defaults");
+    h.get_by_label(CONNECT_LABEL).click();
+    h.run_steps(2);
+    let error = h
+        .state()
+        .plant
+        .connect_error
+        .clone()
+        .expect("an open error");
+    assert!(
+        error.starts_with("cannot open CAN interface can0: "),
+        "{error}"
+    );
+    let _ = h.get_by_label_contains("cannot open CAN interface can0");
+    assert_eq!(h.state().plant.link, CanLink::Off);
+
+    // Nothing was torn down: the simulation still answers, and can be selected again.
+    h.state_mut()
+        .session
+        .sync(SYNC)
+        .expect("the simulation answers");
+    h.get_by_label(BACK_TO_SIM_LABEL).click();
+    h.run_steps(2);
+    assert_eq!(h.state().plant.choice, PlantChoice::Sim);
+    let session = &mut h.state_mut().session;
+    session.sync(SYNC).expect("the simulation answers");
+    assert!(
+        session.plant_description.contains("simulated"),
+        "{}",
+        session.plant_description
+    );
+    session.command(adaptune::backend::Command::Start, "start");
+    session.step_backend(50).expect("steps");
+    assert_eq!(session.state, RunState::Running);
+}
+
+#[test]
+fn connect_refuses_a_scenario_rate_other_than_the_sync_rate() {
+    let mut h = harness(app());
+    select_can(&mut h);
+    let opened = Rc::new(Cell::new(0));
+    let o = Rc::clone(&opened);
+    h.state_mut().plant.open_bus = Box::new(move |_| {
+        o.set(o.get() + 1);
+        Err("not opened in this test".into())
+    });
+    h.state_mut().plant.can.bus.sync_period_ms = 2.0;
+    h.run_steps(1);
+    h.get_by_label(CONNECT_LABEL).click();
+    h.run_steps(2);
+    let error = h.state().plant.connect_error.clone().expect("a rate error");
+    assert!(
+        error.contains("the controller rate 1000 Hz does not match the CAN SYNC rate 500 Hz"),
+        "{error}"
+    );
+    let _ = h.get_by_label_contains("does not match the CAN SYNC rate 500 Hz");
+    assert_eq!(opened.get(), 0, "the bus is not opened for a wrong rate");
+    assert_eq!(h.state().plant.link, CanLink::Off);
+}
+
+type Bench = Rc<RefCell<Option<(MemoryBus, BenchThread<2>)>>>;
+
+fn drives_enabled(bench: &Bench) -> [bool; 2] {
+    let held = bench.borrow();
+    let (_, thread) = held.as_ref().expect("the bench runs");
+    let b = thread.bench().lock().expect("the bench lock");
+    [0, 1].map(|j| b.drive(j).expect("a drive on each joint").enabled())
+}
+
+fn syncs(bench: &Bench) -> u64 {
+    let held = bench.borrow();
+    let (_, thread) = held.as_ref().expect("the bench runs");
+    thread.bench().lock().expect("the bench lock").syncs()
+}
+
+#[test]
+fn connect_brings_the_drives_up_start_enables_estop_stops_and_back_to_sim_disconnects() {
+    let mut h = harness(app());
+    select_can(&mut h);
+    let file = lenient("mem");
+    let settings = file.validate::<2>().unwrap();
+    let bench: Bench = Rc::new(RefCell::new(None));
+    let b = Rc::clone(&bench);
+    let arm_scenario = table2();
+    h.state_mut().plant.open_bus = Box::new(move |iface| {
+        assert_eq!(iface, "mem");
+        let period = settings.bus.sync_period_secs;
+        let drives = (0..2)
+            .map(|j| {
+                let drive =
+                    VirtualDrive::new(settings.joints[j], period, DriveFaults::default(), 1);
+                (j, drive)
+            })
+            .collect();
+        let bench = VirtualBench::new(SimArm::from_scenario(&arm_scenario), drives, period);
+        let bus = MemoryBus::new(256);
+        let thread =
+            spawn_bench(bench, Box::new(bus.endpoint("bench")), 0.0).map_err(|e| e.to_string())?;
+        let master: Box<dyn CanBus> = Box::new(bus.endpoint("master"));
+        *b.borrow_mut() = Some((bus, thread));
+        Ok(master)
+    });
+    h.state_mut().plant.can = file;
+    h.run_steps(1);
+
+    h.get_by_label(CONNECT_LABEL).click();
+    let up = frames_until(&mut h, Duration::from_secs(15), |app| {
+        !matches!(app.plant.link, CanLink::Off | CanLink::BringingUp)
+    });
+    assert!(up, "bring-up finished: {:?}", h.state().plant.link);
+    assert_eq!(
+        h.state().plant.link,
+        CanLink::Connected("node 1 epos2, node 2 epos4".into()),
+        "events: {:?}",
+        h.state().session.event_log
+    );
+    let _ = h.get_by_label("connected: node 1 epos2, node 2 epos4 — press Start to enable");
+    let described = &h.state().session.plant_description;
+    assert!(
+        described.starts_with("CANopen arm on in-memory bus endpoint master"),
+        "{described}"
+    );
+    assert_eq!(h.state().session.end_action, EndAction::Stop);
+
+    // Idle for longer than the heartbeat timeout: nothing enabled, nothing faulted.
+    frames_until(&mut h, Duration::from_millis(800), |_| false);
+    assert_eq!(
+        h.state().session.state,
+        RunState::Idle,
+        "a real arm never starts by itself"
+    );
+    assert_eq!(
+        drives_enabled(&bench),
+        [false, false],
+        "nothing enabled before Start"
+    );
+    assert_eq!(h.get_all_by_label("configured, not enabled").count(), 2);
+
+    h.get_by_label("Start").click();
+    let running = frames_until(&mut h, Duration::from_secs(5), |app| {
+        app.session.state == RunState::Running && app.session.blocks_received > 10
+    });
+    assert!(
+        running,
+        "running with telemetry: {:?}",
+        h.state().session.event_log
+    );
+    assert_eq!(
+        drives_enabled(&bench),
+        [true, true],
+        "Start enabled both drives"
+    );
+    assert_eq!(h.get_all_by_label("enabled").count(), 2);
+    assert!(h.state().session.latest.is_some_and(|s| s.k > 0));
+
+    h.get_by_label(ESTOP_LABEL).click();
+    let stopped = frames_until(&mut h, Duration::from_secs(2), |_| {
+        drives_enabled(&bench) == [false, false]
+    });
+    assert!(stopped, "the e-stop quick-stopped both drives");
+    frames_until(&mut h, Duration::from_secs(2), |app| {
+        app.session.state == RunState::Faulted
+    });
+    assert_eq!(h.state().session.state, RunState::Faulted);
+    assert_eq!(h.get_all_by_label("quick stop sent").count(), 2);
+
+    h.get_by_label(BACK_TO_SIM_LABEL).click();
+    h.run_steps(2);
+    assert_eq!(h.state().plant.link, CanLink::Off);
+    assert_eq!(h.state().plant.choice, PlantChoice::Sim);
+    assert_eq!(drives_enabled(&bench), [false, false], "drives disabled");
+    // The CAN backend is gone: no more SYNC on the bus.
+    let before = syncs(&bench);
+    std::thread::sleep(Duration::from_millis(200));
+    assert_eq!(
+        syncs(&bench),
+        before,
+        "the CAN backend stopped sending SYNC"
+    );
+    let session = &mut h.state_mut().session;
+    session.sync(SYNC).expect("the simulation answers");
+    assert!(
+        session.plant_description.contains("simulated"),
+        "{}",
+        session.plant_description
+    );
+    assert_eq!(
+        session.state,
+        RunState::Running,
+        "the simulation runs again"
+    );
+    assert_eq!(session.end_action, EndAction::Continue);
+
+    let (_, thread) = bench.borrow_mut().take().unwrap();
+    thread.stop().unwrap();
+}
+
+#[test]
+fn a_fault_names_its_node_only() {
+    assert!(mentions_node("node 2: no boot-up message", 2));
+    assert!(!mentions_node("node 12: no boot-up message", 1));
+    assert!(!mentions_node("node 12: no boot-up message", 2));
+    assert!(mentions_node("TPDO of node 1 missing", 1));
+}
