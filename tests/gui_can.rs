@@ -8,7 +8,7 @@
 use adaptune::backend::{EndAction, Pacing, RunState};
 use adaptune::config::scenario_from_str;
 use adaptune::gui::plant_panel::{
-    BACK_TO_SIM_LABEL, CAN_LABEL, CONNECT_LABEL, CanLink, PlantChoice, mentions_node,
+    BACK_TO_SIM_LABEL, BusOpener, CAN_LABEL, CONNECT_LABEL, CanLink, PlantChoice, mentions_node,
 };
 use adaptune::gui::run_panel::ESTOP_LABEL;
 use adaptune::gui::session::TABLE2_PRESET;
@@ -148,33 +148,20 @@ fn connect_refuses_a_scenario_rate_other_than_the_sync_rate() {
 
 type Bench = Rc<RefCell<Option<(MemoryBus, BenchThread<2>)>>>;
 
-fn drives_enabled(bench: &Bench) -> [bool; 2] {
-    let held = bench.borrow();
-    let (_, thread) = held.as_ref().expect("the bench runs");
-    let b = thread.bench().lock().expect("the bench lock");
-    [0, 1].map(|j| b.drive(j).expect("a drive on each joint").enabled())
-}
-
-fn syncs(bench: &Bench) -> u64 {
-    let held = bench.borrow();
-    let (_, thread) = held.as_ref().expect("the bench runs");
-    thread.bench().lock().expect("the bench lock").syncs()
-}
-
-#[test]
-fn connect_brings_the_drives_up_start_enables_estop_stops_and_back_to_sim_disconnects() {
-    let mut h = harness(app());
-    select_can(&mut h);
-    let file = lenient("mem");
-    let settings = file.validate::<2>().unwrap();
+/// An opener that starts a threaded virtual bench with drives on the `present` joints on
+/// a fresh in-memory bus and hands out the master's endpoint.
+fn bench_opener(file: &CanFile, present: &[usize]) -> (Bench, BusOpener) {
+    let settings = file.validate::<2>().expect("valid test settings");
+    let present = present.to_vec();
     let bench: Bench = Rc::new(RefCell::new(None));
     let b = Rc::clone(&bench);
     let arm_scenario = table2();
-    h.state_mut().plant.open_bus = Box::new(move |iface| {
+    let opener: BusOpener = Box::new(move |iface| {
         assert_eq!(iface, "mem");
         let period = settings.bus.sync_period_secs;
-        let drives = (0..2)
-            .map(|j| {
+        let drives = present
+            .iter()
+            .map(|&j| {
                 let drive =
                     VirtualDrive::new(settings.joints[j], period, DriveFaults::default(), 1);
                 (j, drive)
@@ -188,6 +175,30 @@ fn connect_brings_the_drives_up_start_enables_estop_stops_and_back_to_sim_discon
         *b.borrow_mut() = Some((bus, thread));
         Ok(master)
     });
+    (bench, opener)
+}
+
+/// Per joint: whether its drive (if the bench has one) is enabled.
+fn drives_enabled(bench: &Bench) -> [bool; 2] {
+    let held = bench.borrow();
+    let (_, thread) = held.as_ref().expect("the bench runs");
+    let b = thread.bench().lock().expect("the bench lock");
+    [0, 1].map(|j| b.drive(j).is_some_and(|d| d.enabled()))
+}
+
+fn syncs(bench: &Bench) -> u64 {
+    let held = bench.borrow();
+    let (_, thread) = held.as_ref().expect("the bench runs");
+    thread.bench().lock().expect("the bench lock").syncs()
+}
+
+#[test]
+fn connect_brings_the_drives_up_start_enables_estop_stops_and_back_to_sim_disconnects() {
+    let mut h = harness(app());
+    select_can(&mut h);
+    let file = lenient("mem");
+    let (bench, opener) = bench_opener(&file, &[0, 1]);
+    h.state_mut().plant.open_bus = opener;
     h.state_mut().plant.can = file;
     h.run_steps(1);
 
@@ -279,8 +290,50 @@ fn connect_brings_the_drives_up_start_enables_estop_stops_and_back_to_sim_discon
     );
     assert_eq!(session.end_action, EndAction::Continue);
 
-    let (_, thread) = bench.borrow_mut().take().unwrap();
-    thread.stop().unwrap();
+    let (_, thread) = bench.borrow_mut().take().expect("the bench ran");
+    thread.stop().expect("the bench stops cleanly");
+}
+
+#[test]
+fn a_missing_drive_fails_the_bring_up_naming_its_node_and_nothing_starts() {
+    let mut h = harness(app());
+    select_can(&mut h);
+    let mut file = lenient("mem");
+    file.bus.boot_timeout_ms = 300.0;
+    let (bench, opener) = bench_opener(&file, &[0]);
+    h.state_mut().plant.open_bus = opener;
+    h.state_mut().plant.can = file;
+    h.run_steps(1);
+    h.get_by_label(CONNECT_LABEL).click();
+    let done = frames_until(&mut h, Duration::from_secs(15), |app| {
+        !matches!(app.plant.link, CanLink::Off | CanLink::BringingUp)
+    });
+    assert!(done, "bring-up finished: {:?}", h.state().plant.link);
+    let CanLink::BringUpFailed(text) = h.state().plant.link.clone() else {
+        panic!("bring-up should fail: {:?}", h.state().plant.link);
+    };
+    assert!(
+        text.starts_with("node 2: no boot-up message"),
+        "the error names the missing node: {text}"
+    );
+    let _ = h.get_by_label_contains("bring-up failed: node 2: no boot-up message");
+    let _ = h.get_by_label("bring-up failed");
+    let _ = h.get_by_label("not brought up");
+    assert_eq!(h.state().session.state, RunState::Faulted);
+    assert_eq!(drives_enabled(&bench), [false, false]);
+
+    h.get_by_label(BACK_TO_SIM_LABEL).click();
+    h.run_steps(2);
+    assert_eq!(h.state().plant.link, CanLink::Off);
+    let session = &mut h.state_mut().session;
+    session.sync(SYNC).expect("the simulation answers");
+    assert!(
+        session.plant_description.contains("simulated"),
+        "{}",
+        session.plant_description
+    );
+    let (_, thread) = bench.borrow_mut().take().expect("the bench ran");
+    thread.stop().expect("the bench stops cleanly");
 }
 
 #[test]

@@ -329,28 +329,30 @@ impl PlantPanel {
 
     /// Per joint: the colour and words of its drive's state, as far as the backend says.
     pub fn drive_states(&self, session: &Session) -> Vec<(egui::Color32, String)> {
-        let fault = session.fault.as_ref().map(|f| f.to_string());
+        // The full texts are below the table (bring-up) and in the toolbar (faults).
+        let fault = match &self.link {
+            CanLink::BringUpFailed(text) => Some(text.clone()),
+            _ => session.fault.as_ref().map(|f| f.to_string()),
+        };
         self.can
             .joints
             .iter()
             .map(|j| {
                 let named = fault
                     .as_deref()
-                    .filter(|f| mentions_node(f, j.node_id))
-                    .map(str::to_string);
+                    .is_some_and(|f| mentions_node(f, j.node_id));
                 match &self.link {
                     CanLink::Off => (PENDING_AMBER, "not connected".into()),
                     CanLink::BringingUp => (PENDING_AMBER, "bringing up…".into()),
-                    CanLink::BringUpFailed(_) => match named {
-                        Some(f) => (ERROR_RED, format!("bring-up failed: {f}")),
-                        None => (ERROR_RED, "not brought up".into()),
-                    },
-                    CanLink::Connected(_) => match (session.state, named) {
-                        (RunState::Running, _) => (OK_GREEN, "enabled".into()),
-                        (RunState::Faulted, Some(f)) => {
-                            (ERROR_RED, format!("quick stop sent: {f}"))
-                        }
-                        (RunState::Faulted, None) => (ERROR_RED, "quick stop sent".into()),
+                    CanLink::BringUpFailed(_) if named => (ERROR_RED, "bring-up failed".into()),
+                    CanLink::BringUpFailed(_) => (ERROR_RED, "not brought up".into()),
+                    CanLink::Connected(_) => match session.state {
+                        RunState::Running => (OK_GREEN, "enabled".into()),
+                        RunState::Faulted if named => (
+                            ERROR_RED,
+                            "quick stop sent; the fault names this drive".into(),
+                        ),
+                        RunState::Faulted => (ERROR_RED, "quick stop sent".into()),
                         _ => (PENDING_AMBER, "configured, not enabled".into()),
                     },
                 }
