@@ -156,7 +156,17 @@ impl PlantPanel {
 
     /// Follows the CAN backend's bring-up through the session's events.
     pub fn observe(&mut self, session: &Session) {
-        if self.link != CanLink::BringingUp || session.plant_description.is_empty() {
+        if self.link != CanLink::BringingUp {
+            return;
+        }
+        if session.plant_description.is_empty() {
+            // A backend that refused its configuration or crashed never gets to Ready.
+            let ended = session.event_log.iter().find(|(_, text)| {
+                text.starts_with("spawn refused: ") || text.starts_with("backend crashed: ")
+            });
+            if let Some((_, text)) = ended {
+                self.link = CanLink::BringUpFailed(text.clone());
+            }
             return;
         }
         // The backend reports a failed bring-up as a fault before its Ready event.
