@@ -198,11 +198,8 @@ impl PlantPanel {
             self.can_ui(ui, session, preset_path);
         }
         if !session.plant_description.is_empty() {
-            ui.label(
-                RichText::new(displayable(&session.plant_description))
-                    .small()
-                    .weak(),
-            );
+            let text = format!("the backend runs: {}", session.plant_description);
+            ui.label(RichText::new(displayable(&text)).small().weak());
         }
     }
 
