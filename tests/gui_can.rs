@@ -101,6 +101,11 @@ fn connect_with_socketcan_shows_the_open_error_and_the_simulation_carries_on() {
     );
     let _ = h.get_by_label_contains("cannot open CAN interface can0");
     assert_eq!(h.state().plant.link, CanLink::Off);
+    assert_eq!(
+        h.state().plant.session_swaps,
+        0,
+        "the simulation was not touched"
+    );
 
     // Nothing was torn down: the simulation still answers, and can be selected again.
     h.state_mut()
@@ -267,6 +272,7 @@ fn connect_brings_the_drives_up_start_enables_estop_stops_and_back_to_sim_discon
     h.run_steps(2);
     assert_eq!(h.state().plant.link, CanLink::Off);
     assert_eq!(h.state().plant.choice, PlantChoice::Sim);
+    assert_eq!(h.state().plant.session_swaps, 2, "to CAN and back");
     assert_eq!(drives_enabled(&bench), [false, false], "drives disabled");
     // The CAN backend is gone: no more SYNC on the bus.
     let before = syncs(&bench);

@@ -81,6 +81,9 @@ pub struct PlantPanel {
     pub link: CanLink,
     /// Why the last Connect did not get as far as a backend (settings, rate, bus).
     pub connect_error: Option<String>,
+    /// How often this panel has replaced the session (a new backend): anything that
+    /// subscribed to the old one (a recorder) re-subscribes when this changes.
+    pub session_swaps: u64,
     /// The simulation to restore: its scenario and end action when Connect replaced it.
     sim: Option<(Scenario<2>, EndAction)>,
     can_loaded: bool,
@@ -96,6 +99,7 @@ impl Default for PlantPanel {
             sim_pacing: Pacing::RealTime,
             link: CanLink::Off,
             connect_error: None,
+            session_swaps: 0,
             sim: None,
             can_loaded: false,
         }
@@ -405,6 +409,7 @@ impl PlantPanel {
         ) {
             Ok(can) => {
                 *session = can;
+                self.session_swaps += 1;
                 self.link = CanLink::BringingUp;
                 self.choice = PlantChoice::Can;
                 Ok(())
@@ -444,6 +449,7 @@ impl PlantPanel {
             .map_err(|e| format!("cannot restart the simulation: {e}"))?;
         sim.command(Command::Start, "start");
         *session = sim;
+        self.session_swaps += 1;
         self.link = CanLink::Off;
         Ok(())
     }
