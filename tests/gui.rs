@@ -3,13 +3,14 @@
 //! values are refused visibly, the e-stop faults from any state, run controls do what they
 //! say, presets round-trip, and the plots survive 10 minutes of 1 kHz history.
 
-use adaptune::backend::{Command, EndAction, FaultCause, Pacing, RunState};
+mod gui_support;
+
+use adaptune::backend::{Command, EndAction, FaultCause, RunState};
 use adaptune::config::{DemandFile, scenario_from_str, scenario_to_toml};
 use adaptune::control::{Algorithm, GainId, Gains};
 use adaptune::gui::gain_history::revert_label;
 use adaptune::gui::gains_panel::{field_name, slider_range};
 use adaptune::gui::run_panel::ESTOP_LABEL;
-use adaptune::gui::session::TABLE2_PRESET;
 use adaptune::gui::{AdaptuneApp, Session};
 use adaptune::model::VecN;
 use adaptune::sample::Sample;
@@ -17,30 +18,8 @@ use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
+use gui_support::{SYNC, app, harness};
 use std::time::Duration;
-
-const SYNC: Duration = Duration::from_secs(20);
-
-fn table2() -> adaptune::scenario::Scenario<2> {
-    scenario_from_str(TABLE2_PRESET, "table2").expect("the shipped preset parses")
-}
-
-/// The window's app on a stepped backend; started and 200 periods in unless `idle`.
-fn app(idle: bool) -> AdaptuneApp {
-    let mut session =
-        Session::spawn(table2(), Pacing::Stepped, EndAction::Continue, None).expect("spawn");
-    if !idle {
-        session.command(Command::Start, "start");
-        session.step_backend(200).expect("steps");
-    }
-    AdaptuneApp::new(session)
-}
-
-fn harness(app: AdaptuneApp) -> Harness<'static, AdaptuneApp> {
-    Harness::builder()
-        .with_size([1800.0, 2300.0])
-        .build_ui_state(|ui, app: &mut AdaptuneApp| app.show(ui), app)
-}
 
 /// Lets the GUI send what the last input produced, then waits for the backend's answer.
 fn settle(h: &mut Harness<'static, AdaptuneApp>) {

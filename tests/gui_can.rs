@@ -5,14 +5,14 @@
 //! enables them and telemetry flows, the E-STOP quick-stops both, and "Back to
 //! simulation" shuts the CAN backend down.
 
+mod gui_support;
+
 use adaptune::backend::{EndAction, Pacing, RunState};
-use adaptune::config::scenario_from_str;
+use adaptune::gui::AdaptuneApp;
 use adaptune::gui::plant_panel::{
     BACK_TO_SIM_LABEL, BusOpener, CAN_LABEL, CONNECT_LABEL, CanLink, PlantChoice, mentions_node,
 };
 use adaptune::gui::run_panel::ESTOP_LABEL;
-use adaptune::gui::session::TABLE2_PRESET;
-use adaptune::gui::{AdaptuneApp, Session};
 use adaptune::plant::can::memory_bus::MemoryBus;
 use adaptune::plant::can::settings::{CanFile, example_bert2};
 use adaptune::plant::can::virtual_bench::BenchThread;
@@ -20,29 +20,16 @@ use adaptune::plant::can::{CanBus, DriveFaults, VirtualBench, VirtualDrive, spaw
 use adaptune::sim::SimArm;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
+use gui_support::{SYNC, harness, table2};
 use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
-const SYNC: Duration = Duration::from_secs(20);
-
-fn table2() -> adaptune::scenario::Scenario<2> {
-    scenario_from_str(TABLE2_PRESET, "table2").expect("the shipped preset parses")
-}
-
 /// The window's app on a stepped, idle simulation (restored as such, too).
 fn app() -> AdaptuneApp {
-    let session =
-        Session::spawn(table2(), Pacing::Stepped, EndAction::Continue, None).expect("spawn");
-    let mut app = AdaptuneApp::new(session);
+    let mut app = gui_support::app(true);
     app.plant.sim_pacing = Pacing::Stepped;
     app
-}
-
-fn harness(app: AdaptuneApp) -> Harness<'static, AdaptuneApp> {
-    Harness::builder()
-        .with_size([1800.0, 2300.0])
-        .build_ui_state(|ui, app: &mut AdaptuneApp| app.show(ui), app)
 }
 
 /// Frames (with the backend's events drained in each) until `done` or `wait` has passed.

@@ -6,39 +6,21 @@
 
 #![allow(clippy::unwrap_used)]
 
+mod gui_support;
 #[path = "record_support/mod.rs"]
 mod record_support;
 
-use adaptune::backend::{Command, EndAction, Pacing};
-use adaptune::config::scenario_from_str;
+use adaptune::backend::Command;
+use adaptune::gui::AdaptuneApp;
 use adaptune::gui::record_panel::{FILE_FIELD, OPEN_LABEL, RECORD_LABEL, STREAM_LABEL, URL_FIELD};
 use adaptune::gui::run_panel::ESTOP_LABEL;
-use adaptune::gui::session::TABLE2_PRESET;
-use adaptune::gui::{AdaptuneApp, Session};
 use eframe::egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
+use gui_support::{SYNC, harness};
 use record_support::{has_footer, read_rrd, temp_dir};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
-
-const SYNC: Duration = Duration::from_secs(20);
-
-/// The window's app on a stepped backend, started and 200 periods in.
-fn app() -> AdaptuneApp {
-    let scenario = scenario_from_str(TABLE2_PRESET, "table2").expect("the shipped preset parses");
-    let mut session =
-        Session::spawn(scenario, Pacing::Stepped, EndAction::Continue, None).expect("spawn");
-    session.command(Command::Start, "start");
-    session.step_backend(200).expect("steps");
-    AdaptuneApp::new(session)
-}
-
-fn harness(app: AdaptuneApp) -> Harness<'static, AdaptuneApp> {
-    Harness::builder()
-        .with_size([1800.0, 2300.0])
-        .build_ui_state(|ui, app: &mut AdaptuneApp| app.show(ui), app)
-}
 
 fn set_text(h: &mut Harness<'static, AdaptuneApp>, name: &str, text: &str) {
     h.get_by_role_and_label(Role::TextInput, name)
@@ -83,7 +65,7 @@ fn rrd_in(dir: &Path, name: &str) -> PathBuf {
 fn record_on_writes_a_decodable_file_and_off_finalizes_it() {
     let dir = temp_dir("gui-record");
     let path = rrd_in(&dir, "session.rrd");
-    let mut h = harness(app());
+    let mut h = harness(gui_support::app(false));
     set_text(&mut h, FILE_FIELD, path.to_str().unwrap());
     click_toggle(&mut h, RECORD_LABEL);
     assert!(
@@ -135,7 +117,7 @@ fn record_on_writes_a_decodable_file_and_off_finalizes_it() {
 
 #[test]
 fn an_unwritable_path_shows_the_error_and_the_toggle_goes_back_off() {
-    let mut h = harness(app());
+    let mut h = harness(gui_support::app(false));
     let path = "/proc/forbidden/x.rrd";
     set_text(&mut h, FILE_FIELD, path);
     click_toggle(&mut h, RECORD_LABEL);
@@ -161,7 +143,7 @@ fn an_unwritable_path_shows_the_error_and_the_toggle_goes_back_off() {
 
 #[test]
 fn open_in_rerun_without_the_viewer_shows_the_install_hint() {
-    let mut h = harness(app());
+    let mut h = harness(gui_support::app(false));
     h.state_mut().record.find_viewer = || None;
     h.get_by_label(OPEN_LABEL).click();
     h.run_steps(2);
@@ -177,7 +159,7 @@ fn open_in_rerun_without_the_viewer_shows_the_install_hint() {
 fn open_in_rerun_opens_the_saved_file_with_the_viewer_it_finds() {
     let dir = temp_dir("gui-record-open");
     let path = rrd_in(&dir, "open.rrd");
-    let mut h = harness(app());
+    let mut h = harness(gui_support::app(false));
     // A stand-in for `rerun` that accepts any argument and exits.
     h.state_mut().record.find_viewer = || Some(PathBuf::from("/bin/true"));
     set_text(&mut h, FILE_FIELD, path.to_str().unwrap());
@@ -194,7 +176,7 @@ fn open_in_rerun_opens_the_saved_file_with_the_viewer_it_finds() {
 fn streaming_without_a_viewer_says_so_at_once() {
     // Port 9 (discard) has no viewer on a test machine.
     let url = "rerun+http://127.0.0.1:9/proxy";
-    let mut h = harness(app());
+    let mut h = harness(gui_support::app(false));
     set_text(&mut h, URL_FIELD, url);
     let started = Instant::now();
     click_toggle(&mut h, STREAM_LABEL);
@@ -226,7 +208,7 @@ fn streaming_without_a_viewer_says_so_at_once() {
 fn an_estop_keeps_recording_and_closing_the_window_finalizes_the_file() {
     let dir = temp_dir("gui-record-close");
     let path = rrd_in(&dir, "close.rrd");
-    let mut h = harness(app());
+    let mut h = harness(gui_support::app(false));
     set_text(&mut h, FILE_FIELD, path.to_str().unwrap());
     click_toggle(&mut h, RECORD_LABEL);
     step(&mut h, 300);
@@ -254,7 +236,7 @@ fn an_estop_keeps_recording_and_closing_the_window_finalizes_the_file() {
 fn a_scenario_change_updates_the_recordings_session_but_a_gain_change_does_not() {
     let dir = temp_dir("gui-record-session");
     let path = rrd_in(&dir, "session.rrd");
-    let mut h = harness(app());
+    let mut h = harness(gui_support::app(false));
     set_text(&mut h, FILE_FIELD, path.to_str().unwrap());
     click_toggle(&mut h, RECORD_LABEL);
     step(&mut h, 200);
@@ -296,7 +278,7 @@ fn open_in_rerun_without_a_saved_file_starts_a_listening_viewer_and_streams_to_i
         "rerun+http://127.0.0.1:{}/proxy",
         listener.local_addr().unwrap().port()
     );
-    let mut h = harness(app());
+    let mut h = harness(gui_support::app(false));
     h.state_mut().record.find_viewer = || Some(PathBuf::from("/bin/true"));
     set_text(&mut h, URL_FIELD, &url);
     h.get_by_label(OPEN_LABEL).click();

@@ -1,0 +1,36 @@
+//! Shared fixtures of the GUI tests: the shipped Table 2 preset, the app on a stepped
+//! backend, and the kittest harness around it.
+
+#![allow(dead_code)]
+
+use adaptune::backend::{Command, EndAction, Pacing};
+use adaptune::config::scenario_from_str;
+use adaptune::gui::session::TABLE2_PRESET;
+use adaptune::gui::{AdaptuneApp, Session};
+use egui_kittest::Harness;
+use std::time::Duration;
+
+/// How long a test waits for the backend to answer.
+pub const SYNC: Duration = Duration::from_secs(20);
+
+pub fn table2() -> adaptune::scenario::Scenario<2> {
+    scenario_from_str(TABLE2_PRESET, "table2").expect("the shipped preset parses")
+}
+
+/// The window's app on a stepped backend; started and 200 periods in unless `idle`.
+pub fn app(idle: bool) -> AdaptuneApp {
+    let mut session =
+        Session::spawn(table2(), Pacing::Stepped, EndAction::Continue, None).expect("spawn");
+    if !idle {
+        session.command(Command::Start, "start");
+        session.step_backend(200).expect("steps");
+    }
+    AdaptuneApp::new(session)
+}
+
+/// A tall window, so every panel is laid out without scrolling.
+pub fn harness(app: AdaptuneApp) -> Harness<'static, AdaptuneApp> {
+    Harness::builder()
+        .with_size([1800.0, 2300.0])
+        .build_ui_state(|ui, app: &mut AdaptuneApp| app.show(ui), app)
+}
