@@ -106,13 +106,7 @@ pub struct Simulation<const N: usize> {
 impl<const N: usize> Simulation<N> {
     /// Builds the simulation of a scenario; returns the paper's warnings on its gains.
     pub fn new(s: &Scenario<N>) -> Result<(Self, Vec<GainWarning>), GainError> {
-        let (controller, warnings) = Controller::new(
-            s.arm.geometry,
-            s.gains,
-            s.algorithm,
-            s.rate_hz,
-            s.initial.theta_hat_kg,
-        )?;
+        let (controller, warnings) = s.controller()?;
         let sim = Self {
             arm: SimArm::from_scenario(s),
             controller,

@@ -14,7 +14,6 @@
 
 mod can_common;
 
-use adaptune::control::Controller;
 use adaptune::plant::can::DriveFaults;
 use adaptune::plant::{Lifecycle, Plant, PlantError};
 use can_common::*;
@@ -31,14 +30,7 @@ fn run(rig: &mut Rig, max_cycles: u64, mut at: impl FnMut(u64, &mut Rig)) -> Opt
     let s = scenario();
     rig.plant.configure().expect("configure");
     rig.plant.activate().expect("activate");
-    let (mut ctrl, _) = Controller::new(
-        s.arm.geometry,
-        s.gains,
-        s.algorithm,
-        s.rate_hz,
-        s.initial.theta_hat_kg,
-    )
-    .expect("controller");
+    let (mut ctrl, _) = s.controller().expect("controller");
     for k in 0..max_cycles {
         at(k, rig);
         match rig.plant.read() {

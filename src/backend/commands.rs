@@ -237,13 +237,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
     }
 
     fn set_scenario(&mut self, scenario: crate::scenario::Scenario<N>) {
-        let built = crate::control::Controller::new(
-            scenario.arm.geometry,
-            scenario.gains,
-            scenario.algorithm,
-            scenario.rate_hz,
-            scenario.initial.theta_hat_kg,
-        );
+        let built = scenario.controller();
         let controller = match built {
             Ok((c, _)) => c,
             Err(e) => return self.reject(e),

@@ -128,13 +128,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         events: Sender<Event<N>>,
     ) -> Option<Self> {
         let s = &config.scenario;
-        let controller = match Controller::new(
-            s.arm.geometry,
-            s.gains,
-            s.algorithm,
-            s.rate_hz,
-            s.initial.theta_hat_kg,
-        ) {
+        let controller = match s.controller() {
             Ok((c, _)) => c,
             Err(e) => {
                 let _ = events.try_send(Event::Refused {

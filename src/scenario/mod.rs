@@ -12,7 +12,7 @@ pub use demand::{Demand, JointDemand, SineTerm, sr_demand, steps_demand};
 pub use disturbance::{BandLimitedNoise, DisturbanceSpec};
 
 use crate::config::DemandFile;
-use crate::control::{Algorithm, Gains};
+use crate::control::{Algorithm, Controller, GainError, GainWarning, Gains};
 use crate::model::{ArmModel, VecN};
 use crate::plant::Limits;
 
@@ -67,6 +67,18 @@ impl<const N: usize> Scenario<N> {
     /// The number of control samples in the run, `round(duration · rate)`.
     pub fn sample_count(&self) -> u64 {
         (self.duration_s * self.rate_hz).round() as u64
+    }
+
+    /// The scenario's controller at its initial state: its gains (validated against its
+    /// rate), algorithm and Θ̂(0); returns the paper's warnings on the gains.
+    pub fn controller(&self) -> Result<(Controller<N>, Vec<GainWarning>), GainError> {
+        Controller::new(
+            self.arm.geometry,
+            self.gains,
+            self.algorithm,
+            self.rate_hz,
+            self.initial.theta_hat_kg,
+        )
     }
 
     /// The initial joint position: as given, or on the demand.

@@ -95,16 +95,8 @@ pub struct LoopReport {
 /// deadlines (needed with a wall-clock bench: drive heartbeats come in real time while the
 /// master counts cycles). Stops at the first error.
 pub fn paced_loop(plant: &mut impl adaptune::plant::Plant<2>, cycles: u64) -> LoopReport {
-    use adaptune::control::Controller;
     let s = scenario();
-    let (mut ctrl, _) = Controller::new(
-        s.arm.geometry,
-        s.gains,
-        s.algorithm,
-        s.rate_hz,
-        s.initial.theta_hat_kg,
-    )
-    .expect("controller");
+    let (mut ctrl, _) = s.controller().expect("controller");
     let period = std::time::Duration::from_secs_f64(s.dt_secs());
     let mut next = std::time::Instant::now();
     let mut report = LoopReport::default();

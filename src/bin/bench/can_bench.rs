@@ -1,7 +1,6 @@
 //! The CAN cycle benchmark: SYNC sent → last RPDO sent over the in-memory bus, and the bus load.
 
 use adaptune::config::load_scenario;
-use adaptune::control::Controller;
 use adaptune::plant::Plant;
 use adaptune::plant::can::settings::example_bert2;
 use adaptune::plant::can::{
@@ -88,13 +87,7 @@ fn run(threaded: bool, cycles: u64) -> anyhow::Result<Vec<f64>> {
     let mut plant = CanPlant::new(Box::new(timed), settings);
     plant.configure()?;
     plant.activate()?;
-    let (mut ctrl, _) = Controller::new(
-        s.arm.geometry,
-        s.gains,
-        s.algorithm,
-        s.rate_hz,
-        s.initial.theta_hat_kg,
-    )?;
+    let (mut ctrl, _) = s.controller()?;
     let mut next = Instant::now();
     for k in 0..cycles {
         let m = plant.read()?;
