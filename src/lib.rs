@@ -5,9 +5,12 @@
 //! - [`model`]: pure planar-arm dynamics, generic in the number of joints;
 //! - [`control`]: the pure control laws (the novel finite-time law and its baselines);
 //! - [`scenario`]: demands, disturbances and the paper's experiments;
-//! - [`config`]: TOML scenario/preset files, parsed then validated;
-//! - [`sim`]: the paper's stepping scheme (forward-Euler controller, RK4 arm);
+//! - [`config`]: TOML scenario/preset files, parsed then validated into the core's types;
+//! - [`plant`]: the `Plant` seam, the simulated arm, the safety decorator and the CAN arm;
+//! - [`engine`]: the one SPEC §7 control period under every run;
+//! - [`backend`]: the live control thread around the engine;
 //! - [`metrics`]: the paper's performance index and the extra bench figures;
+//! - [`record`]: Rerun recording and CSV;
 //! - [`cli`]: the headless `adaptune run` command;
 //! - [`gui`]: the desktop window (the default command).
 
@@ -15,11 +18,12 @@ pub mod backend;
 pub mod cli;
 pub mod config;
 pub mod control;
+pub mod engine;
 pub mod gui;
 pub mod metrics;
 pub mod model;
+pub mod numfmt;
 pub mod plant;
 pub mod record;
 pub mod sample;
 pub mod scenario;
-pub mod sim;

@@ -8,7 +8,7 @@ use adaptune::backend::{
     Backend, BackendConfig, BackendError, Command, Event, FaultCause, ManualClock, RunState,
     SubscribeOptions,
 };
-use adaptune::control::GainId;
+use adaptune::control::{Gain, GainId};
 use adaptune::plant::SimPlant;
 use common::*;
 use std::sync::Arc;
@@ -70,7 +70,7 @@ fn a_gain_change_takes_effect_at_the_reported_sample_bumplessly() {
     backend.send(Command::Start).unwrap();
     backend.send(Command::Step(500)).unwrap();
     backend
-        .send(Command::SetGains(vec![(GainId::Kr2, 8.0)]))
+        .send(Command::SetGains(vec![(GainId::from(Gain::Kr2), 8.0)]))
         .unwrap();
     backend.send(Command::Step(300)).unwrap();
     let events = sync(&backend, 1);
@@ -83,7 +83,7 @@ fn a_gain_change_takes_effect_at_the_reported_sample_bumplessly() {
     assert_eq!(changes.len(), 1);
     assert_eq!(
         (changes[0].id, changes[0].old, changes[0].new),
-        (GainId::Kr2, 5.0, 8.0)
+        (GainId::from(Gain::Kr2), 5.0, 8.0)
     );
     let got = drain(&rx);
     assert_eq!(got.len(), 800);
@@ -115,24 +115,24 @@ fn invalid_gains_are_rejected_by_name_and_the_run_goes_on_unchanged() {
     backend.send(Command::Start).unwrap();
     backend.send(Command::Step(200)).unwrap();
     backend
-        .send(Command::SetGains(vec![(GainId::Kr2, f64::NAN)]))
+        .send(Command::SetGains(vec![(GainId::from(Gain::Kr2), f64::NAN)]))
         .unwrap();
     backend
         .send(Command::SetGains(vec![
-            (GainId::Kr2, 9.0),
-            (GainId::Kappa, -0.5),
+            (GainId::from(Gain::Kr2), 9.0),
+            (GainId::from(Gain::Kappa), -0.5),
         ]))
         .unwrap();
     backend.send(Command::Step(200)).unwrap();
     let events = sync(&backend, 1);
-    let rejected: Vec<&String> = events
+    let rejected: Vec<GainId> = events
         .iter()
         .filter_map(|e| match e {
-            Event::GainsRejected { field, .. } => Some(field),
+            Event::GainsRejected { id, .. } => Some(*id),
             _ => None,
         })
         .collect();
-    assert_eq!(rejected, ["kr2", "kappa_s"]);
+    assert_eq!(rejected, [Gain::Kr2.into(), Gain::Kappa.into()]);
     assert!(
         !events
             .iter()
@@ -307,7 +307,7 @@ fn an_overrun_storm_on_an_injected_clock_faults_and_is_counted() {
     let clock = Arc::new(ManualClock::default());
     let mut probe = ProbePlant::new(&s).failing(0, Failure::SlowWrite(Duration::from_micros(2500)));
     probe.clock = Some(clock.clone());
-    let config = BackendConfig::new(s.clone(), s.limits).with_clock(clock.clone());
+    let config = BackendConfig::new(s.clone()).with_clock(clock.clone());
     let backend = Backend::spawn(config, probe).unwrap();
     let rx = backend
         .subscribe(SubscribeOptions {
@@ -363,7 +363,7 @@ fn an_extra_event_stream_sees_the_same_events() {
     backend.send(Command::Start).unwrap();
     backend.send(Command::Step(10)).unwrap();
     backend
-        .send(Command::SetGains(vec![(GainId::Omega1, 50.0)]))
+        .send(Command::SetGains(vec![(GainId::from(Gain::Omega1), 50.0)]))
         .unwrap();
     let main = sync(&backend, 1);
     let extra: Vec<Event<2>> = extra
@@ -412,4 +412,156 @@ fn no_torque_beyond_the_limit_is_ever_commanded_and_clamping_is_flagged() {
             .all(|t| t[0].abs() <= 6.0 && t[1].abs() <= 3.0),
         "the plant never saw more"
     );
+}
+
+/// Runs the probe in real-time pacing on a manual clock until it has seen `writes` writes;
+/// returns the clock time of each write (the start of its period) and the events.
+fn run_on_manual_clock(
+    probe: ProbePlant,
+    clock: Arc<ManualClock>,
+    writes: usize,
+) -> (Vec<Duration>, Vec<Event<2>>) {
+    let s = scenario_1khz();
+    let log = probe.log.clone();
+    let config = BackendConfig::new(s).with_clock(clock);
+    let mut backend = Backend::spawn(config, probe).expect("spawn");
+    backend.send(Command::Start).expect("start");
+    let started = std::time::Instant::now();
+    while log.lock().expect("log").writes.len() < writes {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the loop stopped"
+        );
+        std::thread::yield_now();
+    }
+    backend.send(Command::Stop).expect("stop");
+    let events = sync(&backend, 1);
+    backend.shutdown().expect("shutdown");
+    let times = log.lock().expect("log").write_times.clone();
+    (times, events)
+}
+
+#[test]
+fn a_stall_is_caught_up_on_a_real_arm_and_lets_a_simulated_arm_slip() {
+    // Period 100 takes 3 ms instead of 1 ms. A real arm's drives keep their own clock, so
+    // the loop catches up on the grid: period k starts at k ms again. A simulated arm has
+    // no clock of its own: its time slips behind the wall clock instead of bursting.
+    for (deadlines_matter, slip_ms) in [(true, 0), (false, 2)] {
+        let s = scenario_1khz();
+        let clock = Arc::new(ManualClock::default());
+        let mut probe =
+            ProbePlant::new(&s).failing(100, Failure::StallOnce(Duration::from_millis(3)));
+        probe.clock = Some(clock.clone());
+        probe.deadlines_matter = deadlines_matter;
+        let (times, events) = run_on_manual_clock(probe, clock, 300);
+        let start = times[0];
+        for k in [50, 99] {
+            assert_eq!(
+                times[k] - start,
+                Duration::from_millis(k as u64),
+                "period {k}"
+            );
+        }
+        for k in [150, 250] {
+            assert_eq!(
+                times[k] - start,
+                Duration::from_millis(k as u64 + slip_ms),
+                "deadlines matter: {deadlines_matter}; period {k}"
+            );
+        }
+        assert!(
+            !events.iter().any(|e| matches!(e, Event::Fault { .. })),
+            "{events:?}"
+        );
+    }
+}
+
+#[test]
+fn a_simulated_arm_slower_than_real_time_never_faults_and_reports_its_rate() {
+    // Every 1 ms period takes 2.5 ms: on a real arm that is an overrun storm (the test
+    // above), on a simulated one the run goes on at 400 Hz of wall time.
+    let s = scenario_1khz();
+    let clock = Arc::new(ManualClock::default());
+    let mut probe = ProbePlant::new(&s).failing(0, Failure::SlowWrite(Duration::from_micros(2500)));
+    probe.clock = Some(clock.clone());
+    probe.deadlines_matter = false;
+    let config = BackendConfig::new(s.clone()).with_clock(clock.clone());
+    let mut backend = Backend::spawn(config, probe).unwrap();
+    let rx = backend
+        .subscribe(SubscribeOptions {
+            name: "t".into(),
+            capacity_blocks: 10_000,
+            lossless: false,
+        })
+        .unwrap();
+    backend.send(Command::Start).unwrap();
+    // 3000 samples: 3 s simulated, 7.5 s of the manual wall clock.
+    let mut samples = 0;
+    let mut stats = None;
+    while samples < 3000 {
+        let block = rx.recv_timeout(Duration::from_secs(30)).expect("telemetry");
+        samples += block.len;
+        stats = Some(block.loop_stats);
+    }
+    backend.send(Command::Stop).unwrap();
+    let events = sync(&backend, 1);
+    backend.shutdown().unwrap();
+    assert!(
+        !events.iter().any(|e| matches!(e, Event::Fault { .. })),
+        "{events:?}"
+    );
+    let stats = stats.expect("loop statistics");
+    assert!(
+        (stats.rate_hz - 400.0).abs() < 10.0,
+        "{} Hz of wall time, 40% of real time",
+        stats.rate_hz
+    );
+    assert!(
+        stats.overruns_total >= 2000,
+        "{} overruns counted",
+        stats.overruns_total
+    );
+}
+
+#[test]
+fn a_new_scenario_s_torque_limits_hold_from_its_first_period() {
+    let s = scenario_1khz();
+    let probe = ProbePlant::new(&s);
+    let log = probe.log.clone();
+    let (backend, rx) = stepped(&s, probe);
+    backend.send(Command::Start).unwrap();
+    backend.send(Command::Step(3000)).unwrap();
+    sync(&backend, 1);
+    let before = log.lock().unwrap().writes.len();
+    let peak_before = log
+        .lock()
+        .unwrap()
+        .writes
+        .iter()
+        .map(|t| t[0].abs())
+        .fold(0.0, f64::max);
+    assert!(
+        peak_before > 6.0,
+        "the old limits let {peak_before} N·m through"
+    );
+    let mut lower = s.clone();
+    lower.limits.tau_max_nm = [6.0, 3.0];
+    backend.send(Command::SetScenario(Box::new(lower))).unwrap();
+    backend.send(Command::Step(3000)).unwrap();
+    sync(&backend, 2);
+    let log = log.lock().unwrap();
+    let after = &log.writes[before..];
+    assert_eq!(after.len(), 3000);
+    for (i, t) in after.iter().enumerate() {
+        assert!(
+            t[0].abs() <= 6.0 && t[1].abs() <= 3.0,
+            "write {i} after the change: {t}"
+        );
+    }
+    let got = drain(&rx);
+    let clamped = got[before..]
+        .iter()
+        .filter(|x| x.flags & adaptune::sample::flags::SATURATED != 0)
+        .count();
+    assert!(clamped > 0, "the new clamp acted and was flagged");
 }

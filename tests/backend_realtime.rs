@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 #[test]
 fn a_consumer_that_stops_reading_loses_blocks_not_pace_or_memory() {
     let s = scenario_1khz();
-    let config = BackendConfig::new(s.clone(), s.limits);
+    let config = BackendConfig::new(s.clone());
     let backend = Backend::spawn(config, SimPlant::from_scenario(&s)).unwrap();
     let stuck = backend
         .subscribe(SubscribeOptions {
@@ -68,8 +68,10 @@ fn a_consumer_that_stops_reading_loses_blocks_not_pace_or_memory() {
 #[test]
 fn real_time_at_1khz_for_2s_keeps_the_sample_count_within_1_percent() {
     let s = scenario_1khz();
-    let config = BackendConfig::new(s.clone(), s.limits);
-    let mut backend = Backend::spawn(config, SimPlant::from_scenario(&s)).unwrap();
+    let config = BackendConfig::new(s.clone());
+    // A plant whose deadlines matter (as a real arm's): short stalls are caught up. (A
+    // simulated arm lets its time slip instead; tests/backend.rs checks both on a clock.)
+    let mut backend = Backend::spawn(config, ProbePlant::new(&s)).unwrap();
     let rx = backend
         .subscribe(SubscribeOptions {
             name: "count".into(),
@@ -94,7 +96,7 @@ fn real_time_at_1khz_for_2s_keeps_the_sample_count_within_1_percent() {
 #[test]
 fn shutdown_while_running_and_dropping_the_handle_both_join_cleanly() {
     let s = scenario_1khz();
-    let config = BackendConfig::new(s.clone(), s.limits);
+    let config = BackendConfig::new(s.clone());
     let mut backend = Backend::spawn(config, SimPlant::from_scenario(&s)).unwrap();
     backend.send(Command::Start).unwrap();
     std::thread::sleep(Duration::from_millis(100));
@@ -110,7 +112,7 @@ fn shutdown_while_running_and_dropping_the_handle_both_join_cleanly() {
 
     let probe = ProbePlant::new(&s);
     let dropped = probe.dropped.clone();
-    let config = BackendConfig::new(s.clone(), s.limits);
+    let config = BackendConfig::new(s.clone());
     let backend = Backend::spawn(config, probe).unwrap();
     backend.send(Command::Start).unwrap();
     std::thread::sleep(Duration::from_millis(100));

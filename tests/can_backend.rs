@@ -29,7 +29,7 @@ fn the_backend_keeps_the_bus_alive_when_idle_and_runs_the_arm_over_can() {
     let bus = MemoryBus::new(256);
     let thread = threaded_bench(&settings, &bus);
     let plant = CanPlant::new(Box::new(bus.endpoint("master")), settings);
-    let mut backend = Backend::spawn(BackendConfig::new(s.clone(), s.limits), plant).unwrap();
+    let mut backend = Backend::spawn(BackendConfig::new(s.clone()), plant).unwrap();
     let telemetry = backend
         .subscribe(SubscribeOptions {
             name: "t".into(),

@@ -6,9 +6,9 @@
 mod can_common;
 
 use adaptune::control::{Algorithm, Controller, Gains};
+use adaptune::engine::sim_engine;
 use adaptune::plant::Plant;
 use adaptune::scenario::sr_demand;
-use adaptune::sim::Simulation;
 use can_common::*;
 
 struct Run {
@@ -20,7 +20,7 @@ struct Run {
 
 fn pure_run() -> Run {
     let s = scenario();
-    let (mut sim, _) = Simulation::new(&s).expect("CAN end-to-end run");
+    let (mut sim, _) = sim_engine(&s).expect("CAN end-to-end run");
     let mut run = Run {
         iae_q_rad: [0.0; 2],
         theta_final_kg: [0.0; 2],
@@ -29,7 +29,7 @@ fn pure_run() -> Run {
     };
     let dt = s.dt_secs();
     for _ in 0..s.sample_count() {
-        let sample = sim.step().expect("CAN end-to-end run");
+        let sample = sim.period().expect("CAN end-to-end run");
         for i in 0..2 {
             run.iae_q_rad[i] += (sample.q_rad[i] - sample.qd_rad[i]).abs() * dt / s.duration_s;
             run.iae_theta_kg[i] +=

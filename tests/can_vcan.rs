@@ -9,12 +9,12 @@
 
 mod can_common;
 
+use adaptune::plant::SimArm;
 use adaptune::plant::can::settings::{CanSettings, example_bert2};
 use adaptune::plant::can::{
     CanPlant, DriveFaults, SocketCanBus, VirtualBench, VirtualDrive, spawn_bench,
 };
 use adaptune::plant::{Limited, Plant};
-use adaptune::sim::SimArm;
 use can_common::*;
 use std::time::Duration;
 
@@ -197,8 +197,8 @@ fn an_emcy_from_the_virtual_drive_process_quick_stops_the_plant() {
 /// The rig's limits with a lenient velocity limit: under the emulated VM a late TPDO can
 /// make the filtered difference spike past 6 rad/s for a cycle (seen once at 6.2 rad/s).
 /// These tests are about the SocketCAN path; the velocity fault is tested in can_faults.
-fn vm_limits() -> adaptune::plant::Limits<2> {
-    adaptune::plant::Limits {
+fn vm_limits() -> adaptune::scenario::Limits<2> {
+    adaptune::scenario::Limits {
         qdot_max_rad_s: [20.0; 2],
         ..limits()
     }

@@ -3,26 +3,30 @@
 
 use adaptune::config::load_scenario;
 use adaptune::control::{Algorithm, Controller, DemandPoint, Measurement};
+use adaptune::engine::sim_engine;
 use adaptune::model::VecN;
-use adaptune::sim::{SimArm, Simulation};
+use adaptune::plant::SimArm;
 
 #[test]
 fn filtered_identity_holds_without_disturbance_from_rest() {
     // SPEC §3: with Td = 0 and the arm starting at rest, φf Θ_true − τf stays near zero.
     let mut s = load_scenario("table3").expect("table3");
     s.duration_s = 5.0;
-    let (mut sim, _) = Simulation::new(&s).expect("valid");
+    let (mut sim, _) = sim_engine(&s).expect("valid");
     let theta_true = s.arm.masses_kg;
     let mut worst_residual: f64 = 0.0;
     let mut largest_tau_f: f64 = 0.0;
     for _ in 0..s.sample_count() {
-        let meas = sim.arm.measure();
-        let t = sim.k() as f64 * s.dt_secs();
-        let demand = sim.demand.at(t);
-        let out = sim.controller.clone().step(&meas, &demand).expect("finite");
+        let meas = sim.plant().inner().arm().measure();
+        let demand = sim.demand().at(sim.time_s(sim.k()));
+        let out = sim
+            .controller()
+            .clone()
+            .step(&meas, &demand)
+            .expect("finite");
         worst_residual = worst_residual.max((out.phi_f * theta_true - out.tau_f).norm());
         largest_tau_f = largest_tau_f.max(out.tau_f.norm());
-        sim.step().expect("finite");
+        sim.period().expect("finite");
     }
     assert!(
         largest_tau_f > 5.0,
@@ -39,8 +43,8 @@ fn filtered_identity_holds_without_disturbance_from_rest() {
 fn the_first_step_from_rest_on_the_demand_is_nan_free() {
     // At t = 0, Θ̂ = 0 and N = 0, so WΘ̂ − N = 0 and R takes the unit vector of zero.
     let s = load_scenario("table4").expect("table4");
-    let (mut sim, _) = Simulation::new(&s).expect("valid");
-    let first = sim.step().expect("finite");
+    let (mut sim, _) = sim_engine(&s).expect("valid");
+    let first = sim.period().expect("finite");
     assert_eq!(first.w_err, VecN::<2>::zeros());
     assert_eq!(first.big_r, VecN::<2>::zeros());
     assert!(first.tau_nm.iter().all(|x| x.is_finite()));
@@ -49,8 +53,8 @@ fn the_first_step_from_rest_on_the_demand_is_nan_free() {
     let mut hold = s.clone();
     hold.demand = adaptune::scenario::Demand::hold([0.0, 0.0]);
     hold.initial.q_rad = None;
-    let (mut sim, _) = Simulation::new(&hold).expect("valid");
-    let first = sim.step().expect("finite");
+    let (mut sim, _) = sim_engine(&hold).expect("valid");
+    let first = sim.period().expect("finite");
     assert_eq!(first.r, VecN::<2>::zeros());
     assert_eq!(
         first.tau_nm,
@@ -95,24 +99,24 @@ fn a_nan_measurement_is_an_error_and_leaves_the_state_alone() {
 #[test]
 fn a_gain_change_is_bumpless() {
     let s = load_scenario("table4").expect("table4");
-    let (mut sim, _) = Simulation::new(&s).expect("valid");
+    let (mut sim, _) = sim_engine(&s).expect("valid");
     for _ in 0..5000 {
-        sim.step().expect("finite");
+        sim.period().expect("finite");
     }
-    let before = *sim.controller.state();
-    let mut gains = *sim.controller.gains();
+    let before = *sim.controller().state();
+    let mut gains = *sim.controller().gains();
     gains.kr2 = 8.0;
     gains.gamma = [30.0, 30.0];
-    sim.controller.set_gains(gains).expect("valid");
+    sim.controller_mut().set_gains(gains).expect("valid");
     assert_eq!(
-        *sim.controller.state(),
+        *sim.controller().state(),
         before,
         "filters, W, N and Θ̂ carry over"
     );
     gains.kappa_s = -1.0;
-    assert!(sim.controller.set_gains(gains).is_err());
+    assert!(sim.controller_mut().set_gains(gains).is_err());
     assert_eq!(
-        sim.controller.gains().kappa_s,
+        sim.controller().gains().kappa_s,
         0.02,
         "a rejected set keeps the old gains"
     );

@@ -3,7 +3,9 @@
 //! unforced arm under RK4, for the 2-link BERT II preset and a 3-link chain.
 
 use adaptune::control::symmetric_extreme_eigenvalues;
-use adaptune::model::{ArmGeometry, ArmModel, ArmState, LinkTerms, MatN, VecN, bert2, rk4_step};
+use adaptune::model::{
+    ArmGeometry, ArmModel, ArmState, LinkTerms, MatN, VecN, bert2, rk4_step, rk4_step_generic,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -89,6 +91,77 @@ fn two_link_bert2_dynamics_properties() {
 #[test]
 fn three_link_chain_dynamics_properties() {
     check_properties(&three_link(), 2);
+}
+
+/// The largest absolute difference, relative to the larger magnitude (at least 1).
+fn rel_diff<const R: usize, const C: usize>(
+    a: &nalgebra::SMatrix<f64, R, C>,
+    b: &nalgebra::SMatrix<f64, R, C>,
+) -> f64 {
+    (a - b).amax() / a.amax().max(b.amax()).max(1.0)
+}
+
+#[test]
+fn the_two_link_closed_form_equals_the_generic_model() {
+    // The hot path for N = 2 is a closed form behind the same API; it must be the
+    // generic unit-term model to 1e-12 over random states, for random geometry too.
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for case in 0..2000 {
+        let arm = if case % 2 == 0 {
+            bert2()
+        } else {
+            ArmModel {
+                geometry: ArmGeometry {
+                    lengths_m: [rng.random_range(0.1..1.0), rng.random_range(0.1..1.0)],
+                    radii_m: [rng.random_range(0.01..0.1), rng.random_range(0.01..0.1)],
+                    gravity_m_s2: 9.81,
+                },
+                masses_kg: VecN::<2>::new(rng.random_range(0.5..10.0), rng.random_range(0.5..10.0)),
+            }
+        };
+        let q = random_vec::<2>(&mut rng, 2.0 * std::f64::consts::PI);
+        let qd = random_vec::<2>(&mut rng, 6.0);
+        let u = random_vec::<2>(&mut rng, 6.0);
+        let ud = random_vec::<2>(&mut rng, 20.0);
+        let tau = random_vec::<2>(&mut rng, 40.0);
+        let td = random_vec::<2>(&mut rng, 5.0);
+
+        let fast = arm.geometry.regressors(&q, &qd, &u, &ud);
+        let generic = LinkTerms::new(&arm.geometry, &q).regressors(&qd, &u, &ud);
+        for (name, a, b) in [
+            ("φ", fast.phi, generic.phi),
+            ("φm1", fast.phi_m1, generic.phi_m1),
+            ("φm2", fast.phi_m2, generic.phi_m2),
+            ("φvg", fast.phi_vg, generic.phi_vg),
+        ] {
+            assert!(
+                rel_diff(&a, &b) < 1e-12,
+                "case {case}: {name}\n{a}\nvs generic\n{b}"
+            );
+        }
+
+        let state = ArmState {
+            q_rad: q,
+            qdot_rad_s: qd,
+        };
+        let fast = arm.acceleration(&state, &tau, &td).expect("M > 0");
+        let generic = arm.acceleration_generic(&state, &tau, &td).expect("M > 0");
+        assert!(
+            rel_diff(&fast, &generic) < 1e-12,
+            "case {case}: q̈ {fast} vs {generic}"
+        );
+
+        // One RK4 step at the bench and the paper's rates, and a large one.
+        for dt in [1e-3, 1e-4, 0.05] {
+            let fast = rk4_step(&arm, &state, &tau, &td, dt).expect("finite");
+            let generic = rk4_step_generic(&arm, &state, &tau, &td, dt).expect("finite");
+            assert!(
+                rel_diff(&fast.q_rad, &generic.q_rad) < 1e-12
+                    && rel_diff(&fast.qdot_rad_s, &generic.qdot_rad_s) < 1e-12,
+                "case {case}, dt {dt}: {fast:?} vs {generic:?}"
+            );
+        }
+    }
 }
 
 fn energy_drift<const N: usize>(arm: &ArmModel<N>, q0: VecN<N>, seconds: f64, dt: f64) -> f64 {

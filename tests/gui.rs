@@ -6,14 +6,15 @@
 mod gui_support;
 
 use adaptune::backend::{Command, EndAction, FaultCause, RunState};
-use adaptune::config::{DemandFile, scenario_from_str, scenario_to_toml};
-use adaptune::control::{Algorithm, GainId, Gains};
+use adaptune::config::{scenario_from_str, scenario_to_toml};
+use adaptune::control::{Algorithm, Gain, GainId, Gains, Scale, Shape};
 use adaptune::gui::gain_history::revert_label;
 use adaptune::gui::gains_panel::{field_name, slider_range};
 use adaptune::gui::run_panel::ESTOP_LABEL;
 use adaptune::gui::{AdaptuneApp, Session};
 use adaptune::model::VecN;
 use adaptune::sample::Sample;
+use adaptune::scenario::DemandSpec;
 use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
@@ -31,7 +32,9 @@ fn settle(h: &mut Harness<'static, AdaptuneApp>) {
 /// A value inside the slider's span, different from `current`.
 fn another_value(id: GainId, current: f64) -> f64 {
     let (lo, hi) = slider_range(id);
-    if id.spec().log_scale {
+    if id.def().shape == Shape::Switch {
+        1.0 - current
+    } else if id.def().scale == Scale::Log {
         (current * 2.0).min(hi)
     } else if current + 1.0 <= hi {
         current + 1.0
@@ -46,7 +49,7 @@ fn assert_one_change_confirmed(h: &Harness<'static, AdaptuneApp>, id: GainId, lo
         session.gain_log.len(),
         log_before + 1,
         "{}: exactly one GainsApplied; log: {:?}",
-        id.name(),
+        id.key(),
         session
             .gain_log
             .iter()
@@ -58,18 +61,26 @@ fn assert_one_change_confirmed(h: &Harness<'static, AdaptuneApp>, id: GainId, lo
         entry.changes.len(),
         1,
         "{}: only that gain was sent: {}",
-        id.name(),
+        id.key(),
         entry.summary()
     );
     assert_eq!(entry.changes[0].id, id);
     assert_eq!(session.confirmed.get(id), Some(entry.changes[0].new));
-    assert!(!session.is_pending(id), "{}: shown as confirmed", id.name());
+    assert!(!session.is_pending(id), "{}: shown as confirmed", id.key());
+}
+
+/// Every gain entry with a slider and a typed field (switches are checkboxes).
+fn numeric_gains() -> Vec<GainId> {
+    GainId::all::<2>()
+        .into_iter()
+        .filter(|id| id.def().shape != Shape::Switch)
+        .collect()
 }
 
 #[test]
 fn moving_each_gain_slider_sends_exactly_that_gain() {
     let mut h = harness(app(false));
-    for id in GainId::all::<2>() {
+    for id in numeric_gains() {
         let before = h.state().session.confirmed.get(id).expect("gain");
         let target = another_value(id, before);
         let log_before = h.state().session.gain_log.len();
@@ -81,7 +92,7 @@ fn moving_each_gain_slider_sends_exactly_that_gain() {
         assert!(
             (new - target).abs() <= 1e-6 * target.abs().max(1.0),
             "{}: slider {target}, backend {new}",
-            id.name()
+            id.key()
         );
         assert_eq!(
             h.state().session.gain_log.back().expect("entry").changes[0].old,
@@ -102,7 +113,7 @@ fn type_into(h: &mut Harness<'static, AdaptuneApp>, name: &str, text: &str) {
 #[test]
 fn typing_into_each_gain_field_sends_exactly_that_gain() {
     let mut h = harness(app(false));
-    for id in GainId::all::<2>() {
+    for id in numeric_gains() {
         let before = h.state().session.confirmed.get(id).expect("gain");
         let target = if before == 0.0 { 0.25 } else { before * 1.5 };
         let log_before = h.state().session.gain_log.len();
@@ -113,7 +124,7 @@ fn typing_into_each_gain_field_sends_exactly_that_gain() {
             h.state().session.confirmed.get(id),
             Some(target),
             "{}",
-            id.name()
+            id.key()
         );
     }
 }
@@ -122,9 +133,13 @@ fn typing_into_each_gain_field_sends_exactly_that_gain() {
 fn an_out_of_range_value_is_refused_with_a_visible_message_and_not_sent() {
     let mut h = harness(app(false));
     let cases = [
-        (GainId::Kr2, "-3", "out of range"),
-        (GainId::Kappa, "0.0001", "too small for the 1000 Hz"),
-        (GainId::Gamma(1), "twelve", "not a number"),
+        (GainId::from(Gain::Kr2), "-3", "out of range"),
+        (
+            GainId::from(Gain::Kappa),
+            "0.0001",
+            "too small for the 1000 Hz",
+        ),
+        (GainId::new(Gain::Gamma, 1), "twelve", "not a number"),
     ];
     for (id, text, message) in cases {
         let before = h.state().session.confirmed;
@@ -136,7 +151,7 @@ fn an_out_of_range_value_is_refused_with_a_visible_message_and_not_sent() {
             h.state()
                 .gains
                 .error(id)
-                .is_some_and(|e| e.contains(&id.name())),
+                .is_some_and(|e| e.contains(&id.symbol())),
             "the message names the gain: {:?}",
             h.state().gains.error(id)
         );
@@ -159,7 +174,7 @@ fn an_out_of_range_value_is_refused_with_a_visible_message_and_not_sent() {
 fn the_papers_kappa_warning_is_shown_beside_the_field() {
     let mut h = harness(app(false));
     assert!(h.query_by_label_contains("not well below 1/kFF").is_none());
-    type_into(&mut h, &field_name(GainId::Kappa), "2");
+    type_into(&mut h, &field_name(GainId::from(Gain::Kappa)), "2");
     settle(&mut h);
     assert_eq!(h.state().session.confirmed.kappa_s, 2.0, "valid, so sent");
     let _ = h.get_by_label_contains("not well below 1/kFF");
@@ -176,7 +191,10 @@ fn the_link_toggle_moves_both_elements_together() {
     let session = &h.state().session;
     let entry = session.gain_log.back().expect("applied");
     let ids: Vec<GainId> = entry.changes.iter().map(|c| c.id).collect();
-    assert_eq!(ids, [GainId::Gamma(0), GainId::Gamma(1)]);
+    assert_eq!(
+        ids,
+        [GainId::new(Gain::Gamma, 0), GainId::new(Gain::Gamma, 1)]
+    );
     assert_eq!(session.confirmed.gamma, [40.0, 40.0]);
 }
 
@@ -304,10 +322,9 @@ fn a_preset_save_then_load_round_trips_every_field_and_a_bad_file_changes_nothin
             .map(|id| (id, another_value(id, s.confirmed.get(id).expect("gain"))))
             .collect();
         s.request_gains(changes);
-        s.request_baseline_kr1(true);
         s.request_algorithm(Algorithm::Gradient);
         s.request_disturbance(false);
-        s.request_demand(DemandFile::Hold {
+        s.request_demand(DemandSpec::Hold {
             q_deg: vec![10.0, 30.0],
         })
         .expect("valid demand");
@@ -430,7 +447,7 @@ fn the_first_screen_is_the_simulated_arm_alive_at_1khz_with_table2() {
     assert_eq!(s.state, RunState::Running, "alive at once");
     assert_eq!(s.scenario.rate_hz, 1000.0);
     assert_eq!(s.confirmed, Gains::default(), "Table 2");
-    assert_eq!(s.scenario.demand_spec, DemandFile::Sr);
+    assert_eq!(s.scenario.demand_spec, DemandSpec::Sr);
     assert!(s.scenario.disturbance.enabled);
     assert_eq!(s.end_action, EndAction::Continue);
     let _ = h.get_by_label(adaptune::gui::plant_panel::CAN_LABEL);
@@ -462,7 +479,7 @@ fn algorithm_end_action_disturbance_demand_and_rate_controls_reach_the_backend()
     settle(&mut h);
     assert_eq!(
         h.state().session.scenario.demand_spec,
-        DemandFile::Hold {
+        DemandSpec::Hold {
             q_deg: vec![30.0, 24.0]
         },
         "DemandChanged"
@@ -532,11 +549,11 @@ fn the_steps_of_one_slider_drag_make_one_gain_history_entry() {
     let s = &mut app.session;
     s.gain_drag_active();
     for kr2 in [6.0, 7.0, 8.0] {
-        s.request_gains(vec![(GainId::Kr2, kr2)]);
+        s.request_gains(vec![(GainId::from(Gain::Kr2), kr2)]);
         s.sync(SYNC).expect("sync");
     }
     s.gain_drag_ended();
-    s.request_gains(vec![(GainId::Kr2, 9.0)]);
+    s.request_gains(vec![(GainId::from(Gain::Kr2), 9.0)]);
     s.sync(SYNC).expect("sync");
     assert_eq!(s.gain_log.len(), 1, "one entry for the drag");
     let entry = &s.gain_log[0];
@@ -546,12 +563,12 @@ fn the_steps_of_one_slider_drag_make_one_gain_history_entry() {
     std::thread::sleep(Duration::from_secs_f64(
         adaptune::gui::session::DRAG_MERGE_TAIL_S + 0.1,
     ));
-    s.request_gains(vec![(GainId::Kr2, 10.0)]);
+    s.request_gains(vec![(GainId::from(Gain::Kr2), 10.0)]);
     s.sync(SYNC).expect("sync");
     assert_eq!(s.gain_log.len(), 2);
     assert_eq!(s.gain_log[1].changes[0].old, 9.0);
     // Without a drag, every change is its own entry.
-    s.request_gains(vec![(GainId::Kr2, 11.0)]);
+    s.request_gains(vec![(GainId::from(Gain::Kr2), 11.0)]);
     s.sync(SYNC).expect("sync");
     assert_eq!(s.gain_log.len(), 3);
 }

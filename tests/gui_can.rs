@@ -13,11 +13,11 @@ use adaptune::gui::plant_panel::{
     BACK_TO_SIM_LABEL, BusOpener, CAN_LABEL, CONNECT_LABEL, CanLink, PlantChoice, mentions_node,
 };
 use adaptune::gui::run_panel::ESTOP_LABEL;
+use adaptune::plant::SimArm;
 use adaptune::plant::can::memory_bus::MemoryBus;
 use adaptune::plant::can::settings::{CanFile, example_bert2};
 use adaptune::plant::can::virtual_bench::BenchThread;
 use adaptune::plant::can::{CanBus, DriveFaults, VirtualBench, VirtualDrive, spawn_bench};
-use adaptune::sim::SimArm;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use gui_support::{SYNC, harness, table2};

@@ -240,9 +240,10 @@ fn a_scenario_change_updates_the_recordings_session_but_a_gain_change_does_not()
     set_text(&mut h, FILE_FIELD, path.to_str().unwrap());
     click_toggle(&mut h, RECORD_LABEL);
     step(&mut h, 200);
-    h.state_mut()
-        .session
-        .request_gains(vec![(adaptune::control::GainId::Kr2, 8.0)]);
+    h.state_mut().session.request_gains(vec![(
+        adaptune::control::GainId::from(adaptune::control::Gain::Kr2),
+        8.0,
+    )]);
     h.state_mut().session.sync(SYNC).expect("backend answers");
     h.run_steps(2);
     step(&mut h, 200);

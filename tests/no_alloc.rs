@@ -1,9 +1,10 @@
-//! The control step never allocates: a counting global allocator watches one thread while
-//! it runs controller and simulation steps of every algorithm.
+//! The control period never allocates: a counting global allocator watches one thread
+//! while it runs the engine's periods (controller, clamp, simulated arm) of every
+//! algorithm.
 
 use adaptune::config::load_scenario;
 use adaptune::control::Algorithm;
-use adaptune::sim::Simulation;
+use adaptune::engine::sim_engine;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -40,11 +41,11 @@ fn simulation_steps_do_not_allocate() {
         for algorithm in Algorithm::ALL {
             let mut s = load_scenario(name).expect(name);
             s.algorithm = algorithm;
-            let (mut sim, _) = Simulation::new(&s).expect("valid");
-            sim.step().expect("warm-up");
+            let (mut sim, _) = sim_engine(&s).expect("valid");
+            sim.period().expect("warm-up");
             let before = allocations();
             for _ in 0..20_000 {
-                sim.step().expect("finite");
+                sim.period().expect("finite");
             }
             let during = allocations() - before;
             assert_eq!(

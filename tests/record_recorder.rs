@@ -8,7 +8,7 @@ mod common;
 mod record_support;
 
 use adaptune::backend::{BackendHandle, Command, Event};
-use adaptune::control::GainId;
+use adaptune::control::{Gain, GainId};
 use adaptune::plant::{Plant, SimPlant};
 use adaptune::record::{
     LiveState, MemoryCapture, RecordError, RecordOptions, RecorderHandle, RecorderState,
@@ -59,8 +59,8 @@ fn a_gain_change_is_logged_at_the_sample_where_it_took_effect() {
     backend.send(Command::Step(500)).unwrap();
     backend
         .send(Command::SetGains(vec![
-            (GainId::Kr2, 8.0),
-            (GainId::Gamma(0), 20.0),
+            (GainId::from(Gain::Kr2), 8.0),
+            (GainId::new(Gain::Gamma, 0), 20.0),
         ]))
         .unwrap();
     backend.send(Command::Step(300)).unwrap();
@@ -256,7 +256,7 @@ fn batches_through_the_memory_sink_lose_nothing_and_keep_the_order() {
 fn real_time_chunks(options: RecordOptions) -> Vec<usize> {
     let s = scenario_1khz();
     let memory = MemoryCapture::new();
-    let config = adaptune::backend::BackendConfig::new(s.clone(), s.limits);
+    let config = adaptune::backend::BackendConfig::new(s.clone());
     let backend = adaptune::backend::Backend::spawn(config, SimPlant::from_scenario(&s)).unwrap();
     let mut recorder = attach(&backend, options.with_memory(memory.clone()));
     backend.send(Command::Start).unwrap();
@@ -494,7 +494,7 @@ fn looping_runs_lie_end_to_end_on_the_timeline() {
     let mut s = scenario_1khz();
     // 105 samples an epoch: an epoch ends mid-block (blocks are 10 samples).
     s.duration_s = 0.105;
-    let config = adaptune::backend::BackendConfig::new(s.clone(), s.limits)
+    let config = adaptune::backend::BackendConfig::new(s.clone())
         .with_pacing(adaptune::backend::Pacing::Stepped)
         .with_end_action(adaptune::backend::EndAction::Loop);
     let backend = adaptune::backend::Backend::spawn(config, SimPlant::from_scenario(&s)).unwrap();

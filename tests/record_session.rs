@@ -5,7 +5,7 @@
 
 use adaptune::backend::{Backend, BackendConfig, Command, Pacing};
 use adaptune::config::load_scenario;
-use adaptune::control::GainId;
+use adaptune::control::{Gain, GainId};
 use adaptune::plant::{Plant, SimPlant};
 use adaptune::record::{RecordOptions, RecorderHandle, SessionInfo};
 use std::time::Duration;
@@ -19,7 +19,7 @@ fn a_stepped_session_with_two_gain_changes_is_recorded_for_review() {
     scenario.duration_s = 60.0;
     let plant = SimPlant::from_scenario(&scenario);
     let session = SessionInfo::from_scenario(&scenario, &plant.describe());
-    let config = BackendConfig::new(scenario.clone(), scenario.limits).with_pacing(Pacing::Stepped);
+    let config = BackendConfig::new(scenario.clone()).with_pacing(Pacing::Stepped);
     let mut backend = Backend::spawn(config, plant).unwrap();
     let mut recorder = RecorderHandle::attach(
         &backend,
@@ -31,13 +31,13 @@ fn a_stepped_session_with_two_gain_changes_is_recorded_for_review() {
     backend.send(Command::Start).unwrap();
     backend.send(Command::Step(15_000)).unwrap();
     backend
-        .send(Command::SetGains(vec![(GainId::Kr2, 8.0)]))
+        .send(Command::SetGains(vec![(GainId::from(Gain::Kr2), 8.0)]))
         .unwrap();
     backend.send(Command::Step(15_000)).unwrap();
     backend
         .send(Command::SetGains(vec![
-            (GainId::Gamma(0), 30.0),
-            (GainId::Gamma(1), 30.0),
+            (GainId::new(Gain::Gamma, 0), 30.0),
+            (GainId::new(Gain::Gamma, 1), 30.0),
         ]))
         .unwrap();
     backend.send(Command::Step(15_000)).unwrap();

@@ -1,9 +1,11 @@
 //! Command handling between periods: run control, gains, algorithm, scenario, e-stop.
 
-use super::messages::{Command, Event, FaultCause, GainChange, Pacing, RunState};
+use super::messages::{Command, Event, GainChange, Pacing, RunState};
 use super::worker::{Consumer, Worker};
 use crate::control::{GainError, GainId, Gains};
+use crate::engine::FaultCause;
 use crate::plant::{Lifecycle, Plant, PlantError};
+use crate::scenario::DemandSpec;
 
 impl<P: Plant<N>, const N: usize> Worker<P, N> {
     pub(super) fn handle(&mut self, cmd: Command<N>) {
@@ -17,47 +19,33 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
                 self.reset_states();
             }
             Command::SetGains(changes) => self.set_gains(&changes),
-            Command::SetAllGains(gains) => {
-                let changes: Vec<(GainId, f64)> = GainId::all::<N>()
-                    .into_iter()
-                    .filter_map(|id| gains.get(id).map(|v| (id, v)))
-                    .collect();
-                self.set_gains(&changes);
-                if gains.baseline_kr1 != self.controller.gains().baseline_kr1 {
-                    self.set_baseline_kr1(gains.baseline_kr1);
-                }
-            }
+            Command::SetAllGains(gains) => self.set_gains(&gains.entries()),
             Command::SetAlgorithm(algorithm) => {
-                self.controller.set_algorithm(algorithm);
+                self.engine.controller_mut().set_algorithm(algorithm);
                 self.scenario.algorithm = algorithm;
-                let k = self.k;
+                let k = self.k();
                 self.emit(Event::AlgorithmChanged { k, algorithm });
             }
-            Command::SetBaselineKr1(on) => self.set_baseline_kr1(on),
-            Command::SetDemand(demand, file) => {
-                self.demand = *demand;
-                self.scenario.demand = self.demand.clone();
-                self.scenario.demand_spec = (*file).clone();
-                let k = self.k;
-                self.emit(Event::DemandChanged { k, demand: file });
-            }
+            Command::SetDemand(spec) => self.set_demand(*spec),
             Command::SetScenario(scenario) => self.set_scenario(*scenario),
-            Command::SetDisturbance(enabled) => match self.plant.set_disturbance(enabled) {
-                Ok(()) => {
-                    self.scenario.disturbance.enabled = enabled;
-                    let k = self.k;
-                    self.emit(Event::DisturbanceChanged { k, enabled });
+            Command::SetDisturbance(enabled) => {
+                match self.engine.plant_mut().set_disturbance(enabled) {
+                    Ok(()) => {
+                        self.scenario.disturbance.enabled = enabled;
+                        let k = self.k();
+                        self.emit(Event::DisturbanceChanged { k, enabled });
+                    }
+                    Err(e) => self.refuse("set disturbance", e.to_string()),
                 }
-                Err(e) => self.refuse("set disturbance", e.to_string()),
-            },
+            }
             Command::SetEndAction(action) => self.end_action = action,
             Command::EStop => {
-                self.plant.estop();
+                self.engine.plant_mut().estop();
                 self.fault(FaultCause::EStop);
             }
             Command::ClearFault => {
                 if self.state == RunState::Faulted {
-                    self.plant.clear_estop();
+                    self.engine.plant_mut().clear_estop();
                     self.set_state(RunState::Stopped);
                     self.emit(Event::FaultCleared);
                 } else {
@@ -99,10 +87,11 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
     }
 
     fn activate_plant(&mut self) -> Result<(), PlantError> {
-        if self.plant.lifecycle() == Lifecycle::Unconfigured {
-            self.plant.configure()?;
+        let plant = self.engine.plant_mut();
+        if plant.lifecycle() == Lifecycle::Unconfigured {
+            plant.configure()?;
         }
-        self.plant.activate()
+        plant.activate()
     }
 
     fn start(&mut self) {
@@ -128,8 +117,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             return self.refuse("pause", format!("not running ({:?})", self.state));
         }
         self.flush_block();
-        self.plant.halt();
-        let _ = self.plant.deactivate();
+        self.make_safe();
         self.set_state(RunState::Paused);
     }
 
@@ -147,8 +135,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         match self.state {
             RunState::Running | RunState::Paused => {
                 self.flush_block();
-                self.plant.halt();
-                let _ = self.plant.deactivate();
+                self.make_safe();
                 self.set_state(RunState::Stopped);
             }
             other => self.refuse("stop", format!("not running ({other:?})")),
@@ -157,22 +144,19 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
 
     /// Estimates, filters and the plant back to their initial values; a new epoch.
     pub(super) fn reset_states(&mut self) {
-        self.controller.reset();
-        let plant_note = match self.plant.reset() {
-            Ok(()) => None,
-            Err(e) => Some(e.to_string()),
-        };
-        self.k = 0;
+        let plant_note = self.engine.restart().err();
         self.epoch += 1;
         let epoch = self.epoch;
         self.emit(Event::Reset { epoch });
-        if let Some(reason) = plant_note {
-            self.refuse("reset the plant", reason);
+        if let Some(e) = plant_note {
+            self.refuse("reset the plant", e.to_string());
         }
     }
 
+    /// Applies any subset of gain entries as one change, or rejects it whole. The event
+    /// names every entry that changed (none changed: no event).
     fn set_gains(&mut self, changes: &[(GainId, f64)]) {
-        let mut gains: Gains<N> = *self.controller.gains();
+        let mut gains: Gains<N> = *self.engine.controller().gains();
         let mut applied = Vec::with_capacity(changes.len());
         for &(id, value) in changes {
             let old = gains.get(id).unwrap_or(f64::NAN);
@@ -187,13 +171,13 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
                 });
             }
         }
-        match self.controller.set_gains(gains) {
+        match self.engine.controller_mut().set_gains(gains) {
             Ok(warnings) => {
                 self.scenario.gains = gains;
                 if applied.is_empty() {
                     return;
                 }
-                let (k, epoch) = (self.k, self.epoch);
+                let (k, epoch) = (self.k(), self.epoch);
                 self.emit(Event::GainsApplied {
                     k,
                     epoch,
@@ -206,51 +190,43 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
     }
 
     fn reject(&mut self, e: GainError) {
-        let field = match &e {
-            GainError::NonFinite { field, .. }
-            | GainError::OutOfRange { field, .. }
-            | GainError::NoSuchElement { field, .. }
-            | GainError::TooFastForRate { field, .. } => field.clone(),
-        };
         self.emit(Event::GainsRejected {
-            field,
+            id: e.id(),
             reason: e.to_string(),
         });
     }
 
-    fn set_baseline_kr1(&mut self, on: bool) {
-        let mut gains = *self.controller.gains();
-        gains.baseline_kr1 = on;
-        if self.controller.set_gains(gains).is_ok() {
-            self.scenario.gains = gains;
-            let (k, epoch) = (self.k, self.epoch);
-            self.emit(Event::GainsApplied {
-                k,
-                epoch,
-                changes: Vec::new(),
-                warnings: vec![format!(
-                    "baseline Kr1 switch {}",
-                    if on { "on" } else { "off" }
-                )],
-            });
+    /// A new demand from the next period on, or a refusal naming the bad field.
+    fn set_demand(&mut self, spec: DemandSpec) {
+        match spec.build::<N>() {
+            Ok(demand) => {
+                self.engine.set_demand(demand.clone());
+                self.scenario.demand = demand;
+                self.scenario.demand_spec = spec.clone();
+                let k = self.k();
+                self.emit(Event::DemandChanged {
+                    k,
+                    demand: Box::new(spec),
+                });
+            }
+            Err(e) => self.refuse("set demand", e.to_string()),
         }
     }
 
+    /// A whole new scenario: its controller, demand, plant settings and limits; resets.
     fn set_scenario(&mut self, scenario: crate::scenario::Scenario<N>) {
-        let built = scenario.controller();
-        let controller = match built {
+        let controller = match scenario.controller() {
             Ok((c, _)) => c,
             Err(e) => return self.reject(e),
         };
-        if let Err(e) = self.plant.apply_scenario(&scenario) {
+        // The plant takes the new arm and rate, and `Limited` the new limits.
+        if let Err(e) = self.engine.plant_mut().apply_scenario(&scenario) {
             return self.refuse("set scenario", e.to_string());
         }
         self.flush_block();
-        self.controller = controller;
-        self.demand = scenario.demand.clone();
+        self.engine.replace(controller, scenario.demand.clone());
         let (name, rate_hz) = (scenario.name.clone(), scenario.rate_hz);
         self.scenario = scenario;
-        self.k = 0;
         self.epoch += 1;
         let epoch = self.epoch;
         self.emit(Event::ScenarioChanged { name, rate_hz });

@@ -1,10 +1,10 @@
 //! Everything that crosses the backend's channels: commands in, events and telemetry out.
 //! Plain data, no egui or rerun types.
 
-use crate::config::DemandFile;
 use crate::control::{Algorithm, GainId, Gains};
+use crate::engine::FaultCause;
 use crate::sample::Sample;
-use crate::scenario::{Demand, Scenario};
+use crate::scenario::{DemandSpec, Scenario};
 use crossbeam_channel::Sender;
 
 /// The most samples one telemetry block carries (a fixed array, so sending never allocates).
@@ -23,38 +23,6 @@ pub enum RunState {
     Stopped,
     /// Zero torque; needs a deliberate `ClearFault`.
     Faulted,
-}
-
-/// Why the loop faulted.
-#[derive(Debug, Clone, PartialEq)]
-pub enum FaultCause {
-    /// The e-stop was pressed.
-    EStop,
-    /// A non-finite number in the step (which quantity).
-    NonFinite(String),
-    /// A joint hit a range or velocity limit.
-    LimitHit(String),
-    /// The plant failed to read or write.
-    Plant(String),
-    /// Too many missed deadlines in one second.
-    OverrunStorm { overruns_in_last_s: u64 },
-}
-
-impl std::fmt::Display for FaultCause {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            FaultCause::EStop => f.write_str("e-stop pressed"),
-            FaultCause::NonFinite(what) => write!(f, "non-finite {what}"),
-            FaultCause::LimitHit(what) => write!(f, "limit hit: {what}"),
-            FaultCause::Plant(what) => write!(f, "plant error: {what}"),
-            FaultCause::OverrunStorm { overruns_in_last_s } => {
-                write!(
-                    f,
-                    "overrun storm: {overruns_in_last_s} missed deadlines in 1 s"
-                )
-            }
-        }
-    }
 }
 
 /// How the loop is paced.
@@ -108,15 +76,14 @@ pub enum Command<const N: usize> {
     Stop,
     /// Estimates, filters and (for a simulated arm) the arm back to their initial values.
     Reset,
-    /// Any subset of gains; validated as a whole, applied at the next period or rejected.
+    /// Any subset of gain entries (switches as 0/1); validated as a whole, applied at the
+    /// next period or rejected.
     SetGains(Vec<(GainId, f64)>),
     /// A complete gain set (e.g. reverting to an earlier one).
     SetAllGains(Box<Gains<N>>),
     SetAlgorithm(Algorithm),
-    /// The baselines' Kr1 switch.
-    SetBaselineKr1(bool),
-    /// A new demand (with its file form, for presets and provenance).
-    SetDemand(Box<Demand<N>>, Box<DemandFile>),
+    /// A new demand from the next period on; refused (naming the field) if invalid.
+    SetDemand(Box<DemandSpec>),
     /// A whole new scenario: gains, demand, disturbance, rate, duration, seed. Resets.
     SetScenario(Box<Scenario<N>>),
     SetDisturbance(bool),
@@ -181,16 +148,17 @@ pub enum Event<const N: usize> {
         to: RunState,
         k: u64,
     },
-    /// Gains took effect from sample `k` on (the first sample computed with them).
+    /// Gains took effect from sample `k` on (the first sample computed with them);
+    /// `changes` names every entry that changed, switches included.
     GainsApplied {
         k: u64,
         epoch: u32,
         changes: Vec<GainChange>,
         warnings: Vec<String>,
     },
-    /// Gains were refused; the old ones stay. `field` names the offending gain.
+    /// Gains were refused; the old ones stay. `id` is the offending entry.
     GainsRejected {
-        field: String,
+        id: GainId,
         reason: String,
     },
     AlgorithmChanged {
@@ -199,7 +167,7 @@ pub enum Event<const N: usize> {
     },
     DemandChanged {
         k: u64,
-        demand: Box<DemandFile>,
+        demand: Box<DemandSpec>,
     },
     DisturbanceChanged {
         k: u64,

@@ -3,8 +3,8 @@
 //!
 //! Owns the thread's lifecycle, pacing and channels. It knows no egui or rerun types: the
 //! GUI, the recorder and headless runs all talk to it through [`BackendHandle`] (bounded
-//! crossbeam channels only). The loop is read → step → write on a [`Limited`] plant, so
-//! the torque clamp, limits and e-stop apply to every plant alike.
+//! crossbeam channels only). Each period is the engine's ([`crate::engine::Engine`]) on a
+//! [`Limited`] plant, so the torque clamp, limits and e-stop apply to every plant alike.
 
 mod clock;
 mod commands;
@@ -13,13 +13,14 @@ mod stats;
 mod tuning;
 mod worker;
 
+pub use crate::engine::FaultCause;
 pub use clock::{Clock, ManualClock, SystemClock};
 pub use messages::{
-    BLOCK_CAPACITY, Command, EndAction, Event, FaultCause, GainChange, LoopStats, Pacing, RunState,
+    BLOCK_CAPACITY, Command, EndAction, Event, GainChange, LoopStats, Pacing, RunState,
     SubscribeOptions, TelemetryBlock,
 };
 
-use crate::plant::{Limited, Limits, Plant};
+use crate::plant::{Limited, Plant};
 use crate::scenario::Scenario;
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError, bounded};
 use std::sync::Arc;
@@ -53,8 +54,8 @@ pub const SHUTDOWN_TIMEOUT: Duration = Duration::from_secs(3);
 
 /// Everything the backend needs besides the plant.
 pub struct BackendConfig<const N: usize> {
+    /// The run, with the safety limits the plant is held to.
     pub scenario: Scenario<N>,
-    pub limits: Limits<N>,
     pub pacing: Pacing,
     pub end_action: EndAction,
     /// The clock for real-time pacing.
@@ -73,11 +74,10 @@ pub struct BackendConfig<const N: usize> {
 
 impl<const N: usize> BackendConfig<N> {
     /// Defaults: real time, stop at the end, system clock, storm at 10% missed deadlines.
-    pub fn new(scenario: Scenario<N>, limits: Limits<N>) -> Self {
+    pub fn new(scenario: Scenario<N>) -> Self {
         let storm = (scenario.rate_hz / 10.0).ceil() as u64;
         Self {
             scenario,
-            limits,
             pacing: Pacing::RealTime,
             end_action: EndAction::Stop,
             clock: Arc::new(SystemClock::default()),
@@ -137,7 +137,7 @@ pub struct BackendHandle<const N: usize> {
 pub struct Backend;
 
 impl Backend {
-    /// Starts the control thread on `plant`, wrapped in the safety limits of `config`.
+    /// Starts the control thread on `plant`, wrapped in the scenario's safety limits.
     pub fn spawn<P, const N: usize>(
         config: BackendConfig<N>,
         plant: P,
@@ -146,13 +146,14 @@ impl Backend {
         P: Plant<N> + 'static,
     {
         config
+            .scenario
             .limits
             .validate()
             .map_err(|e| BackendError::Spawn(e.to_string()))?;
         let (cmd_tx, cmd_rx) = bounded(config.command_capacity.max(1));
         let (ev_tx, ev_rx) = bounded(config.event_capacity.max(1));
         let (exit_tx, exit_rx) = bounded(1);
-        let limited = Limited::new(plant, config.limits);
+        let limited = Limited::new(plant, config.scenario.limits);
         let thread = std::thread::Builder::new()
             .name(CONTROL_THREAD_NAME.into())
             .spawn(move || worker::run_thread(config, limited, cmd_rx, ev_tx, exit_tx))

@@ -1,16 +1,15 @@
-//! The thread body: the paced loop and one control period (read → step → write), with
-//! telemetry batching after the step. Commands are handled in `commands.rs`.
+//! The thread body: the paced loop around the engine's one control period, with
+//! telemetry batching after the period. Commands are handled in `commands.rs`.
 
 use super::messages::{
-    BLOCK_CAPACITY, Command, EndAction, Event, FaultCause, Pacing, RunState, SubscribeOptions,
-    TelemetryBlock,
+    BLOCK_CAPACITY, Command, EndAction, Event, Pacing, RunState, SubscribeOptions, TelemetryBlock,
 };
 use super::stats::PeriodStats;
 use super::{BackendConfig, Clock, Exit};
-use crate::control::Controller;
-use crate::plant::{Limited, Plant, PlantError};
-use crate::sample::{Sample, flags};
-use crate::scenario::{Demand, Scenario};
+use crate::engine::{Engine, FaultCause};
+use crate::plant::{Limited, Plant};
+use crate::sample::Sample;
+use crate::scenario::Scenario;
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
@@ -30,13 +29,11 @@ pub(super) struct Consumer<const N: usize> {
 }
 
 pub(super) struct Worker<P: Plant<N>, const N: usize> {
-    pub plant: Limited<P, N>,
-    pub controller: Controller<N>,
+    /// The plant behind its limits, the controller, the demand and the sample index of
+    /// this epoch.
+    pub engine: Engine<P, N>,
     pub scenario: Scenario<N>,
-    pub demand: Demand<N>,
     pub state: RunState,
-    /// Index of the next sample in this epoch.
-    pub k: u64,
     pub epoch: u32,
     pub end_action: EndAction,
     pub pacing: Pacing,
@@ -145,12 +142,9 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             .unwrap_or(default_block)
             .clamp(1, BLOCK_CAPACITY);
         Some(Self {
-            plant,
-            controller,
-            demand: s.demand.clone(),
+            engine: Engine::new(plant, controller, s.demand.clone()),
             scenario: config.scenario,
             state: RunState::Idle,
-            k: 0,
             epoch: 0,
             end_action: config.end_action,
             pacing: config.pacing,
@@ -171,7 +165,12 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
     }
 
     pub fn period(&self) -> Duration {
-        Duration::from_secs_f64(self.controller.dt_secs())
+        Duration::from_secs_f64(self.engine.controller().dt_secs())
+    }
+
+    /// The index of the next sample in this epoch.
+    pub fn k(&self) -> u64 {
+        self.engine.k()
     }
 
     /// Sends an event to the handle's stream and every extra event stream, never waiting.
@@ -201,10 +200,10 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
                 });
             }
         }
-        if let Err(e) = self.plant.configure() {
+        if let Err(e) = self.engine.plant_mut().configure() {
             self.fault(FaultCause::Plant(e.to_string()));
         }
-        let plant = self.plant.describe();
+        let plant = self.engine.plant().describe();
         let rate_hz = self.scenario.rate_hz;
         self.emit(Event::Ready { plant, rate_hz });
         while !self.shutdown {
@@ -248,17 +247,16 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             }
         }
         self.flush_block();
-        self.plant.halt();
-        let _ = self.plant.deactivate();
+        self.make_safe();
         self.emit(Event::ShutdownAck);
     }
 
     /// Keeps a real plant's bus alive between runs; a failure there is a fault too.
     fn idle_plant(&mut self) {
-        if let Err(e) = self.plant.idle()
+        if let Err(e) = self.engine.plant_mut().idle()
             && self.state != RunState::Faulted
         {
-            self.fault(plant_cause(e));
+            self.fault(e.into());
         }
     }
 
@@ -278,17 +276,24 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         self.stats.record(period_us, step_us);
         self.next_deadline += period;
         let now = self.clock.now();
+        // A simulated arm has no clock of its own: a missed deadline only lets simulated
+        // time slip behind the wall clock, so it never bursts to catch up or faults.
+        let deadlines_matter = self.engine.plant().deadlines_matter();
         if now > self.next_deadline {
             self.stats.overrun();
             let behind = now - self.next_deadline;
-            if behind > period * MAX_CATCH_UP_PERIODS {
-                // A long stall: re-align on the grid instead of bursting through it.
+            if !deadlines_matter {
+                // The next period starts now: as fast as the machine allows, no burst.
+                self.next_deadline = now;
+            } else if behind > period * MAX_CATCH_UP_PERIODS {
+                // Re-align on the grid instead of bursting through it.
                 let skip = (behind.as_secs_f64() / period.as_secs_f64()).ceil() as u32;
                 self.next_deadline += period * skip;
             }
-            // A short one is caught up: the next periods start without sleeping.
+            // A short stall on a real arm is caught up: the next periods start at once.
         }
         if let Some(overruns) = self.stats.maybe_close_window(now.as_secs_f64())
+            && deadlines_matter
             && let Some(limit) = self.storm_per_s
             && overruns > limit
             && self.state == RunState::Running
@@ -300,42 +305,19 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         self.clock.sleep_until(self.next_deadline);
     }
 
-    /// One control period: read → step → write, then the sample into the block.
+    /// One control period of the engine, then the sample into the block.
     pub fn one_period(&mut self) {
-        let dt = self.controller.dt_secs();
-        let t_s = self.k as f64 * dt;
-        let meas = match self.plant.read() {
-            Ok(m) => m,
-            Err(e) => return self.fault(plant_cause(e)),
+        let sample = match self.engine.period() {
+            Ok(sample) => sample,
+            Err(cause) => return self.fault(cause),
         };
-        let demand = self.demand.at(t_s);
-        let out = match self.controller.step(&meas, &demand) {
-            Ok(o) => o,
-            Err(nf) => return self.fault(FaultCause::NonFinite(nf.what.to_string())),
-        };
-        let tau_nm = self.plant.clamp(&out.tau_nm);
-        if let Err(e) = self.plant.write(&tau_nm) {
-            return self.fault(plant_cause(e));
-        }
-        let mut sample_flags = flags::RUNNING;
-        if tau_nm != out.tau_nm {
-            sample_flags |= flags::SATURATED;
-        }
-        let td_nm = self.plant.disturbance_nm();
-        let sample = Sample {
-            tau_nm,
-            td_nm,
-            flags: sample_flags,
-            ..Sample::from_step(self.k, t_s, &meas, &demand, &out)
-        };
-        self.k += 1;
         let len = self.block.len;
         self.block.samples[len] = sample;
         self.block.len += 1;
         if self.block.len >= self.block_samples {
             self.flush_block();
         }
-        if self.k >= self.scenario.sample_count() {
+        if self.k() >= self.scenario.sample_count() {
             self.end_of_run();
         }
     }
@@ -345,27 +327,43 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             EndAction::Continue => {}
             EndAction::Stop => {
                 self.flush_block();
-                let _ = self.plant.deactivate();
-                let (k, epoch) = (self.k, self.epoch);
+                self.deactivate_plant();
+                let (k, epoch) = (self.k(), self.epoch);
                 self.set_state(RunState::Stopped);
                 self.emit(Event::RunComplete { k, epoch });
             }
             EndAction::Loop => {
                 // The epoch's tail leaves in its own block, labelled with its own epoch.
                 self.flush_block();
-                let (k, epoch) = (self.k, self.epoch);
+                let (k, epoch) = (self.k(), self.epoch);
                 self.emit(Event::RunComplete { k, epoch });
                 self.reset_states();
             }
         }
     }
 
+    /// Zero torque at once, then the plant inactive. A plant that cannot deactivate is
+    /// reported; it was halted first.
+    pub fn make_safe(&mut self) {
+        self.engine.plant_mut().halt();
+        self.deactivate_plant();
+    }
+
+    /// The plant inactive (zero torque); a failure is reported as a refusal event.
+    pub fn deactivate_plant(&mut self) {
+        if let Err(e) = self.engine.plant_mut().deactivate() {
+            self.emit(Event::Refused {
+                command: "deactivate the plant".into(),
+                reason: e.to_string(),
+            });
+        }
+    }
+
     /// Zero torque, plant inactive, state faulted, and the cause reported.
     pub fn fault(&mut self, cause: FaultCause) {
-        self.plant.halt();
-        let _ = self.plant.deactivate();
+        self.make_safe();
         self.flush_block();
-        let k = self.k;
+        let k = self.k();
         self.set_state(RunState::Faulted);
         self.emit(Event::Fault { k, cause });
     }
@@ -374,7 +372,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         let from = self.state;
         if from != to {
             self.state = to;
-            let k = self.k;
+            let k = self.k();
             self.emit(Event::StateChanged { from, to, k });
         }
     }
@@ -427,14 +425,5 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         if let Some(notify) = &self.on_telemetry {
             notify();
         }
-    }
-}
-
-fn plant_cause(e: PlantError) -> FaultCause {
-    match e {
-        PlantError::LimitHit { .. } => FaultCause::LimitHit(e.to_string()),
-        PlantError::NonFinite(what) => FaultCause::NonFinite(format!("{what} from the plant")),
-        PlantError::EStopActive => FaultCause::EStop,
-        other => FaultCause::Plant(other.to_string()),
     }
 }

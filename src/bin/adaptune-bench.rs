@@ -1,8 +1,12 @@
 //! Benchmarks as a binary (figures go in the README, never into tests):
 //! `cargo run --release --bin adaptune-bench -- core`.
 //!
-//! - `core`: one control step of the novel law for N = 2 (regressors, filters, W/N,
-//!   cond(W)), one RK4 arm step, and a whole 60 s Table 4 run at 10 kHz.
+//! - `core`: one control step of each law for N = 2 (regressors, filters, W/N, cond(W)),
+//!   one RK4 arm step, one whole closed-loop period of the engine (demand, command, clamp,
+//!   arm, adapt), and a whole 60 s Table 4 run at 10 kHz, direct and through the backend.
+//! - `process [--bin PATH]`: whole `adaptune run` processes, timed from spawn to exit:
+//!   Table 3 gradient at 1 kHz and Table 4 novel at 10 kHz (PATH: another build to
+//!   compare, e.g. an older one).
 //! - `loop [--seconds S] [--spin-us U] [--busy]`: the real-time loop at 1 kHz on the sim
 //!   plant: wake-up error at p50/p99/p99.9/max, overruns, and the control thread's CPU
 //!   share; `--busy` adds a second process spinning on a core.
@@ -23,7 +27,7 @@ mod loop_timing;
 
 use adaptune::config::load_scenario;
 use adaptune::control::{Algorithm, Controller, DemandPoint, Measurement};
-use adaptune::sim::Simulation;
+use adaptune::engine::sim_engine;
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -32,15 +36,32 @@ pub(crate) fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// The median per-item time (ns) of `batches` runs of `items` calls of `f`.
+fn per_item_ns(
+    batches: usize,
+    items: usize,
+    mut f: impl FnMut() -> anyhow::Result<()>,
+) -> anyhow::Result<f64> {
+    let mut per_item = Vec::with_capacity(batches);
+    for _ in 0..batches {
+        let start = Instant::now();
+        for _ in 0..items {
+            f()?;
+        }
+        per_item.push(start.elapsed().as_nanos() as f64 / items as f64);
+    }
+    Ok(median(per_item))
+}
+
 fn bench_core() -> anyhow::Result<()> {
     let scenario = load_scenario("table4")?;
     // Record a realistic trajectory of measurements and demands to replay.
-    let (mut sim, _) = Simulation::new(&scenario)?;
+    let (mut engine, _) = sim_engine(&scenario)?;
     let mut inputs: Vec<(Measurement<2>, DemandPoint<2>)> = Vec::with_capacity(10_000);
     for k in 0..10_000u64 {
-        let t = k as f64 * scenario.dt_secs();
-        inputs.push((sim.arm.measure(), sim.demand.at(t)));
-        sim.step()?;
+        let meas = engine.plant().inner().arm().measure();
+        inputs.push((meas, engine.demand().at(engine.time_s(k))));
+        engine.period()?;
     }
     for algorithm in Algorithm::ALL {
         let (mut ctrl, _) = Controller::new(
@@ -66,33 +87,98 @@ fn bench_core() -> anyhow::Result<()> {
         );
     }
 
-    let mut plant_ns = Vec::new();
-    for _batch in 0..50 {
-        let mut arm = sim.arm.clone();
-        let tau = adaptune::model::VecN::<2>::new(5.0, 2.0);
-        let start = Instant::now();
-        for k in 0..10_000u64 {
-            arm.advance(black_box(&tau), k as f64 * 1e-4, 1e-4)?;
-        }
-        plant_ns.push(start.elapsed().as_nanos() as f64 / 10_000.0);
-    }
-    println!(
-        "RK4 arm step (N = 2, 4 dynamics evaluations): median {:.0} ns",
-        median(plant_ns)
-    );
+    let mut arm = engine.plant().inner().arm().clone();
+    let tau = adaptune::model::VecN::<2>::new(5.0, 2.0);
+    let mut k = 0u64;
+    let rk4_ns = per_item_ns(50, 10_000, || {
+        k += 1;
+        arm.advance(black_box(&tau), k as f64 * 1e-4, 1e-4)?;
+        Ok(())
+    })?;
+    println!("RK4 arm step (N = 2, 4 dynamics evaluations): median {rk4_ns:.0} ns");
 
-    let mut runs = Vec::new();
+    // One closed-loop period: demand, command, clamp, RK4 arm step, adapt, the sample.
+    for (name, rate_hz) in [("table4", 10_000.0), ("table3", 1000.0)] {
+        let mut s = load_scenario(name)?;
+        s.rate_hz = rate_hz;
+        for algorithm in Algorithm::ALL {
+            s.algorithm = algorithm;
+            let (mut engine, _) = sim_engine(&s)?;
+            let ns = per_item_ns(60, 10_000, || {
+                black_box(engine.period()?);
+                Ok(())
+            })?;
+            println!(
+                "closed-loop period ({name} at {rate_hz} Hz, {algorithm:>8}): median {ns:.0} ns"
+            );
+        }
+    }
+
+    let mut direct = Vec::new();
+    let mut backend = Vec::new();
     for _ in 0..5 {
         let start = Instant::now();
+        let out = adaptune::engine::run_direct(&scenario, |s| {
+            black_box(s);
+            std::ops::ControlFlow::Continue(())
+        })?;
+        direct.push(start.elapsed().as_secs_f64());
+        black_box(out);
+        let start = Instant::now();
         let out = adaptune::cli::run_scenario(&scenario, |_| Ok(()))?;
-        runs.push(start.elapsed().as_secs_f64());
+        backend.push(start.elapsed().as_secs_f64());
         black_box(out);
     }
     println!(
-        "whole Table 4 run (60 s at 10 kHz, {} steps, novel, with metrics): median {:.3} s",
+        "whole Table 4 run (60 s at 10 kHz, {} periods, novel): direct engine median {:.3} s, through the backend with metrics median {:.3} s",
         scenario.sample_count(),
-        median(runs)
+        median(direct),
+        median(backend)
     );
+    Ok(())
+}
+
+/// Whole `adaptune run` processes, spawn to exit, median of 15.
+fn bench_process(args: &[String]) -> anyhow::Result<()> {
+    let bin = match args {
+        [flag, path] if flag == "--bin" => std::path::PathBuf::from(path),
+        [] => std::env::current_exe()?.with_file_name("adaptune"),
+        _ => anyhow::bail!("usage: adaptune-bench process [--bin PATH]"),
+    };
+    let runs: [(&str, &[&str]); 2] = [
+        (
+            "adaptune run --scenario table3 --algo gradient --rate-hz 1000",
+            &[
+                "run",
+                "--scenario",
+                "table3",
+                "--algo",
+                "gradient",
+                "--rate-hz",
+                "1000",
+            ],
+        ),
+        (
+            "adaptune run --scenario table4 --algo novel (600k periods at 10 kHz)",
+            &["run", "--scenario", "table4", "--algo", "novel"],
+        ),
+    ];
+    println!("binary: {}", bin.display());
+    for (name, run_args) in runs {
+        let mut times = Vec::new();
+        for _ in 0..15 {
+            let start = Instant::now();
+            let status = std::process::Command::new(&bin)
+                .args(run_args)
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .status()?;
+            anyhow::ensure!(status.success(), "{name} failed: {status}");
+            times.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+        let best = times.iter().copied().fold(f64::INFINITY, f64::min);
+        println!("{name}: median {:.1} ms, best {best:.1} ms", median(times));
+    }
     Ok(())
 }
 
@@ -113,9 +199,10 @@ fn main() -> anyhow::Result<()> {
         "record" => record_bench::bench_record(),
         "gui" => gui_bench::bench_gui(),
         "gui-window" => gui_bench::bench_gui_window(),
+        "process" => bench_process(&args[1..]),
         other => {
             anyhow::bail!(
-                "unknown benchmark '{other}'; the benchmarks are: core, loop, can, record, gui, gui-window"
+                "unknown benchmark '{other}'; the benchmarks are: core, process, loop, can, record, gui, gui-window"
             )
         }
     }

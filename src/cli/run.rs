@@ -7,6 +7,7 @@ use crate::backend::{
 };
 use crate::config::{ConfigError, load_scenario_file};
 use crate::control::{Algorithm, GainWarning};
+use crate::engine::{Outcome, run_direct};
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::plant::{Plant, SimPlant};
 use crate::record::{
@@ -18,6 +19,7 @@ use anyhow::Context;
 use serde::Serialize;
 use std::fs::File;
 use std::io::BufWriter;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 /// One algorithm's run of a scenario.
@@ -33,25 +35,60 @@ fn warnings_as_text<S: serde::Serializer>(w: &[GainWarning], s: S) -> Result<S::
     s.collect_seq(w.iter().map(|w| w.to_string()))
 }
 
-/// Runs a scenario to its end through the backend thread (as fast as possible, lossless),
-/// handing every sample to `sink`, and returns its metrics.
+/// Runs a scenario to its end on the simulated arm with the direct engine (in this
+/// thread, as fast as possible), handing every sample to `sink`, and returns its metrics.
+/// The samples are bit for bit the backend's.
 pub fn run_scenario<const N: usize>(
     scenario: &Scenario<N>,
-    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+    mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
 ) -> anyhow::Result<RunOutcome> {
-    run_scenario_recorded(scenario, None, sink).map(|(outcome, _)| outcome)
+    let mut acc = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
+    let mut failed = None;
+    let run = run_direct(scenario, |sample| {
+        acc.push(sample);
+        match sink(sample) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                failed = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    })?;
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    if let Outcome::Fault { k, cause } = run.outcome {
+        anyhow::bail!("{} run faulted at sample {k}: {cause}", scenario.algorithm);
+    }
+    Ok(RunOutcome {
+        algorithm: scenario.algorithm,
+        metrics: acc.finish(),
+        warnings: run.warnings,
+    })
 }
 
-/// [`run_scenario`], also recorded to Rerun when `record` is given. The recording is
-/// finalized before this returns, whether the run ended, faulted or failed; its outcome is
-/// the second value (a failed recording does not fail the run).
+/// [`run_scenario`], also recorded to Rerun when `record` is given (then through the
+/// backend thread, which the recorder listens to). The recording is finalized before this
+/// returns, whether the run ended, faulted or failed; its outcome is the second value (a
+/// failed recording does not fail the run).
 pub fn run_scenario_recorded<const N: usize>(
     scenario: &Scenario<N>,
     record: Option<RecordOptions>,
     sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
 ) -> anyhow::Result<(RunOutcome, Option<Result<RecordSummary, RecordError>>)> {
-    let plant = SimPlant::from_scenario(scenario);
-    run_on_plant(scenario, plant, Pacing::AsFastAsPossible, record, sink)
+    match record {
+        None => run_scenario(scenario, sink).map(|outcome| (outcome, None)),
+        Some(record) => {
+            let plant = SimPlant::from_scenario(scenario);
+            run_on_plant(
+                scenario,
+                plant,
+                Pacing::AsFastAsPossible,
+                Some(record),
+                sink,
+            )
+        }
+    }
 }
 
 /// Runs a scenario to its end on any plant through the backend thread, with the given
@@ -63,7 +100,7 @@ pub fn run_on_plant<P: Plant<N> + 'static, const N: usize>(
     record: Option<RecordOptions>,
     sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
 ) -> anyhow::Result<(RunOutcome, Option<Result<RecordSummary, RecordError>>)> {
-    let config = BackendConfig::new(scenario.clone(), scenario.limits)
+    let config = BackendConfig::new(scenario.clone())
         .with_pacing(pacing)
         .with_end_action(EndAction::Stop);
     run_with_config(config, plant, record, sink)
@@ -255,8 +292,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
             PlantChoice::Sim => run_scenario_recorded(&s, record, sink),
             PlantChoice::Can => {
                 let plant = super::can_run::connect(args, &s)?;
-                let mut config =
-                    BackendConfig::new(s.clone(), s.limits).with_end_action(EndAction::Stop);
+                let mut config = BackendConfig::new(s.clone()).with_end_action(EndAction::Stop);
                 if let Some(limit) = args.overrun_storm_per_s {
                     config.overrun_storm_per_s = (limit > 0).then_some(limit);
                 }

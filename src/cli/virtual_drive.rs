@@ -3,9 +3,9 @@
 //! rehearse the CAN plant without hardware. Fault flags inject the documented faults.
 
 use crate::config::load_scenario_file;
+use crate::plant::SimArm;
 use crate::plant::can::settings::{CanFile, example_bert2};
 use crate::plant::can::{DriveFaults, SocketCanBus, VirtualBench, VirtualDrive, spawn_bench};
-use crate::sim::SimArm;
 use anyhow::Context;
 use std::time::{Duration, Instant};
 

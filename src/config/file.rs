@@ -1,7 +1,10 @@
-//! The raw, serde-facing shape of a scenario/preset file (degrees at this edge).
+//! The raw, serde-facing shape of a scenario/preset file (degrees at this edge). The
+//! `[gains]` table's keys come from the one gain table (`gains_file.rs`); the `[demand]`
+//! table is the pure [`DemandSpec`].
 
-use crate::control::{Algorithm, Gains};
-use crate::scenario::Scenario;
+pub use super::gains_file::GainsFile;
+use crate::control::Algorithm;
+use crate::scenario::{DemandSpec, Scenario};
 use serde::{Deserialize, Serialize};
 
 fn default_rate_hz() -> f64 {
@@ -15,12 +18,6 @@ fn default_true() -> bool {
 }
 fn default_preset() -> String {
     "bert2".into()
-}
-fn default_step_period_s() -> f64 {
-    10.0
-}
-fn default_wn_rad_s() -> f64 {
-    2.0
 }
 
 /// A whole scenario or preset file.
@@ -45,7 +42,7 @@ pub struct ScenarioFile {
     #[serde(default)]
     pub gains: GainsFile,
     #[serde(default)]
-    pub demand: DemandFile,
+    pub demand: DemandSpec,
     #[serde(default)]
     pub disturbance: DisturbanceFile,
     #[serde(default)]
@@ -78,89 +75,6 @@ impl Default for ArmFile {
             masses_kg: None,
         }
     }
-}
-
-/// `[gains]`: any subset; missing gains take the Table 2 defaults.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GainsFile {
-    pub gamma: Option<Vec<f64>>,
-    pub k_ff: Option<f64>,
-    pub kappa_s: Option<f64>,
-    pub omega1: Option<f64>,
-    pub omega2: Option<f64>,
-    pub kr1: Option<f64>,
-    pub kr2: Option<f64>,
-    pub lambda: Option<Vec<f64>>,
-    pub w0_k: Option<f64>,
-    pub ls_beta: Option<f64>,
-    pub ls_p0: Option<f64>,
-    pub eps_r: Option<f64>,
-    pub eps_w: Option<f64>,
-    pub baseline_kr1: Option<bool>,
-}
-
-impl GainsFile {
-    pub fn from_gains<const N: usize>(g: &Gains<N>) -> Self {
-        Self {
-            gamma: Some(g.gamma.to_vec()),
-            k_ff: Some(g.k_ff),
-            kappa_s: Some(g.kappa_s),
-            omega1: Some(g.omega1),
-            omega2: Some(g.omega2),
-            kr1: Some(g.kr1_nm),
-            kr2: Some(g.kr2),
-            lambda: Some(g.lambda.to_vec()),
-            w0_k: Some(g.w0_k),
-            ls_beta: Some(g.ls_beta),
-            ls_p0: Some(g.ls_p0),
-            eps_r: Some(g.eps_r),
-            eps_w: Some(g.eps_w),
-            baseline_kr1: Some(g.baseline_kr1),
-        }
-    }
-}
-
-/// `[demand]`, picked by `type`.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
-pub enum DemandFile {
-    /// The paper's SR sines (64).
-    #[default]
-    Sr,
-    /// Filtered steps; with no `levels_deg`, the project's Table 5 levels.
-    Steps {
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        levels_deg: Option<Vec<Vec<f64>>>,
-        #[serde(default = "default_step_period_s")]
-        step_period_s: f64,
-        #[serde(default = "default_wn_rad_s")]
-        wn_rad_s: f64,
-    },
-    /// Plain sines per joint.
-    Sines { joints: Vec<SineJointFile> },
-    /// Hold fixed positions.
-    Hold { q_deg: Vec<f64> },
-}
-
-/// One joint of a `sines` demand.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SineJointFile {
-    #[serde(default)]
-    pub offset_deg: f64,
-    #[serde(default)]
-    pub terms: Vec<SineTermFile>,
-}
-
-/// One term `amplitude_deg · sin(omega_rad_s · t + phase_rad)`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SineTermFile {
-    pub amplitude_deg: f64,
-    pub omega_rad_s: f64,
-    #[serde(default)]
-    pub phase_rad: f64,
 }
 
 /// `[disturbance]`: band-limited white noise.

@@ -1,16 +1,16 @@
-//! TOML scenario and preset files: raw serde structs, parsed, then validated into a typed
-//! [`Scenario`]. Every error names the field path (and the line where the parser gives one).
+//! TOML scenario and preset files: raw serde structs, parsed, then validated into the pure
+//! core's typed [`Scenario`]. Every error names the field path (and the line where the
+//! parser gives one). The `[gains]` schema is the one gain table's.
 //!
 //! Owns the file format documented in the README; nothing else reads or writes it.
 
 mod file;
+mod gains_file;
 mod validate;
 
-pub use file::{
-    ArmFile, DemandFile, DisturbanceFile, GainsFile, InitialFile, LimitsFile, ScenarioFile,
-    SineJointFile, SineTermFile,
-};
-pub use validate::demand_from_file;
+pub use file::{ArmFile, DisturbanceFile, InitialFile, LimitsFile, ScenarioFile};
+pub use gains_file::{GainFileError, GainValue, GainsFile};
+pub use validate::{DURATION_RANGE_S, RATE_RANGE_HZ};
 
 use crate::scenario::{Scenario, paper};
 use std::path::{Path, PathBuf};

@@ -19,7 +19,7 @@ fn an_empty_file_is_the_table2_defaults_at_1khz() {
     let s = scenario_from_str("", "empty").expect("defaults");
     assert_eq!(s.rate_hz, 1000.0);
     assert_eq!(s.gains, crate::control::Gains::<2>::default());
-    assert_eq!(s.demand_spec, DemandFile::Sr);
+    assert_eq!(s.demand_spec, crate::scenario::DemandSpec::Sr);
 }
 
 #[test]

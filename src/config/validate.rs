@@ -1,13 +1,11 @@
 //! Raw file → typed [`Scenario`]: lengths, ranges and finiteness, each error naming its field.
 
 use super::ConfigError;
-use super::file::{DemandFile, GainsFile, LimitsFile, ScenarioFile};
-use crate::control::{GainError, Gains};
+use super::file::{LimitsFile, ScenarioFile};
+use super::gains_file::GainFileError;
+use crate::control::GainError;
 use crate::model::{ArmGeometry, ArmModel, VecN, bert2};
-use crate::plant::Limits;
-use crate::scenario::{
-    Demand, DisturbanceSpec, InitialState, JointDemand, Scenario, SineTerm, sr_demand, steps_demand,
-};
+use crate::scenario::{DisturbanceSpec, FieldError, InitialState, Limits, Scenario};
 
 /// Allowed controller rates (Hz).
 pub const RATE_RANGE_HZ: (f64, f64) = (0.0, 1.0e6);
@@ -69,35 +67,11 @@ impl Ctx<'_> {
     }
 
     fn gain_error(&self, e: GainError) -> ConfigError {
-        let field = match &e {
-            GainError::NonFinite { field, .. }
-            | GainError::OutOfRange { field, .. }
-            | GainError::NoSuchElement { field, .. }
-            | GainError::TooFastForRate { field, .. } => format!("gains.{field}"),
-        };
-        self.invalid(field, e.to_string())
+        self.invalid(format!("gains.{}", e.id().def().key), e.to_string())
     }
-}
 
-/// The BERT II preset's safety limits (project choices; SPEC gives none): τ within
-/// ±40 / ±30 N·m, shoulder −120°…200°, elbow −45°…160°, |q̇| ≤ 360 °/s.
-pub const BERT2_LIMITS_DEG: ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) = (
-    [40.0, 30.0],
-    [-120.0, -45.0],
-    [200.0, 160.0],
-    [360.0, 360.0],
-);
-
-fn preset_limits<const N: usize>(name: &str) -> Option<Limits<N>> {
-    let (tau, lo, hi, qd) = BERT2_LIMITS_DEG;
-    match name {
-        "bert2" if N == 2 => Some(Limits {
-            tau_max_nm: std::array::from_fn(|i| tau[i]),
-            q_min_rad: std::array::from_fn(|i| lo[i].to_radians()),
-            q_max_rad: std::array::from_fn(|i| hi[i].to_radians()),
-            qdot_max_rad_s: std::array::from_fn(|i| qd[i].to_radians()),
-        }),
-        _ => None,
+    fn field_error(&self, e: FieldError) -> ConfigError {
+        self.invalid(e.field, e.message)
     }
 }
 
@@ -106,7 +80,7 @@ fn limits_from_file<const N: usize>(
     preset: &str,
     f: &LimitsFile,
 ) -> Result<Limits<N>, ConfigError> {
-    let mut l = preset_limits::<N>(preset)
+    let mut l = Limits::<N>::preset(preset)
         .ok_or_else(|| ctx.invalid("arm.preset", format!("no limits for preset '{preset}'")))?;
     let deg = |a: [f64; N]| a.map(f64::to_radians);
     if let Some(v) = &f.tau_max_nm {
@@ -121,7 +95,7 @@ fn limits_from_file<const N: usize>(
     if let Some(v) = &f.qdot_max_deg_s {
         l.qdot_max_rad_s = deg(ctx.array("limits.qdot_max_deg_s", v)?);
     }
-    l.validate().map_err(|e| ctx.invalid(e.field, e.message))?;
+    l.validate().map_err(|e| ctx.field_error(e))?;
     Ok(l)
 }
 
@@ -137,157 +111,6 @@ fn arm_preset<const N: usize>(name: &str) -> Option<ArmModel<N>> {
             masses_kg: VecN::<N>::from_fn(|i, _| bert.masses_kg[i]),
         }),
         _ => None,
-    }
-}
-
-fn gains_from_file<const N: usize>(ctx: &Ctx, f: &GainsFile) -> Result<Gains<N>, ConfigError> {
-    let mut g = Gains::<N>::default();
-    if let Some(v) = &f.gamma {
-        g.gamma = ctx.array("gains.gamma", v)?;
-    }
-    if let Some(v) = &f.lambda {
-        g.lambda = ctx.array("gains.lambda", v)?;
-    }
-    let scalars = [
-        (f.k_ff, &mut g.k_ff),
-        (f.kappa_s, &mut g.kappa_s),
-        (f.omega1, &mut g.omega1),
-        (f.omega2, &mut g.omega2),
-        (f.kr1, &mut g.kr1_nm),
-        (f.kr2, &mut g.kr2),
-        (f.w0_k, &mut g.w0_k),
-        (f.ls_beta, &mut g.ls_beta),
-        (f.ls_p0, &mut g.ls_p0),
-        (f.eps_r, &mut g.eps_r),
-        (f.eps_w, &mut g.eps_w),
-    ];
-    for (value, slot) in scalars {
-        if let Some(v) = value {
-            *slot = v;
-        }
-    }
-    if let Some(b) = f.baseline_kr1 {
-        g.baseline_kr1 = b;
-    }
-    Ok(g)
-}
-
-/// Builds the evaluated demand from its file form, checking every value.
-pub fn demand_from_file<const N: usize>(
-    f: &DemandFile,
-    origin: &str,
-) -> Result<Demand<N>, ConfigError> {
-    let ctx = Ctx { origin };
-    demand(&ctx, f)
-}
-
-fn demand<const N: usize>(ctx: &Ctx, f: &DemandFile) -> Result<Demand<N>, ConfigError> {
-    let for_bert = |d: Demand<2>| -> Result<Demand<N>, ConfigError> {
-        let joints: Vec<JointDemand> = d.joints.into_iter().collect();
-        let joints: [JointDemand; N] = joints.try_into().map_err(|_| {
-            ctx.invalid(
-                "demand.type",
-                "this demand is defined for the 2-joint BERT II arm",
-            )
-        })?;
-        Ok(Demand { joints })
-    };
-    match f {
-        DemandFile::Sr => for_bert(sr_demand()),
-        DemandFile::Steps {
-            levels_deg,
-            step_period_s,
-            wn_rad_s,
-        } => {
-            let period = ctx.in_range("demand.step_period_s", *step_period_s, 0.0, 3600.0, "s")?;
-            let wn = ctx.in_range("demand.wn_rad_s", *wn_rad_s, 0.0, 1000.0, "rad/s")?;
-            let Some(levels) = levels_deg else {
-                let mut d = for_bert(steps_demand())?;
-                for j in d.joints.iter_mut() {
-                    if let JointDemand::Steps {
-                        period_s, wn_rad_s, ..
-                    } = j
-                    {
-                        *period_s = period;
-                        *wn_rad_s = wn;
-                    }
-                }
-                return Ok(d);
-            };
-            if levels.len() != N {
-                return Err(ctx.invalid(
-                    "demand.levels_deg",
-                    format!(
-                        "has {} joints' levels but the arm has {N} joints",
-                        levels.len()
-                    ),
-                ));
-            }
-            let mut joints = Vec::with_capacity(N);
-            for (j, lv) in levels.iter().enumerate() {
-                let mut rad = Vec::with_capacity(lv.len());
-                for (k, x) in lv.iter().enumerate() {
-                    rad.push(
-                        ctx.finite(&format!("demand.levels_deg[{j}][{k}]"), *x)?
-                            .to_radians(),
-                    );
-                }
-                joints.push(JointDemand::Steps {
-                    levels_rad: rad,
-                    period_s: period,
-                    wn_rad_s: wn,
-                });
-            }
-            Ok(Demand {
-                joints: joints
-                    .try_into()
-                    .map_err(|_| ctx.invalid("demand", "joint count"))?,
-            })
-        }
-        DemandFile::Sines { joints } => {
-            if joints.len() != N {
-                return Err(ctx.invalid(
-                    "demand.joints",
-                    format!("has {} joints but the arm has {N} joints", joints.len()),
-                ));
-            }
-            let mut out = Vec::with_capacity(N);
-            for (j, jf) in joints.iter().enumerate() {
-                let offset =
-                    ctx.finite(&format!("demand.joints[{j}].offset_deg"), jf.offset_deg)?;
-                let mut terms = Vec::with_capacity(jf.terms.len());
-                for (k, t) in jf.terms.iter().enumerate() {
-                    let field = |n: &str| format!("demand.joints[{j}].terms[{k}].{n}");
-                    let omega = ctx.finite(&field("omega_rad_s"), t.omega_rad_s)?;
-                    if !(0.0..=1000.0).contains(&omega) {
-                        return Err(ctx.invalid(
-                            field("omega_rad_s"),
-                            format!("{omega} is out of range; allowed range [0, 1000] rad/s"),
-                        ));
-                    }
-                    terms.push(SineTerm {
-                        amplitude_rad: ctx
-                            .finite(&field("amplitude_deg"), t.amplitude_deg)?
-                            .to_radians(),
-                        omega_rad_s: omega,
-                        phase_rad: ctx.finite(&field("phase_rad"), t.phase_rad)?,
-                    });
-                }
-                out.push(JointDemand::Sines {
-                    offset_rad: offset.to_radians(),
-                    terms,
-                });
-            }
-            Ok(Demand {
-                joints: out
-                    .try_into()
-                    .map_err(|_| ctx.invalid("demand", "joint count"))?,
-            })
-        }
-        DemandFile::Hold { q_deg } => {
-            let q = ctx.array::<N>("demand.q_deg", q_deg)?;
-            Ok(Demand::hold(q.map(f64::to_radians)))
-        }
     }
 }
 
@@ -333,9 +156,12 @@ impl ScenarioFile {
             }
             arm.masses_kg = VecN::<N>::from(m);
         }
-        let gains = gains_from_file::<N>(&ctx, &self.gains)?;
+        let gains = self
+            .gains
+            .to_gains::<N>()
+            .map_err(|GainFileError { field, message }| ctx.invalid(field, message))?;
         gains.validate(rate_hz).map_err(|e| ctx.gain_error(e))?;
-        let demand = demand::<N>(&ctx, &self.demand)?;
+        let demand = self.demand.build::<N>().map_err(|e| ctx.field_error(e))?;
         let d = &self.disturbance;
         let disturbance = DisturbanceSpec {
             enabled: d.enabled,

@@ -2,7 +2,7 @@
 
 use super::gains::{Algorithm, GainError, GainWarning, Gains};
 use super::linalg::{symmetric_extreme_eigenvalues, unit_or_zero};
-use crate::model::{ArmGeometry, LinkTerms, MatN, VecN};
+use crate::model::{ArmGeometry, MatN, VecN};
 
 /// Measured joint state at one sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,9 +103,12 @@ pub struct Controller<const N: usize> {
     geometry: ArmGeometry<N>,
     gains: Gains<N>,
     algorithm: Algorithm,
+    rate_hz: f64,
     dt_secs: f64,
     theta_hat0: VecN<N>,
     state: ControllerState<N>,
+    /// The next state staged by [`Controller::command`], waiting for the applied torque.
+    pending: Option<ControllerState<N>>,
 }
 
 impl<const N: usize> Controller<N> {
@@ -122,9 +125,11 @@ impl<const N: usize> Controller<N> {
             geometry,
             gains,
             algorithm,
+            rate_hz,
             dt_secs: 1.0 / rate_hz,
             theta_hat0,
             state: ControllerState::initial(theta_hat0, &gains),
+            pending: None,
         };
         Ok((ctrl, warnings))
     }
@@ -141,10 +146,14 @@ impl<const N: usize> Controller<N> {
     pub fn dt_secs(&self) -> f64 {
         self.dt_secs
     }
+    /// The controller rate f_c (Hz).
+    pub fn rate_hz(&self) -> f64 {
+        self.rate_hz
+    }
 
     /// Replaces the gains bumplessly: all integrated states carry over.
     pub fn set_gains(&mut self, gains: Gains<N>) -> Result<Vec<GainWarning>, GainError> {
-        let warnings = gains.validate(1.0 / self.dt_secs)?;
+        let warnings = gains.validate(self.rate_hz)?;
         self.gains = gains;
         Ok(warnings)
     }
@@ -156,19 +165,35 @@ impl<const N: usize> Controller<N> {
 
     /// Puts estimates, filters, W, N and P back to their initial values.
     pub fn reset(&mut self) {
+        self.pending = None;
         self.state = ControllerState::initial(self.theta_hat0, &self.gains);
     }
 
-    /// One control period: computes τ_k from the current state, then advances every
-    /// controller state by one forward-Euler step (SPEC §7 steps 1–5).
-    ///
-    /// On a non-finite input, output or next state the controller state is left unchanged
-    /// and the error names what went non-finite.
+    /// One whole control period with the commanded torque as the applied one:
+    /// [`Self::command`] then [`Self::adapt`]. For a plant that never clamps.
     pub fn step(
         &mut self,
         meas: &Measurement<N>,
         demand: &DemandPoint<N>,
     ) -> Result<StepOutput<N>, NonFinite> {
+        let out = self.command(meas, demand)?;
+        self.adapt(&out.tau_nm)?;
+        Ok(out)
+    }
+
+    /// The first half of a period (SPEC §7 steps 1–4): τ_k from the current state, and
+    /// every state derivative that does not need the applied torque. Nothing is advanced
+    /// until [`Self::adapt`] is given the torque the plant really applied; a second
+    /// `command` before that replaces the first.
+    ///
+    /// On a non-finite input, output or next state the error names what went non-finite
+    /// and nothing is staged.
+    pub fn command(
+        &mut self,
+        meas: &Measurement<N>,
+        demand: &DemandPoint<N>,
+    ) -> Result<StepOutput<N>, NonFinite> {
+        self.pending = None;
         let finite = |v: &VecN<N>| v.iter().all(|x| x.is_finite());
         if !finite(&meas.q_rad) || !finite(&meas.qdot_rad_s) {
             return Err(NonFinite {
@@ -189,10 +214,11 @@ impl<const N: usize> Controller<N> {
         let u = demand.qdot_rad_s + lambda.component_mul(&e);
         let u_dot = demand.qddot_rad_s2 + lambda.component_mul(&e_dot);
         let r = u - meas.qdot_rad_s;
-        let terms = LinkTerms::new(&self.geometry, &meas.q_rad);
-        let reg = terms.regressors(&meas.qdot_rad_s, &u, &u_dot);
+        let reg = self
+            .geometry
+            .regressors(&meas.q_rad, &meas.qdot_rad_s, &u, &u_dot);
         let use_kr1 = self.algorithm == Algorithm::Novel || g.baseline_kr1;
-        let kr1 = if use_kr1 { g.kr1_nm } else { 0.0 };
+        let kr1 = if use_kr1 { g.kr1 } else { 0.0 };
         let tau = reg.phi * s.theta_hat + unit_or_zero(&r, g.eps_r) * kr1 + r * g.kr2;
 
         // §3: filtered regressor from the filter states before they are updated.
@@ -238,14 +264,14 @@ impl<const N: usize> Controller<N> {
             residual: phi_f * s.theta_hat - tau_f,
         };
 
-        // §7 step 5: forward Euler on every state.
+        // §7 step 5: forward Euler on every state but τf, which waits for the applied τ.
         let dt = self.dt_secs;
         let next = ControllerState {
             theta_hat: s.theta_hat + theta_dot * dt,
             phi_m1_f: s.phi_m1_f + (reg.phi_m1 - s.phi_m1_f) * (dt / kappa),
             phi_m2_f: s.phi_m2_f + (reg.phi_m2 - s.phi_m2_f) * (dt / kappa),
             phi_vg_f: s.phi_vg_f + (reg.phi_vg - s.phi_vg_f) * (dt / kappa),
-            tau_f: s.tau_f + (tau - s.tau_f) * (dt / kappa),
+            tau_f: s.tau_f,
             w: s.w + w_dot * dt,
             n: s.n + n_dot * dt,
             p: s.p + p_dot * dt,
@@ -261,7 +287,26 @@ impl<const N: usize> Controller<N> {
                 what: "controller state",
             });
         }
-        self.state = next;
+        self.pending = Some(next);
         Ok(out)
+    }
+
+    /// The second half of a period (SPEC §3, §7 step 5): the τ filter takes the torque the
+    /// plant really applied (after any clamp), and every state advances by one Euler step.
+    /// Without a [`Self::command`] since the last `adapt` nothing happens.
+    pub fn adapt(&mut self, tau_applied_nm: &VecN<N>) -> Result<(), NonFinite> {
+        let Some(mut next) = self.pending.take() else {
+            return Ok(());
+        };
+        let s = &self.state;
+        let dt_over_kappa = self.dt_secs / self.gains.kappa_s;
+        next.tau_f = s.tau_f + (tau_applied_nm - s.tau_f) * dt_over_kappa;
+        if !next.tau_f.iter().all(|x| x.is_finite()) {
+            return Err(NonFinite {
+                what: "applied torque",
+            });
+        }
+        self.state = next;
+        Ok(())
     }
 }

@@ -1,13 +1,19 @@
 //! Pure control laws: the paper's finite-time robust adaptive law and its two baselines.
 //!
-//! Owns the gains and their validation ([`Gains`], [`GainId`]), the controller state
-//! (filters, W, N, Θ̂, P) and the per-sample step ([`Controller::step`]). No threads, I/O
-//! or clocks; a step runs on fixed-size nalgebra types and never allocates.
+//! Owns the one gain table ([`GAINS`], [`Gains`], [`GainId`]) and its validation, the
+//! controller state (filters, W, N, Θ̂, P) and the per-sample law in two halves:
+//! [`Controller::command`] (the torque from the measured state) and
+//! [`Controller::adapt`] (the estimator, fed the torque the plant really applied). No
+//! threads, I/O or clocks; a step runs on fixed-size nalgebra types and never allocates.
 
+mod gain_table;
 mod gains;
 mod law;
 mod linalg;
 
-pub use gains::{Algorithm, GainError, GainId, GainSpec, GainWarning, Gains};
+pub use gains::{
+    Algorithm, GAINS, Gain, GainDef, GainError, GainId, GainWarning, Gains, Role, Scale, Shape,
+    check_value,
+};
 pub use law::{Controller, ControllerState, DemandPoint, Measurement, NonFinite, StepOutput};
 pub use linalg::{symmetric_extreme_eigenvalues, unit_or_zero};

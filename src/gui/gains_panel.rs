@@ -5,7 +5,7 @@
 //! it shows as confirmed comes from the backend's `GainsApplied` events.
 
 use super::session::{Session, fmt_num};
-use crate::control::{GainId, Gains};
+use crate::control::{Gain, GainId, Gains, Scale, Shape};
 use eframe::egui;
 use egui::{Color32, RichText, SliderClamping};
 
@@ -14,24 +14,28 @@ pub const OK_GREEN: Color32 = Color32::from_rgb(90, 190, 110);
 pub const PENDING_AMBER: Color32 = Color32::from_rgb(230, 170, 40);
 pub const ERROR_RED: Color32 = Color32::from_rgb(235, 80, 70);
 
-/// The slider's span: the useful bench range (the typed field takes the spec's full range).
+/// The slider's span: the useful bench range from the gain table (the typed field takes
+/// the gain's full range).
 pub fn slider_range(id: GainId) -> (f64, f64) {
-    match id {
-        GainId::Gamma(_) => (0.1, 1e4),
-        GainId::KFf => (1e-3, 100.0),
-        GainId::Kappa => (1e-4, 10.0),
-        GainId::Omega1 => (0.0, 200.0),
-        GainId::Omega2 => (0.0, 20.0),
-        GainId::Kr1 => (0.0, 100.0),
-        GainId::Kr2 => (0.0, 100.0),
-        GainId::Lambda(_) => (1e-2, 1e3),
-        GainId::W0K => (1e-4, 1e3),
-        GainId::LsBeta => (0.0, 20.0),
-        GainId::LsP0 => (1e-2, 1e6),
-        GainId::EpsR => (0.0, 1.0),
-        GainId::EpsW => (0.0, 10.0),
-    }
+    let def = id.def();
+    (def.slider_min, def.slider_max)
 }
+
+/// The panel's groups, in the paper's order; every row of the gain table is in one.
+const GROUPS: [(&str, &[Gain]); 6] = [
+    ("Adaptation Γ", &[Gain::Gamma]),
+    (
+        "Auxiliary filter and sliding adaptation",
+        &[Gain::KFf, Gain::Kappa, Gain::Omega1, Gain::Omega2],
+    ),
+    ("Tracking", &[Gain::Kr1, Gain::Kr2]),
+    ("Sliding surface Λ", &[Gain::Lambda]),
+    (
+        "Initial W, LS baseline, boundary layers",
+        &[Gain::W0K, Gain::LsBeta, Gain::LsP0, Gain::EpsR, Gain::EpsW],
+    ),
+    ("Baselines", &[Gain::BaselineKr1]),
+];
 
 /// Text for display: the few symbols the GUI font lacks spelled in ASCII.
 pub fn displayable(text: &str) -> String {
@@ -99,10 +103,17 @@ impl GainsPanel {
     }
 
     fn linked(&self, id: GainId) -> Vec<GainId> {
-        match id {
-            GainId::Gamma(_) if self.link_gamma => (0..2).map(GainId::Gamma).collect(),
-            GainId::Lambda(_) if self.link_lambda => (0..2).map(GainId::Lambda).collect(),
-            other => vec![other],
+        let linked = match id.gain {
+            Gain::Gamma => self.link_gamma,
+            Gain::Lambda => self.link_lambda,
+            _ => false,
+        };
+        if linked {
+            (0..id.def().len(2))
+                .map(|i| GainId::new(id.gain, i))
+                .collect()
+        } else {
+            vec![id]
         }
     }
 
@@ -137,55 +148,58 @@ impl GainsPanel {
             }
         });
         let warnings = session.desired.warnings();
-        let groups: [(&str, Vec<GainId>); 5] = [
-            ("Adaptation Γ", (0..2).map(GainId::Gamma).collect()),
-            (
-                "Auxiliary filter and sliding adaptation",
-                vec![GainId::KFf, GainId::Kappa, GainId::Omega1, GainId::Omega2],
-            ),
-            ("Tracking", vec![GainId::Kr1, GainId::Kr2]),
-            ("Sliding surface Λ", (0..2).map(GainId::Lambda).collect()),
-            (
-                "Initial W, LS baseline, boundary layers",
-                vec![
-                    GainId::W0K,
-                    GainId::LsBeta,
-                    GainId::LsP0,
-                    GainId::EpsR,
-                    GainId::EpsW,
-                ],
-            ),
-        ];
-        for (title, ids) in groups {
+        for (title, gains) in GROUPS {
             ui.add_space(4.0);
             ui.horizontal(|ui| {
                 ui.label(RichText::new(title).strong());
-                match ids.first() {
-                    Some(GainId::Gamma(_)) => {
+                match gains.first() {
+                    Some(Gain::Gamma) => {
                         ui.checkbox(&mut self.link_gamma, "link γ1 = γ2");
                     }
-                    Some(GainId::Lambda(_)) => {
+                    Some(Gain::Lambda) => {
                         ui.checkbox(&mut self.link_lambda, "link λ1 = λ2");
                     }
                     _ => {}
                 }
             });
-            for id in ids {
-                self.row(ui, session, id, &warnings);
+            for gain in gains {
+                for i in 0..gain.def().len(2) {
+                    let id = GainId::new(*gain, i);
+                    if gain.def().shape == Shape::Switch {
+                        Self::switch_row(ui, session, id);
+                    } else {
+                        self.row(ui, session, id, &warnings);
+                    }
+                }
             }
         }
-        ui.add_space(4.0);
-        let mut kr1 = session.desired.baseline_kr1;
-        let resp = ui
-            .checkbox(&mut kr1, "Baselines use the Kr1 sliding term")
-            .on_hover_text(
-                "Off (the default) is the plain Slotine-Li law τ = φΘ + Kr2·r for gradient and LS",
-            );
-        if resp.changed() {
-            session.request_baseline_kr1(kr1);
-        }
-        if let Some((None, reason)) = &session.last_rejection {
-            ui.colored_label(ERROR_RED, displayable(reason));
+    }
+
+    /// A switch of the table as a checkbox, sent like any other gain.
+    fn switch_row(ui: &mut egui::Ui, session: &mut Session, id: GainId) {
+        let desired = session.desired.get(id).unwrap_or(0.0);
+        let mut on = desired != 0.0;
+        ui.horizontal(|ui| {
+            let resp = ui
+                .checkbox(&mut on, id.symbol())
+                .on_hover_text(id.def().doc_line());
+            if resp.changed() {
+                session.request_gains(vec![(id, if on { 1.0 } else { 0.0 })]);
+            }
+            if session.is_pending(id) {
+                status_dot(
+                    ui,
+                    PENDING_AMBER,
+                    "sent; waiting for the backend to apply it",
+                );
+            } else {
+                status_dot(ui, OK_GREEN, "applied by the backend");
+            }
+        });
+        if let Some((Some(rid), reason)) = &session.last_rejection
+            && *rid == id
+        {
+            ui.colored_label(ERROR_RED, format!("backend: {}", displayable(reason)));
         }
     }
 
@@ -196,7 +210,7 @@ impl GainsPanel {
         id: GainId,
         warnings: &[crate::control::GainWarning],
     ) {
-        let spec = id.spec();
+        let spec = id.def();
         let desired = session.desired.get(id).unwrap_or(0.0);
         let pending = session.is_pending(id);
         let (lo, hi) = slider_range(id);
@@ -210,12 +224,12 @@ impl GainsPanel {
             let slider = egui::Slider::new(&mut v, lo..=hi)
                 .text(id.symbol())
                 .show_value(false)
-                .logarithmic(spec.log_scale)
+                .logarithmic(spec.scale == Scale::Log)
                 .clamping(SliderClamping::Edits);
             let resp = ui.add_sized([150.0, 18.0], slider).on_hover_text(format!(
                 "{}: {} {}",
                 label,
-                spec.doc,
+                spec.doc_line(),
                 spec.range_text()
             ));
             // Live while dragging; the steps of one drag make one gain-history entry.
@@ -233,7 +247,7 @@ impl GainsPanel {
                 return;
             };
             let focused_id = ui.memory(|m| m.focused());
-            let edit_id = ui.make_persistent_id(("gain-field", id.name()));
+            let edit_id = ui.make_persistent_id(("gain-field", id.key()));
             if focused_id != Some(edit_id) && field.shown != Some(desired) {
                 field.text = fmt_num(desired);
                 field.filled = field.text.clone();
@@ -283,8 +297,7 @@ impl GainsPanel {
         {
             ui.colored_label(ERROR_RED, format!("backend: {}", displayable(reason)));
         }
-        let base = id.base_name();
-        for w in warnings.iter().filter(|w| w.field == base) {
+        for w in warnings.iter().filter(|w| w.id.gain == id.gain) {
             ui.colored_label(
                 PENDING_AMBER,
                 format!("warning: {}", displayable(&w.message)),
@@ -302,18 +315,11 @@ impl GainsPanel {
         let value: f64 = match text.parse() {
             Ok(v) => v,
             Err(_) => {
-                let spec = id.spec();
-                let unit = if spec.unit.is_empty() {
-                    String::new()
-                } else {
-                    format!(" {}", spec.unit)
-                };
                 self.set_error(
                     id,
                     Some(format!(
-                        "'{text}' is not a number; {} takes {}{unit}",
-                        id.name(),
-                        spec.range_text()
+                        "'{text}' is not a number; {id} takes {}",
+                        id.def().range_text()
                     )),
                 );
                 return;
@@ -340,12 +346,7 @@ impl GainsPanel {
     }
 }
 
-/// `fmt_num` for a gain value with its unit, e.g. "0.02 s".
+/// A gain value with its unit, e.g. "0.02 s" (a switch reads on/off).
 pub fn with_unit(id: GainId, v: f64) -> String {
-    let unit = id.spec().unit;
-    if unit.is_empty() {
-        fmt_num(v)
-    } else {
-        format!("{} {unit}", fmt_num(v))
-    }
+    id.value_text(v)
 }

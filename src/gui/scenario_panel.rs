@@ -6,7 +6,8 @@
 
 use super::gains_panel::{ERROR_RED, OK_GREEN, displayable};
 use super::session::{Session, fmt_num};
-use crate::config::{DemandFile, SineJointFile, SineTermFile, scenario_from_str, scenario_to_toml};
+use crate::config::{scenario_from_str, scenario_to_toml};
+use crate::scenario::{DemandSpec, SineJointSpec, SineTermSpec};
 use eframe::egui;
 use egui::RichText;
 use std::path::Path;
@@ -51,10 +52,10 @@ impl Default for DemandEditor {
 }
 
 impl DemandEditor {
-    fn load(&mut self, f: &DemandFile) {
+    fn load(&mut self, f: &DemandSpec) {
         match f {
-            DemandFile::Sr => self.kind = DemandKind::Sr,
-            DemandFile::Steps {
+            DemandSpec::Sr => self.kind = DemandKind::Sr,
+            DemandSpec::Steps {
                 levels_deg,
                 step_period_s,
                 wn_rad_s,
@@ -72,7 +73,7 @@ impl DemandEditor {
                     }
                 }
             }
-            DemandFile::Sines { joints } => {
+            DemandSpec::Sines { joints } => {
                 self.kind = DemandKind::Sines;
                 for (j, jf) in joints.iter().take(2).enumerate() {
                     self.sine[j][0] = jf.offset_deg;
@@ -83,7 +84,7 @@ impl DemandEditor {
                     }
                 }
             }
-            DemandFile::Hold { q_deg } => {
+            DemandSpec::Hold { q_deg } => {
                 self.kind = DemandKind::Hold;
                 for (j, q) in q_deg.iter().take(2).enumerate() {
                     self.hold_deg[j] = *q;
@@ -92,9 +93,9 @@ impl DemandEditor {
         }
     }
 
-    fn file(&self) -> Result<DemandFile, String> {
+    fn file(&self) -> Result<DemandSpec, String> {
         Ok(match self.kind {
-            DemandKind::Sr => DemandFile::Sr,
+            DemandKind::Sr => DemandSpec::Sr,
             DemandKind::Steps => {
                 let mut levels = Vec::new();
                 for (j, text) in self.levels_text.iter().enumerate() {
@@ -108,19 +109,19 @@ impl DemandEditor {
                         format!("demand.levels_deg[{j}]: '{text}' is not a list of degrees: {e}")
                     })?);
                 }
-                DemandFile::Steps {
+                DemandSpec::Steps {
                     levels_deg: Some(levels),
                     step_period_s: self.step_period_s,
                     wn_rad_s: self.wn_rad_s,
                 }
             }
-            DemandKind::Sines => DemandFile::Sines {
+            DemandKind::Sines => DemandSpec::Sines {
                 joints: self
                     .sine
                     .iter()
-                    .map(|s| SineJointFile {
+                    .map(|s| SineJointSpec {
                         offset_deg: s[0],
-                        terms: vec![SineTermFile {
+                        terms: vec![SineTermSpec {
                             amplitude_deg: s[1],
                             omega_rad_s: s[2],
                             phase_rad: s[3],
@@ -128,7 +129,7 @@ impl DemandEditor {
                     })
                     .collect(),
             },
-            DemandKind::Hold => DemandFile::Hold {
+            DemandKind::Hold => DemandSpec::Hold {
                 q_deg: self.hold_deg.to_vec(),
             },
         })
@@ -145,7 +146,7 @@ fn labelled_drag(ui: &mut egui::Ui, label: &str, value: &mut f64, speed: f64) ->
 /// The scenario, preset and limits sections.
 pub struct ScenarioPanel {
     demand: DemandEditor,
-    demand_seen: Option<DemandFile>,
+    demand_seen: Option<DemandSpec>,
     demand_message: Option<Result<String, String>>,
     noise_power: f64,
     rate_hz: f64,

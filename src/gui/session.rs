@@ -11,12 +11,11 @@ use crate::backend::{
     Backend, BackendConfig, BackendError, BackendHandle, Command, EndAction, Event, FaultCause,
     LoopStats, Pacing, RunState, SubscribeOptions, TelemetryBlock,
 };
-use crate::config::{DemandFile, demand_from_file};
 use crate::control::{Algorithm, GainId, Gains};
 use crate::metrics::MetricsAccumulator;
 use crate::plant::SimPlant;
 use crate::sample::Sample;
-use crate::scenario::Scenario;
+use crate::scenario::{DemandSpec, Scenario};
 use crossbeam_channel::Receiver;
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -139,7 +138,7 @@ impl Session {
         on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
         plant: P,
     ) -> Result<Self, BackendError> {
-        let mut config = BackendConfig::new(scenario.clone(), scenario.limits)
+        let mut config = BackendConfig::new(scenario.clone())
             .with_pacing(pacing)
             .with_end_action(end_action);
         config.on_telemetry = on_telemetry;
@@ -243,11 +242,6 @@ impl Session {
         self.command(Command::SetAlgorithm(algorithm), "set algorithm");
     }
 
-    pub fn request_baseline_kr1(&mut self, on: bool) {
-        self.desired.baseline_kr1 = on;
-        self.command(Command::SetBaselineKr1(on), "baseline Kr1");
-    }
-
     pub fn request_end_action(&mut self, action: EndAction) {
         if self.command(Command::SetEndAction(action), "end action") {
             // The backend sends no event for this; it takes it at the next period.
@@ -260,12 +254,9 @@ impl Session {
     }
 
     /// Checks and sends a new demand; the error (naming the field) if it is invalid.
-    pub fn request_demand(&mut self, file: DemandFile) -> Result<(), String> {
-        let demand = demand_from_file::<2>(&file, "demand").map_err(|e| e.to_string())?;
-        self.command(
-            Command::SetDemand(Box::new(demand), Box::new(file)),
-            "set demand",
-        );
+    pub fn request_demand(&mut self, spec: DemandSpec) -> Result<(), String> {
+        spec.build::<2>().map_err(|e| e.to_string())?;
+        self.command(Command::SetDemand(Box::new(spec)), "set demand");
         Ok(())
     }
 
@@ -412,10 +403,6 @@ impl Session {
         }
     }
 
-    fn gain_from_field(field: &str) -> Option<GainId> {
-        GainId::all::<2>().into_iter().find(|id| id.name() == field)
-    }
-
     /// Applies one backend event to the GUI's picture.
     pub fn on_event(&mut self, event: Event<2>) {
         let text = match &event {
@@ -440,13 +427,9 @@ impl Session {
                 for c in changes {
                     let _ = self.confirmed.set(c.id, c.new);
                 }
-                if changes.is_empty() {
-                    // Only the baseline Kr1 switch sends an empty change list.
-                    self.confirmed.baseline_kr1 = self.desired.baseline_kr1;
-                }
                 self.scenario.gains = self.confirmed;
                 self.last_rejection = None;
-                if !changes.is_empty() && self.merge_into_last(*epoch, changes) {
+                if self.merge_into_last(*epoch, changes) {
                     return;
                 }
                 let now = self.wall_s();
@@ -468,8 +451,8 @@ impl Session {
                 }
                 text
             }
-            Event::GainsRejected { field, reason } => {
-                let id = Self::gain_from_field(field);
+            Event::GainsRejected { id, reason } => {
+                let id = Some(*id);
                 self.desired = self.confirmed;
                 if self.pending_scenario.take().is_some() {
                     self.last_error = Some(format!("scenario refused: {reason}"));
@@ -483,7 +466,7 @@ impl Session {
                 format!("algorithm {algorithm} from k = {k}")
             }
             Event::DemandChanged { k, demand } => {
-                if let Ok(d) = demand_from_file::<2>(demand, "demand") {
+                if let Ok(d) = demand.build::<2>() {
                     self.scenario.demand = d;
                     self.scenario.demand_spec = (**demand).clone();
                 }

@@ -5,7 +5,24 @@
 //! Column i of every regressor is the corresponding dynamics term with unit mass on link i
 //! and zero on the others (SPEC §1, property 2).
 
-use super::{ArmGeometry, MatN, VecN};
+use super::{ArmGeometry, MatN, VecN, two_link};
+
+impl<const N: usize> ArmGeometry<N> {
+    /// The four regressors of SPEC §2–3 at one sample: the closed form for N = 2, the unit
+    /// link terms ([`LinkTerms::regressors`]) otherwise.
+    pub fn regressors(
+        &self,
+        q_rad: &VecN<N>,
+        qdot: &VecN<N>,
+        u: &VecN<N>,
+        udot: &VecN<N>,
+    ) -> Regressors<N> {
+        if N == 2 {
+            return two_link::regressors(self, q_rad, qdot, u, udot);
+        }
+        LinkTerms::new(self, q_rad).regressors(qdot, u, udot)
+    }
+}
 
 /// Per-unit-mass terms of every link at one configuration q.
 #[derive(Debug, Clone, Copy)]

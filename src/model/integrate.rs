@@ -1,6 +1,6 @@
 //! Forward dynamics and the fixed-step RK4 integrator of the arm, with τ and Td held.
 
-use super::{ArmModel, LinkTerms, VecN};
+use super::{ArmModel, LinkTerms, VecN, two_link};
 
 /// Joint positions (rad) and velocities (rad/s) of the arm.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -11,8 +11,28 @@ pub struct ArmState<const N: usize> {
 
 impl<const N: usize> ArmModel<N> {
     /// Joint accelerations q̈ = M⁻¹ (τ − Td − V q̇ − G), or `None` when M is not positive
-    /// definite (which a physical chain never is, but a corrupted state may be).
+    /// definite (which a physical chain never is, but a corrupted state may be). The
+    /// closed form for N = 2, [`Self::acceleration_generic`] otherwise.
     pub fn acceleration(
+        &self,
+        state: &ArmState<N>,
+        tau_nm: &VecN<N>,
+        td_nm: &VecN<N>,
+    ) -> Option<VecN<N>> {
+        if N == 2 {
+            return two_link::acceleration(
+                &self.geometry,
+                &self.masses_kg,
+                &state.q_rad,
+                &state.qdot_rad_s,
+                &(tau_nm - td_nm),
+            );
+        }
+        self.acceleration_generic(state, tau_nm, td_nm)
+    }
+
+    /// [`Self::acceleration`] from the unit link terms, for any N.
+    pub fn acceleration_generic(
         &self,
         state: &ArmState<N>,
         tau_nm: &VecN<N>,
@@ -36,8 +56,30 @@ pub fn rk4_step<const N: usize>(
     td_nm: &VecN<N>,
     dt_secs: f64,
 ) -> Option<ArmState<N>> {
+    if N == 2 {
+        let (q_rad, qdot_rad_s) = two_link::rk4_step(
+            &arm.geometry,
+            &arm.masses_kg,
+            &state.q_rad,
+            &state.qdot_rad_s,
+            &(tau_nm - td_nm),
+            dt_secs,
+        )?;
+        return Some(ArmState { q_rad, qdot_rad_s });
+    }
+    rk4_step_generic(arm, state, tau_nm, td_nm, dt_secs)
+}
+
+/// [`rk4_step`] on [`ArmModel::acceleration_generic`], for any N.
+pub fn rk4_step_generic<const N: usize>(
+    arm: &ArmModel<N>,
+    state: &ArmState<N>,
+    tau_nm: &VecN<N>,
+    td_nm: &VecN<N>,
+    dt_secs: f64,
+) -> Option<ArmState<N>> {
     let deriv = |s: &ArmState<N>| -> Option<(VecN<N>, VecN<N>)> {
-        Some((s.qdot_rad_s, arm.acceleration(s, tau_nm, td_nm)?))
+        Some((s.qdot_rad_s, arm.acceleration_generic(s, tau_nm, td_nm)?))
     };
     let offset = |d: &(VecN<N>, VecN<N>), h: f64| ArmState {
         q_rad: state.q_rad + d.0 * h,

@@ -1,61 +1,19 @@
-//! Safety as a decorator: [`Limited`] wraps any plant with a per-joint torque clamp,
-//! joint-range and velocity limits that fault, and a latched e-stop.
+//! Safety as a decorator: [`Limited`] wraps any plant with a per-joint torque clamp (the
+//! only one), joint-range and velocity limits that fault, and a latched e-stop. The
+//! limits come from the scenario and follow it when it changes.
 
 use super::{Lifecycle, Plant, PlantError};
 use crate::control::Measurement;
 use crate::model::VecN;
-use crate::scenario::Scenario;
+use crate::scenario::{FieldError, Limits, Scenario};
 
-/// The safety limits of an arm, per joint (SI units).
+/// What the plant really got in one period.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Limits<const N: usize> {
-    /// |τ| is clamped to this (N·m).
-    pub tau_max_nm: [f64; N],
-    /// q outside [q_min, q_max] faults (rad).
-    pub q_min_rad: [f64; N],
-    pub q_max_rad: [f64; N],
-    /// |q̇| above this faults (rad/s).
-    pub qdot_max_rad_s: [f64; N],
-}
-
-/// Limits that cannot be used, naming the field.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field}: {message}")]
-pub struct LimitsError {
-    pub field: String,
-    pub message: String,
-}
-
-impl<const N: usize> Limits<N> {
-    /// Checks that every limit is finite, positive and that each joint range is non-empty.
-    pub fn validate(&self) -> Result<(), LimitsError> {
-        for i in 0..N {
-            let positive = [
-                ("tau_max_nm", self.tau_max_nm[i]),
-                ("qdot_max_deg_s", self.qdot_max_rad_s[i]),
-            ];
-            for (name, v) in positive {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(LimitsError {
-                        field: format!("limits.{name}[{i}]"),
-                        message: format!("{v} must be a finite number above 0"),
-                    });
-                }
-            }
-            let (lo, hi) = (self.q_min_rad[i], self.q_max_rad[i]);
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(LimitsError {
-                    field: format!("limits.q_min_deg[{i}]"),
-                    message: format!(
-                        "the range [{}, {}] deg must be finite with min below max",
-                        lo.to_degrees(),
-                        hi.to_degrees()
-                    ),
-                });
-            }
-        }
-        Ok(())
-    }
+pub struct Applied<const N: usize> {
+    /// The torque written to the plant, after the clamp (N·m).
+    pub tau_nm: VecN<N>,
+    /// Whether any joint was clamped.
+    pub saturated: bool,
 }
 
 /// A plant behind the safety limits. Torque beyond the limit is never passed on.
@@ -80,6 +38,14 @@ impl<P: Plant<N>, const N: usize> Limited<P, N> {
 
     pub fn limits(&self) -> &Limits<N> {
         &self.limits
+    }
+
+    /// Enforces new limits from the next write on; invalid ones are refused and the old
+    /// ones stay.
+    pub fn set_limits(&mut self, limits: Limits<N>) -> Result<(), FieldError> {
+        limits.validate()?;
+        self.limits = limits;
+        Ok(())
     }
 
     pub fn inner(&self) -> &P {
@@ -111,6 +77,26 @@ impl<P: Plant<N>, const N: usize> Limited<P, N> {
         VecN::<N>::from_fn(|i, _| {
             let m = self.limits.tau_max_nm[i];
             tau_nm[i].clamp(-m, m)
+        })
+    }
+
+    /// Writes τ clamped to the limits and says what the plant got; refused while the
+    /// e-stop is latched or τ is not finite (then zero torque is commanded instead).
+    pub fn apply(&mut self, tau_nm: &VecN<N>) -> Result<Applied<N>, PlantError> {
+        if self.estop {
+            self.inner.halt();
+            return Err(PlantError::EStopActive);
+        }
+        if !tau_nm.iter().all(|x| x.is_finite()) {
+            self.inner.halt();
+            return Err(PlantError::NonFinite("torque command"));
+        }
+        let clamped = self.clamp(tau_nm);
+        self.saturated = clamped != *tau_nm;
+        self.inner.write(&clamped)?;
+        Ok(Applied {
+            tau_nm: clamped,
+            saturated: self.saturated,
         })
     }
 
@@ -176,20 +162,9 @@ impl<P: Plant<N>, const N: usize> Plant<N> for Limited<P, N> {
         Ok(m)
     }
 
-    /// Writes τ clamped to the limits; refused while the e-stop is latched or τ is not
-    /// finite (then zero torque is commanded instead).
+    /// Writes τ clamped to the limits ([`Limited::apply`] without the report).
     fn write(&mut self, tau_nm: &VecN<N>) -> Result<(), PlantError> {
-        if self.estop {
-            self.inner.halt();
-            return Err(PlantError::EStopActive);
-        }
-        if !tau_nm.iter().all(|x| x.is_finite()) {
-            self.inner.halt();
-            return Err(PlantError::NonFinite("torque command"));
-        }
-        let clamped = self.clamp(tau_nm);
-        self.saturated = clamped != *tau_nm;
-        self.inner.write(&clamped)
+        self.apply(tau_nm).map(|_| ())
     }
 
     fn halt(&mut self) {
@@ -204,11 +179,21 @@ impl<P: Plant<N>, const N: usize> Plant<N> for Limited<P, N> {
     fn set_disturbance(&mut self, enabled: bool) -> Result<(), PlantError> {
         self.inner.set_disturbance(enabled)
     }
+    /// The inner plant takes the scenario, and its limits are enforced from now on.
     fn apply_scenario(&mut self, scenario: &Scenario<N>) -> Result<(), PlantError> {
-        self.inner.apply_scenario(scenario)
+        scenario
+            .limits
+            .validate()
+            .map_err(|e| PlantError::Hardware(format!("the scenario's limits: {e}")))?;
+        self.inner.apply_scenario(scenario)?;
+        self.limits = scenario.limits;
+        Ok(())
     }
     fn idle(&mut self) -> Result<(), PlantError> {
         self.inner.idle()
+    }
+    fn deadlines_matter(&self) -> bool {
+        self.inner.deadlines_matter()
     }
 }
 

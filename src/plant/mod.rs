@@ -3,14 +3,15 @@
 //! A plant reads the joint state at the start of a period and takes the torque for it.
 //! The simulated arm ([`SimPlant`]) and the CANopen arm implement it; [`Limited`] wraps any
 //! plant with the torque clamp, joint-range and velocity limits, and the e-stop. The
-//! controller never knows which plant it drives.
+//! controller never knows which plant it drives. The limits themselves are the
+//! scenario's ([`crate::scenario::Limits`]).
 
 pub mod can;
 mod limits;
 mod sim;
 
-pub use limits::{Limited, Limits, LimitsError};
-pub use sim::SimPlant;
+pub use limits::{Applied, Limited};
+pub use sim::{SimArm, SimError, SimPlant};
 
 use crate::control::Measurement;
 use crate::model::VecN;
@@ -87,6 +88,12 @@ pub trait Plant<const N: usize>: Send {
     fn idle(&mut self) -> Result<(), PlantError> {
         Ok(())
     }
+    /// Whether a missed real-time deadline matters physically. A real arm's drives hold
+    /// each command on their own clock, so a late period is a late torque and a storm of
+    /// them is a fault. A simulated arm only lets its time slip behind the wall clock.
+    fn deadlines_matter(&self) -> bool {
+        true
+    }
 }
 
 impl<const N: usize> Plant<N> for Box<dyn Plant<N>> {
@@ -128,5 +135,8 @@ impl<const N: usize> Plant<N> for Box<dyn Plant<N>> {
     }
     fn idle(&mut self) -> Result<(), PlantError> {
         (**self).idle()
+    }
+    fn deadlines_matter(&self) -> bool {
+        (**self).deadlines_matter()
     }
 }

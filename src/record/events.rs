@@ -48,8 +48,8 @@ impl<const N: usize> Worker<N> {
                 }
                 false
             }
-            Event::GainsRejected { field, reason } => {
-                let text = format!("gain {field} rejected: {reason}");
+            Event::GainsRejected { id, reason } => {
+                let text = format!("gain {id} rejected: {reason}");
                 let (t, wall) = (self.time.now_s(), wall_now_s());
                 self.push_text(t, wall, text, TextLogLevel::WARN);
                 false

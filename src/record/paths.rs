@@ -73,13 +73,10 @@ pub fn gain(id: GainId) -> String {
     format!("gains/{}", gain_key(id))
 }
 
-/// The path segment of a gain: `gamma1`, `kappa_s`, `kr2`, `lambda1`, ...
+/// The path segment of a gain entry, its key in the gain table: `gamma1`, `kappa_s`,
+/// `kr2`, `lambda1`, `baseline_kr1`, ...
 pub fn gain_key(id: GainId) -> String {
-    match id {
-        GainId::Gamma(i) => format!("gamma{}", i + 1),
-        GainId::Lambda(i) => format!("lambda{}", i + 1),
-        other => other.base_name().to_string(),
-    }
+    id.key()
 }
 
 /// An RGB colour per joint or link index (a qualitative palette that reads on dark and

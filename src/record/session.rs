@@ -36,9 +36,8 @@ pub struct SessionInfo {
     pub link_lengths_m: Vec<f64>,
     /// The true link masses of the simulated arm (kg).
     pub masses_true_kg: Vec<f64>,
-    /// Every gain at the start of the session, in display order.
+    /// Every gain entry at the start of the session, in table order (switches as 0/1).
     pub gains: Vec<(GainId, f64)>,
-    pub baseline_kr1: bool,
 }
 
 /// Joint and link names: the BERT II names for that preset, `joint1`… otherwise.
@@ -56,12 +55,9 @@ pub fn arm_names(arm_preset: &str, n: usize) -> (Vec<String>, Vec<String>) {
     }
 }
 
-/// Every gain's value, in display order.
+/// Every gain entry's value, in table order.
 pub fn gain_values<const N: usize>(gains: &Gains<N>) -> Vec<(GainId, f64)> {
-    GainId::all::<N>()
-        .into_iter()
-        .filter_map(|id| gains.get(id).map(|v| (id, v)))
-        .collect()
+    gains.entries()
 }
 
 impl SessionInfo {
@@ -83,7 +79,6 @@ impl SessionInfo {
             link_lengths_m: scenario.arm.geometry.lengths_m.to_vec(),
             masses_true_kg: scenario.arm.masses_kg.iter().copied().collect(),
             gains: gain_values(&scenario.gains),
-            baseline_kr1: scenario.gains.baseline_kr1,
         }
     }
 
@@ -92,7 +87,7 @@ impl SessionInfo {
         let mut md = String::new();
         let _ = writeln!(md, "# {}\n", self.recording_name);
         let _ = writeln!(md, "| | |\n|---|---|");
-        let rows: [(&str, String); 9] = [
+        let rows: [(&str, String); 8] = [
             ("adaptune", ADAPTUNE_VERSION.to_string()),
             ("scenario", self.scenario_name.clone()),
             ("algorithm", self.algorithm.to_string()),
@@ -104,10 +99,6 @@ impl SessionInfo {
                 if self.disturbance_on { "on" } else { "off" }.into(),
             ),
             ("plant", self.plant.clone()),
-            (
-                "baseline Kr1",
-                if self.baseline_kr1 { "on" } else { "off" }.into(),
-            ),
         ];
         for (k, v) in rows {
             let _ = writeln!(md, "| {k} | {v} |");
@@ -117,7 +108,7 @@ impl SessionInfo {
             "\n## Gains at the start\n\n| gain | value | unit |\n|---|---|---|"
         );
         for (id, value) in &self.gains {
-            let _ = writeln!(md, "| {} | {value} | {} |", id.symbol(), id.spec().unit);
+            let _ = writeln!(md, "| {} | {} | {} |", id.symbol(), value, id.def().unit);
         }
         let masses: Vec<String> = self
             .link_names
@@ -243,7 +234,7 @@ pub fn log_header(rec: &RecordingStream, info: &SessionInfo) -> RecordingStreamR
         1.0,
     )?;
     for (i, (id, _)) in info.gains.iter().enumerate() {
-        let unit = id.spec().unit;
+        let unit = id.def().unit;
         let name = if unit.is_empty() {
             id.symbol()
         } else {

@@ -1,20 +1,34 @@
 //! Pure experiment definitions: demands, the disturbance, initial state and run length.
 //!
-//! Owns the typed [`Scenario`] (validated, in SI units and radians) and the paper's
-//! shipped scenarios with their published tables ([`paper`]). Files are parsed in
-//! [`crate::config`]; nothing here reads files or clocks.
+//! Owns the typed [`Scenario`] (validated, in SI units and radians), its safety
+//! [`Limits`], the pure [`DemandSpec`] and the paper's shipped scenarios with their
+//! published tables ([`paper`]). Files are parsed in `config` into these types; nothing
+//! here reads files or clocks, or imports `config`, `plant`, `backend`, `gui`, `record`
+//! or `cli` (a test greps for that).
 
 mod demand;
+mod demand_spec;
+mod demand_track;
 mod disturbance;
+mod limits;
 pub mod paper;
 
 pub use demand::{Demand, JointDemand, SineTerm, sr_demand, steps_demand};
+pub use demand_spec::{DemandSpec, SineJointSpec, SineTermSpec};
+pub use demand_track::{ANCHOR_SAMPLES, DemandTrack};
 pub use disturbance::{BandLimitedNoise, DisturbanceSpec};
+pub use limits::{BERT2_LIMITS_DEG, Limits};
 
-use crate::config::DemandFile;
 use crate::control::{Algorithm, Controller, GainError, GainWarning, Gains};
 use crate::model::{ArmModel, VecN};
-use crate::plant::Limits;
+
+/// A value in a scenario that cannot be used, naming the field as in a file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct FieldError {
+    pub field: String,
+    pub message: String,
+}
 
 /// Where a run starts. `q_rad = None` starts on the demand, q(0) = qd(0).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,7 +61,7 @@ pub struct Scenario<const N: usize> {
     pub algorithm: Algorithm,
     pub gains: Gains<N>,
     /// The demand as written in the file (degrees), and evaluated (radians).
-    pub demand_spec: DemandFile,
+    pub demand_spec: DemandSpec,
     pub demand: Demand<N>,
     pub disturbance: DisturbanceSpec,
     pub rate_hz: f64,

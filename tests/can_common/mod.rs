@@ -5,11 +5,12 @@
 #![allow(dead_code)]
 
 use adaptune::config::load_scenario;
+use adaptune::plant::Limited;
+use adaptune::plant::SimArm;
 use adaptune::plant::can::settings::{CanSettings, example_bert2};
 use adaptune::plant::can::{CanPlant, DriveFaults, MemoryBus, VirtualBench, VirtualDrive};
-use adaptune::plant::{Limited, Limits};
+use adaptune::scenario::Limits;
 use adaptune::scenario::Scenario;
-use adaptune::sim::SimArm;
 use std::sync::{Arc, Mutex};
 
 pub type Plant = Limited<CanPlant<2>, 2>;

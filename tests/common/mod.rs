@@ -4,8 +4,8 @@
 #![allow(dead_code, clippy::unwrap_used)]
 
 use adaptune::backend::{
-    Backend, BackendConfig, BackendHandle, Command, Event, ManualClock, Pacing, SubscribeOptions,
-    TelemetryBlock,
+    Backend, BackendConfig, BackendHandle, Clock, Command, Event, ManualClock, Pacing,
+    SubscribeOptions, TelemetryBlock,
 };
 use adaptune::config::load_scenario;
 use adaptune::control::Measurement;
@@ -22,6 +22,8 @@ use std::time::Duration;
 #[derive(Debug, Default)]
 pub struct ProbeLog {
     pub writes: Vec<VecN<2>>,
+    /// The probe's clock at each write, when it has one.
+    pub write_times: Vec<Duration>,
     pub halts: usize,
     /// Number of writes when the last halt happened.
     pub writes_at_last_halt: usize,
@@ -36,6 +38,8 @@ pub enum Failure {
     Panic,
     /// Each write takes this long on the manual clock.
     SlowWrite(Duration),
+    /// The first write takes this long on the manual clock; the others take no time.
+    StallOnce(Duration),
 }
 
 pub struct ProbePlant {
@@ -44,7 +48,11 @@ pub struct ProbePlant {
     pub failure: Option<(usize, Failure)>,
     pub clock: Option<Arc<ManualClock>>,
     pub dropped: Arc<AtomicBool>,
+    /// What `Plant::deadlines_matter` answers: a real arm's (true, the default) or a
+    /// simulated arm's.
+    pub deadlines_matter: bool,
     reads: usize,
+    stalled: bool,
 }
 
 impl ProbePlant {
@@ -55,7 +63,9 @@ impl ProbePlant {
             failure: None,
             clock: None,
             dropped: Arc::default(),
+            deadlines_matter: true,
             reads: 0,
+            stalled: false,
         }
     }
     pub fn failing(mut self, from_read: usize, f: Failure) -> Self {
@@ -100,16 +110,27 @@ impl Plant<2> for ProbePlant {
                 }
                 Failure::ReadError => return Err(PlantError::Hardware("probe: bus silent".into())),
                 Failure::Panic => panic!("probe plant panicked on purpose"),
-                Failure::SlowWrite(_) => {}
+                Failure::SlowWrite(_) | Failure::StallOnce(_) => {}
             }
         }
         self.inner.read()
     }
     fn write(&mut self, tau_nm: &VecN<2>) -> Result<(), PlantError> {
-        if let (Some((_, Failure::SlowWrite(d))), Some(clock)) = (self.failure, &self.clock) {
-            clock.advance(d);
+        let mut log = self.log.lock().unwrap();
+        if let Some(clock) = &self.clock {
+            log.write_times.push(clock.now());
+            let started = self.failure.is_some_and(|(from, _)| self.reads > from);
+            match self.failure {
+                Some((_, Failure::SlowWrite(d))) if started => clock.advance(d),
+                Some((_, Failure::StallOnce(d))) if started && !self.stalled => {
+                    self.stalled = true;
+                    clock.advance(d);
+                }
+                _ => {}
+            }
         }
-        self.log.lock().unwrap().writes.push(*tau_nm);
+        log.writes.push(*tau_nm);
+        drop(log);
         self.inner.write(tau_nm)
     }
     fn halt(&mut self) {
@@ -131,6 +152,9 @@ impl Plant<2> for ProbePlant {
     fn apply_scenario(&mut self, s: &Scenario<2>) -> Result<(), PlantError> {
         self.inner.apply_scenario(s)
     }
+    fn deadlines_matter(&self) -> bool {
+        self.deadlines_matter
+    }
 }
 
 /// The Table 4 scenario at 1 kHz, for short backend runs.
@@ -146,7 +170,7 @@ pub fn stepped<P: Plant<2> + 'static>(
     s: &Scenario<2>,
     plant: P,
 ) -> (BackendHandle<2>, Receiver<TelemetryBlock<2>>) {
-    let config = BackendConfig::new(s.clone(), s.limits).with_pacing(Pacing::Stepped);
+    let config = BackendConfig::new(s.clone()).with_pacing(Pacing::Stepped);
     let backend = Backend::spawn(config, plant).expect("spawn");
     let rx = backend
         .subscribe(SubscribeOptions {
@@ -178,6 +202,6 @@ pub fn drain(rx: &Receiver<TelemetryBlock<2>>) -> Vec<Sample<2>> {
 
 /// The direct core simulation of the same scenario, `n` samples.
 pub fn direct(s: &Scenario<2>, n: usize) -> Vec<Sample<2>> {
-    let (mut sim, _) = adaptune::sim::Simulation::new(s).expect("valid");
-    (0..n).map(|_| sim.step().expect("finite")).collect()
+    let (mut engine, _) = adaptune::engine::sim_engine(s).expect("valid");
+    (0..n).map(|_| engine.period().expect("finite")).collect()
 }

@@ -2,12 +2,12 @@
 
 use adaptune::config::load_scenario;
 use adaptune::plant::Plant;
+use adaptune::plant::SimArm;
 use adaptune::plant::can::settings::example_bert2;
 use adaptune::plant::can::{
     BusError, CanBus, CanFrame, CanPlant, DriveFaults, MemoryBus, VirtualBench, VirtualDrive,
     spawn_bench,
 };
-use adaptune::sim::SimArm;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 

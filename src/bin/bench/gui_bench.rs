@@ -2,7 +2,7 @@
 //! memory, and (with a display) frame-to-frame time of the real window.
 
 use super::median;
-use adaptune::sim::Simulation;
+use adaptune::engine::sim_engine;
 use eframe::egui;
 use std::hint::black_box;
 use std::time::Instant;
@@ -55,14 +55,14 @@ fn filled_app() -> anyhow::Result<(adaptune::gui::AdaptuneApp, usize, f64)> {
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut app = AdaptuneApp::new(session);
     let rss_empty = resident_mb().unwrap_or(0.0);
-    let (mut sim, _) = Simulation::new(&scenario)?;
+    let (mut sim, _) = sim_engine(&scenario)?;
     // ADAPTUNE_BENCH_SAMPLES overrides the history length (to compare with an empty one).
     let samples = std::env::var("ADAPTUNE_BENCH_SAMPLES")
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(HISTORY_SAMPLES);
     for _ in 0..samples {
-        let s = sim.step()?;
+        let s = sim.period()?;
         app.session.history.push(0, scenario.dt_secs(), &s);
         app.session.metrics.push(&s);
         app.session.latest = Some(s);

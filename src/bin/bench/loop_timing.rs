@@ -80,7 +80,7 @@ pub fn bench_loop(args: &[String]) -> anyhow::Result<()> {
         inner: SystemClock::new(Duration::from_micros(spin_us)),
         late_us: Mutex::new(Vec::with_capacity((seconds * 1100.0) as usize)),
     });
-    let mut config = BackendConfig::new(scenario.clone(), scenario.limits)
+    let mut config = BackendConfig::new(scenario.clone())
         .with_end_action(EndAction::Continue)
         .with_clock(clock.clone());
     config.thread_tuning = tuning;

@@ -41,7 +41,7 @@ fn real_time_stats(
     let mut scenario = load_scenario("table4")?;
     scenario.rate_hz = 1000.0;
     scenario.duration_s = seconds + 10.0;
-    let config = BackendConfig::new(scenario.clone(), scenario.limits);
+    let config = BackendConfig::new(scenario.clone());
     let plant = SimPlant::from_scenario(&scenario);
     let plant_text = plant.describe();
     let mut backend = Backend::spawn(config, plant)?;

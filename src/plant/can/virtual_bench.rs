@@ -17,7 +17,7 @@ use super::frame::{COB_SYNC, CanFrame};
 use super::memory_bus::Responder;
 use super::virtual_drive::VirtualDrive;
 use crate::model::VecN;
-use crate::sim::SimArm;
+use crate::plant::SimArm;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};

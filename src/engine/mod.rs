@@ -1,0 +1,123 @@
+//! The one engine under every run: [`Engine::period`] is the SPEC §7 control period, and
+//! it exists only here. The live backend thread, the headless `adaptune run`, and the
+//! direct runs of sweeps and tests all step an [`Engine`]; replay feeds the same
+//! controller halves with recorded samples.
+//!
+//! A period is: measure (through the safety decorator), the demand at t_k = k / f_c (a
+//! [`DemandTrack`], within 1e-13 rad of the exact formula), the law's
+//! torque ([`Controller::command`]), clamp once and write ([`Limited::apply`]), then the
+//! estimator with the torque the plant really got ([`Controller::adapt`]), and the record
+//! of it all as a [`Sample`]. No threads, clocks or channels here.
+
+mod direct;
+mod fault;
+
+pub use direct::{DirectRun, Outcome, run_direct, sim_engine};
+pub use fault::FaultCause;
+
+use crate::control::Controller;
+use crate::plant::{Limited, Plant, PlantError};
+use crate::sample::{Sample, flags};
+use crate::scenario::{Demand, DemandTrack};
+
+/// A controller driving a plant behind its safety limits, one period at a time.
+#[derive(Debug, Clone)]
+pub struct Engine<P, const N: usize> {
+    plant: Limited<P, N>,
+    controller: Controller<N>,
+    demand: DemandTrack<N>,
+    /// The index of the next sample in this run.
+    k: u64,
+}
+
+impl<P: Plant<N>, const N: usize> Engine<P, N> {
+    pub fn new(plant: Limited<P, N>, controller: Controller<N>, demand: Demand<N>) -> Self {
+        let rate_hz = controller.rate_hz();
+        Self {
+            plant,
+            controller,
+            demand: DemandTrack::new(demand, rate_hz),
+            k: 0,
+        }
+    }
+
+    /// The index of the next sample.
+    pub fn k(&self) -> u64 {
+        self.k
+    }
+
+    /// The run time of sample `k`: t_k = k / f_c, exact to the sample.
+    pub fn time_s(&self, k: u64) -> f64 {
+        k as f64 / self.controller.rate_hz()
+    }
+
+    pub fn plant(&self) -> &Limited<P, N> {
+        &self.plant
+    }
+
+    pub fn plant_mut(&mut self) -> &mut Limited<P, N> {
+        &mut self.plant
+    }
+
+    pub fn controller(&self) -> &Controller<N> {
+        &self.controller
+    }
+
+    pub fn controller_mut(&mut self) -> &mut Controller<N> {
+        &mut self.controller
+    }
+
+    pub fn demand(&self) -> &Demand<N> {
+        self.demand.demand()
+    }
+
+    /// A new demand from the next period on; the run goes on.
+    pub fn set_demand(&mut self, demand: Demand<N>) {
+        self.demand = DemandTrack::new(demand, self.controller.rate_hz());
+    }
+
+    /// Back to the start: the controller's initial state, the plant's where it has one,
+    /// and sample 0. The plant's refusal (a real arm cannot go back) is returned after the
+    /// rest is done.
+    pub fn restart(&mut self) -> Result<(), PlantError> {
+        self.controller.reset();
+        self.k = 0;
+        self.plant.reset()
+    }
+
+    /// A new controller and demand from sample 0 (a new scenario, already applied to the
+    /// plant).
+    pub fn replace(&mut self, controller: Controller<N>, demand: Demand<N>) {
+        self.demand = DemandTrack::new(demand, controller.rate_hz());
+        self.controller = controller;
+        self.k = 0;
+    }
+
+    /// One control period (SPEC §7 steps 1–6). On a fault nothing of the period is kept:
+    /// the controller state and k are as they were, and the caller makes the plant safe.
+    pub fn period(&mut self) -> Result<Sample<N>, FaultCause> {
+        let t_s = self.time_s(self.k);
+        let meas = self.plant.read().map_err(FaultCause::from)?;
+        let demand = self.demand.at_sample(self.k);
+        let out = self
+            .controller
+            .command(&meas, &demand)
+            .map_err(|nf| FaultCause::NonFinite(nf.what.to_string()))?;
+        let applied = self.plant.apply(&out.tau_nm).map_err(FaultCause::from)?;
+        self.controller
+            .adapt(&applied.tau_nm)
+            .map_err(|nf| FaultCause::NonFinite(nf.what.to_string()))?;
+        let mut sample_flags = flags::RUNNING;
+        if applied.saturated {
+            sample_flags |= flags::SATURATED;
+        }
+        let sample = Sample {
+            tau_nm: applied.tau_nm,
+            td_nm: self.plant.disturbance_nm(),
+            flags: sample_flags,
+            ..Sample::from_step(self.k, t_s, &meas, &demand, &out)
+        };
+        self.k += 1;
+        Ok(sample)
+    }
+}
