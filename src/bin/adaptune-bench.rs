@@ -125,12 +125,14 @@ fn bench_core() -> anyhow::Result<()> {
         direct.push(start.elapsed().as_secs_f64());
         black_box(out);
         let start = Instant::now();
-        let out = adaptune::cli::run_scenario(&scenario, |_| Ok(()))?;
+        let plant = adaptune::plant::SimPlant::from_scenario(&scenario);
+        let pacing = adaptune::backend::Pacing::AsFastAsPossible;
+        let out = adaptune::cli::run_on_plant(&scenario, plant, pacing, None, |_| Ok(()))?;
         backend.push(start.elapsed().as_secs_f64());
         black_box(out);
     }
     println!(
-        "whole Table 4 run (60 s at 10 kHz, {} periods, novel): direct engine median {:.3} s, through the backend with metrics median {:.3} s",
+        "whole Table 4 run (60 s at 10 kHz, {} periods, novel): direct engine median {:.3} s, through the backend thread with metrics median {:.3} s",
         scenario.sample_count(),
         median(direct),
         median(backend)
