@@ -5,12 +5,13 @@
 mod common;
 
 use adaptune::backend::{
-    Backend, BackendConfig, BackendError, Command, Event, FaultCause, ManualClock, RunState,
-    SubscribeOptions,
+    Backend, BackendConfig, BackendError, BackendHandle, Command, Event, FaultCause, ManualClock,
+    RunState, SubscribeOptions, TelemetryBlock,
 };
 use adaptune::control::{Gain, GainId};
 use adaptune::plant::SimPlant;
 use common::*;
+use crossbeam_channel::Receiver;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -301,22 +302,30 @@ fn a_panic_in_the_thread_is_caught_and_reported_at_the_handle() {
     );
 }
 
-#[test]
-fn an_overrun_storm_on_an_injected_clock_faults_and_is_counted() {
+/// A started real-time backend on a manual clock where every 1 ms period takes 2.5 ms,
+/// on a plant whose deadlines matter (a real arm's) or not (a simulated arm's).
+fn slow_backend(deadlines_matter: bool) -> (BackendHandle<2>, Receiver<TelemetryBlock<2>>) {
     let s = scenario_1khz();
     let clock = Arc::new(ManualClock::default());
     let mut probe = ProbePlant::new(&s).failing(0, Failure::SlowWrite(Duration::from_micros(2500)));
     probe.clock = Some(clock.clone());
-    let config = BackendConfig::new(s.clone()).with_clock(clock.clone());
-    let backend = Backend::spawn(config, probe).unwrap();
+    probe.deadlines_matter = deadlines_matter;
+    let config = BackendConfig::new(s).with_clock(clock);
+    let backend = Backend::spawn(config, probe).expect("spawn");
     let rx = backend
         .subscribe(SubscribeOptions {
             name: "t".into(),
             capacity_blocks: 10_000,
             lossless: false,
         })
-        .unwrap();
-    backend.send(Command::Start).unwrap();
+        .expect("subscribe");
+    backend.send(Command::Start).expect("start");
+    (backend, rx)
+}
+
+#[test]
+fn an_overrun_storm_on_an_injected_clock_faults_and_is_counted() {
+    let (backend, rx) = slow_backend(true);
     let fault = backend.events().iter().find_map(|e| match e {
         Event::Fault {
             cause: FaultCause::OverrunStorm { overruns_in_last_s },
@@ -480,21 +489,7 @@ fn a_stall_is_caught_up_on_a_real_arm_and_lets_a_simulated_arm_slip() {
 fn a_simulated_arm_slower_than_real_time_never_faults_and_reports_its_rate() {
     // Every 1 ms period takes 2.5 ms: on a real arm that is an overrun storm (the test
     // above), on a simulated one the run goes on at 400 Hz of wall time.
-    let s = scenario_1khz();
-    let clock = Arc::new(ManualClock::default());
-    let mut probe = ProbePlant::new(&s).failing(0, Failure::SlowWrite(Duration::from_micros(2500)));
-    probe.clock = Some(clock.clone());
-    probe.deadlines_matter = false;
-    let config = BackendConfig::new(s.clone()).with_clock(clock.clone());
-    let mut backend = Backend::spawn(config, probe).unwrap();
-    let rx = backend
-        .subscribe(SubscribeOptions {
-            name: "t".into(),
-            capacity_blocks: 10_000,
-            lossless: false,
-        })
-        .unwrap();
-    backend.send(Command::Start).unwrap();
+    let (mut backend, rx) = slow_backend(false);
     // 3000 samples: 3 s simulated, 7.5 s of the manual wall clock.
     let mut samples = 0;
     let mut stats = None;

@@ -49,6 +49,28 @@ pub fn status_dot(ui: &mut egui::Ui, colour: Color32, hover: &str) {
     resp.on_hover_text(hover);
 }
 
+/// Amber while a gain change waits for the backend, green once it applied it.
+fn applied_dot(ui: &mut egui::Ui, pending: bool) {
+    if pending {
+        status_dot(
+            ui,
+            PENDING_AMBER,
+            "sent; waiting for the backend to apply it",
+        );
+    } else {
+        status_dot(ui, OK_GREEN, "applied by the backend");
+    }
+}
+
+/// The backend's last rejection, under the row of the gain it named.
+fn backend_rejection(ui: &mut egui::Ui, session: &Session, id: GainId) {
+    if let Some((Some(rid), reason)) = &session.last_rejection
+        && *rid == id
+    {
+        ui.colored_label(ERROR_RED, format!("backend: {}", displayable(reason)));
+    }
+}
+
 /// The label of a gain's typed field (also its accessible name).
 pub fn field_name(id: GainId) -> String {
     format!("{} value", id.symbol())
@@ -186,21 +208,9 @@ impl GainsPanel {
             if resp.changed() {
                 session.request_gains(vec![(id, if on { 1.0 } else { 0.0 })]);
             }
-            if session.is_pending(id) {
-                status_dot(
-                    ui,
-                    PENDING_AMBER,
-                    "sent; waiting for the backend to apply it",
-                );
-            } else {
-                status_dot(ui, OK_GREEN, "applied by the backend");
-            }
+            applied_dot(ui, session.is_pending(id));
         });
-        if let Some((Some(rid), reason)) = &session.last_rejection
-            && *rid == id
-        {
-            ui.colored_label(ERROR_RED, format!("backend: {}", displayable(reason)));
-        }
+        backend_rejection(ui, session, id);
     }
 
     fn row(
@@ -276,15 +286,7 @@ impl GainsPanel {
                 self.set_error(id, None);
                 session.request_gains(changes);
             }
-            if pending {
-                status_dot(
-                    ui,
-                    PENDING_AMBER,
-                    "sent; waiting for the backend to apply it",
-                );
-            } else {
-                status_dot(ui, OK_GREEN, "applied by the backend");
-            }
+            applied_dot(ui, pending);
             if let Some(text) = commit {
                 self.commit(session, id, &text, desired);
             }
@@ -292,11 +294,7 @@ impl GainsPanel {
         if let Some(err) = self.error(id) {
             ui.colored_label(ERROR_RED, displayable(err));
         }
-        if let Some((Some(rid), reason)) = &session.last_rejection
-            && *rid == id
-        {
-            ui.colored_label(ERROR_RED, format!("backend: {}", displayable(reason)));
-        }
+        backend_rejection(ui, session, id);
         for w in warnings.iter().filter(|w| w.id.gain == id.gain) {
             ui.colored_label(
                 PENDING_AMBER,
