@@ -4,6 +4,7 @@
 //! stderr. `main.rs` only dispatches; errors propagate here as `anyhow` for exit codes.
 
 mod can_run;
+pub mod interrupt;
 mod progress;
 mod run;
 mod table;
