@@ -11,6 +11,8 @@
 //! - [`backend`]: the live control thread around the engine;
 //! - [`metrics`]: the paper's performance index and the extra bench figures;
 //! - [`record`]: Rerun recording and CSV;
+//! - [`recorded`]: sessions read back from `.rrd` or CSV, for replay and compare;
+//! - [`replay`]: the estimator re-run open loop on a recorded session;
 //! - [`cli`]: the headless `adaptune run` command;
 //! - [`gui`]: the desktop window (the default command).
 
@@ -25,5 +27,7 @@ pub mod model;
 pub mod numfmt;
 pub mod plant;
 pub mod record;
+pub mod recorded;
+pub mod replay;
 pub mod sample;
 pub mod scenario;

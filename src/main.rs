@@ -10,6 +10,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Run(args)) => run_command(&args),
         Some(Command::VirtualDrive(args)) => virtual_drive_command(&args),
+        Some(Command::Replay(args)) => adaptune::cli::replay::replay_command(&args),
+        Some(Command::Compare(args)) => adaptune::cli::compare::compare_command(&args),
         None => adaptune::gui::run_window().map_err(|e| anyhow::anyhow!("the GUI: {e}")),
     };
     match result {

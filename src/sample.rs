@@ -32,9 +32,11 @@ pub struct Sample<const N: usize> {
     pub qd_rad: VecN<N>,
     /// Demanded velocities q̇d (rad/s).
     pub qd_dot_rad_s: VecN<N>,
+    /// Demanded accelerations q̈d (rad/s²).
+    pub qd_ddot_rad_s2: VecN<N>,
     /// Measured velocities q̇ (rad/s).
     pub qdot_rad_s: VecN<N>,
-    /// Commanded torque τ (N·m), after any clamp.
+    /// The torque applied to the plant τ (N·m): the law's command after the clamp.
     pub tau_nm: VecN<N>,
     /// The disturbance applied over this period (N·m); zero on a real arm.
     pub td_nm: VecN<N>,
@@ -68,6 +70,7 @@ impl<const N: usize> Sample<N> {
             q_rad: meas.q_rad,
             qd_rad: demand.q_rad,
             qd_dot_rad_s: demand.qdot_rad_s,
+            qd_ddot_rad_s2: demand.qddot_rad_s2,
             qdot_rad_s: meas.qdot_rad_s,
             tau_nm: out.tau_nm,
             td_nm: VecN::<N>::zeros(),
@@ -78,6 +81,23 @@ impl<const N: usize> Sample<N> {
             w_err: out.w_err,
             r: out.r,
             flags: flags::RUNNING,
+        }
+    }
+
+    /// The measurement the controller saw at this sample.
+    pub fn measurement(&self) -> Measurement<N> {
+        Measurement {
+            q_rad: self.q_rad,
+            qdot_rad_s: self.qdot_rad_s,
+        }
+    }
+
+    /// The demand the controller followed at this sample.
+    pub fn demand(&self) -> DemandPoint<N> {
+        DemandPoint {
+            q_rad: self.qd_rad,
+            qdot_rad_s: self.qd_dot_rad_s,
+            qddot_rad_s2: self.qd_ddot_rad_s2,
         }
     }
 

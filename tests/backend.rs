@@ -214,7 +214,7 @@ fn pause_and_resume_keep_every_state_and_reset_restores_the_initial_estimates() 
     assert!(
         events
             .iter()
-            .any(|e| matches!(e, Event::Reset { epoch: 1 }))
+            .any(|e| matches!(e, Event::Reset { epoch: 1, .. }))
     );
     let after = drain(&rx);
     assert_eq!(after[0].k, 0);

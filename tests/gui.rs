@@ -391,6 +391,7 @@ fn synthetic(k: u64) -> Sample<2> {
         q_rad: v(0.3, 0.2),
         qd_rad: v(0.31, 0.2),
         qd_dot_rad_s: v(0.06, 0.2),
+        qd_ddot_rad_s2: v(0.0, 0.0),
         qdot_rad_s: v(0.06, 0.2),
         tau_nm: v(10.0, 30.0),
         td_nm: v(2.0, 50.0),

@@ -147,7 +147,8 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         let plant_note = self.engine.restart().err();
         self.epoch += 1;
         let epoch = self.epoch;
-        self.emit(Event::Reset { epoch });
+        let scenario = Box::new(self.scenario.clone());
+        self.emit(Event::Reset { epoch, scenario });
         if let Some(e) = plant_note {
             self.refuse("reset the plant", e.to_string());
         }
@@ -230,6 +231,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         self.epoch += 1;
         let epoch = self.epoch;
         self.emit(Event::ScenarioChanged { name, rate_hz });
-        self.emit(Event::Reset { epoch });
+        let scenario = Box::new(self.scenario.clone());
+        self.emit(Event::Reset { epoch, scenario });
     }
 }

@@ -177,9 +177,11 @@ pub enum Event<const N: usize> {
         name: String,
         rate_hz: f64,
     },
-    /// Estimates and states back to initial; a new epoch starts at sample 0.
+    /// Estimates and states back to initial; a new epoch starts at sample 0, run with
+    /// `scenario` (its gains, algorithm, rate and initial state are those in force).
     Reset {
         epoch: u32,
+        scenario: Box<Scenario<N>>,
     },
     Fault {
         k: u64,

@@ -72,6 +72,7 @@ fn zero_sample<const N: usize>() -> Sample<N> {
         q_rad: z,
         qd_rad: z,
         qd_dot_rad_s: z,
+        qd_ddot_rad_s2: z,
         qdot_rad_s: z,
         tau_nm: z,
         td_nm: z,

@@ -4,9 +4,12 @@
 //! stderr. `main.rs` only dispatches; errors propagate here as `anyhow` for exit codes.
 
 mod can_run;
+pub mod compare;
 pub mod interrupt;
 mod progress;
+pub mod replay;
 mod run;
+mod side_by_side;
 mod table;
 mod virtual_drive;
 
@@ -34,6 +37,12 @@ pub enum Command {
     /// Run virtual EPOS drives with the simulated arm on a SocketCAN interface (vcan0), to
     /// rehearse the CAN plant without hardware.
     VirtualDrive(VirtualDriveArgs),
+    /// Re-run the estimator on a recorded session (.rrd or .csv) with other estimator
+    /// gains or another law, and print it against the recording.
+    Replay(replay::ReplayArgs),
+    /// Two sessions' metrics side by side (.rrd or .csv), with the gains and settings
+    /// that differ.
+    Compare(compare::CompareArgs),
 }
 
 /// Which algorithms `run` simulates.

@@ -321,7 +321,15 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         if let Some((w, path)) = csv {
             w.finish()
                 .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
-            eprintln!("wrote {}", path.display());
+            // A CSV holds no gains: its scenario goes beside it, for replay and compare.
+            let beside = crate::recorded::scenario_beside(&path);
+            std::fs::write(&beside, crate::config::scenario_to_toml(&s))
+                .with_context(|| format!("cannot write {}", beside.display()))?;
+            eprintln!(
+                "wrote {} and its scenario {}",
+                path.display(),
+                beside.display()
+            );
         }
         outcomes.push(outcome);
     }

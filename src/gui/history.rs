@@ -362,6 +362,7 @@ mod tests {
             q_rad: VecN::<2>::new(y.to_radians(), 0.0),
             qd_rad: z,
             qd_dot_rad_s: z,
+            qd_ddot_rad_s2: z,
             qdot_rad_s: z,
             tau_nm: z,
             td_nm: z,

@@ -490,7 +490,7 @@ impl Session {
                 }
                 format!("scenario '{name}' at {rate_hz} Hz")
             }
-            Event::Reset { epoch } => format!("reset: epoch {epoch}"),
+            Event::Reset { epoch, .. } => format!("reset: epoch {epoch}"),
             Event::Fault { k, cause } => {
                 self.fault = Some(cause.clone());
                 self.state = RunState::Faulted;

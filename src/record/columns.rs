@@ -11,7 +11,10 @@ use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 #[derive(Debug, Clone)]
 pub struct SeriesPaths {
     pub q: Vec<String>,
+    pub qdot: Vec<String>,
     pub qd: Vec<String>,
+    pub qd_dot: Vec<String>,
+    pub qd_ddot: Vec<String>,
     pub error: Vec<String>,
     pub tau: Vec<String>,
     pub m_hat: Vec<String>,
@@ -25,7 +28,10 @@ impl SeriesPaths {
         let per = |names: &[String], f: fn(&str) -> String| names.iter().map(|n| f(n)).collect();
         Self {
             q: per(joint_names, paths::joint_q),
+            qdot: per(joint_names, paths::joint_qdot),
             qd: per(joint_names, paths::joint_qd),
+            qd_dot: per(joint_names, paths::joint_qd_dot),
+            qd_ddot: per(joint_names, paths::joint_qd_ddot),
             error: per(joint_names, paths::joint_error),
             tau: per(joint_names, paths::joint_tau),
             m_hat: per(link_names, paths::m_hat),
@@ -43,7 +49,10 @@ struct SampleRows {
     wall_s: Vec<f64>,
     /// Per series (index = series), values in row order.
     q: Vec<Vec<f64>>,
+    qdot: Vec<Vec<f64>>,
     qd: Vec<Vec<f64>>,
+    qd_dot: Vec<Vec<f64>>,
+    qd_ddot: Vec<Vec<f64>>,
     error: Vec<Vec<f64>>,
     tau: Vec<Vec<f64>>,
     m_hat: Vec<Vec<f64>>,
@@ -122,7 +131,10 @@ impl<const N: usize> ColumnBatch<N> {
             paths,
             samples: SampleRows {
                 q: series(),
+                qdot: series(),
                 qd: series(),
+                qd_dot: series(),
+                qd_ddot: series(),
                 error: series(),
                 tau: series(),
                 m_hat: series(),
@@ -156,7 +168,10 @@ impl<const N: usize> ColumnBatch<N> {
         let error = s.error_rad();
         for i in 0..N {
             rows.q[i].push(s.q_rad[i]);
+            rows.qdot[i].push(s.qdot_rad_s[i]);
             rows.qd[i].push(s.qd_rad[i]);
+            rows.qd_dot[i].push(s.qd_dot_rad_s[i]);
+            rows.qd_ddot[i].push(s.qd_ddot_rad_s2[i]);
             rows.error[i].push(error[i]);
             rows.tau[i].push(s.tau_nm[i]);
             rows.m_hat[i].push(s.theta_hat_kg[i]);
@@ -230,7 +245,10 @@ impl<const N: usize> ColumnBatch<N> {
         let p = &self.paths;
         for (paths, values) in [
             (&p.q, &mut rows.q),
+            (&p.qdot, &mut rows.qdot),
             (&p.qd, &mut rows.qd),
+            (&p.qd_dot, &mut rows.qd_dot),
+            (&p.qd_ddot, &mut rows.qd_ddot),
             (&p.error, &mut rows.error),
             (&p.tau, &mut rows.tau),
             (&p.m_hat, &mut rows.m_hat),

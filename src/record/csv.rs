@@ -1,4 +1,6 @@
-//! The per-sample CSV: one row per control sample, columns documented in the README.
+//! The per-sample CSV: one row per control sample, columns documented in the README. It
+//! holds everything a replay needs per sample (measured q and q̇, the demand with its
+//! derivatives, the applied τ) and what compare needs (the estimates and the truth).
 
 use crate::model::VecN;
 use crate::sample::Sample;
@@ -35,6 +37,8 @@ impl<W: Write, const N: usize> CsvWriter<W, N> {
         h.push("lambda_min_w".into());
         per(&mut h, "R", "");
         per(&mut h, "wtheta_n", "");
+        per(&mut h, "qd_dot", "_rad_s");
+        per(&mut h, "qd_ddot", "_rad_s2");
         h
     }
 
@@ -54,7 +58,7 @@ impl<W: Write, const N: usize> CsvWriter<W, N> {
             }
         }
         write!(w, ",{},{}", s.cond_w, s.lambda_min_w)?;
-        for v in [&s.big_r, &s.w_err] {
+        for v in [&s.big_r, &s.w_err, &s.qd_dot_rad_s, &s.qd_ddot_rad_s2] {
             for x in v.iter() {
                 write!(w, ",{x}")?;
             }

@@ -10,7 +10,7 @@ use rerun::TextLogLevel;
 impl<const N: usize> Worker<N> {
     /// Handles one event; `true` when it ends the run (stop, fault, end, shutdown).
     pub(super) fn handle_event(&mut self, event: Event<N>) -> bool {
-        use DeferredWhat::{Gains, Text};
+        use DeferredWhat::{Algorithm, Gains, Scenario, Text};
         match event {
             Event::GainsApplied {
                 k,
@@ -57,6 +57,11 @@ impl<const N: usize> Worker<N> {
             Event::AlgorithmChanged { k, algorithm } => {
                 let text = format!("algorithm → {algorithm}");
                 self.at_sample(None, k, Text(text, TextLogLevel::INFO));
+                let index = crate::control::Algorithm::ALL
+                    .iter()
+                    .position(|a| *a == algorithm)
+                    .unwrap_or(0);
+                self.at_sample(None, k, Algorithm(index));
                 false
             }
             Event::DemandChanged { k, demand } => {
@@ -86,10 +91,17 @@ impl<const N: usize> Worker<N> {
                 self.push_text(t, wall, text, TextLogLevel::INFO);
                 false
             }
-            Event::Reset { epoch } => {
+            Event::Reset { epoch, scenario } => {
                 self.event_epoch = Some(epoch);
                 let text = format!("reset: estimates and states back to initial (epoch {epoch})");
                 self.at_sample(Some(epoch), 0, Text(text, TextLogLevel::INFO));
+                let toml = crate::config::scenario_to_toml(&scenario);
+                self.at_sample(Some(epoch), 0, Scenario(toml));
+                // The new epoch's gains are the scenario's (a new scenario brings its own):
+                // restated at its first sample, before any change made at that sample.
+                let values = scenario.gains.entries();
+                self.gain_changes.push((Some(epoch), 0, values.clone()));
+                self.at_sample(Some(epoch), 0, Gains(values));
                 false
             }
             Event::Fault { k, cause } => {

@@ -20,6 +20,7 @@ mod options;
 pub mod paths;
 mod rrd_file;
 mod session;
+mod session_rows;
 mod session_time;
 mod tee;
 mod viewer;

@@ -17,6 +17,14 @@ pub const EVENTS: &str = "events";
 pub const SESSION_INFO: &str = "session/info";
 /// Static text: the scenario as a preset TOML file (loadable with `--scenario FILE`).
 pub const SESSION_SCENARIO: &str = "session/scenario_toml";
+/// The epoch number, one row at each epoch's first sample (a reset starts a new epoch).
+pub const SESSION_EPOCH: &str = "session/epoch";
+/// The scenario in force at each epoch's first sample (TOML text): gains, algorithm,
+/// rate and initial state as the backend ran them. Replay starts each epoch from it.
+pub const SESSION_EPOCH_SCENARIO: &str = "session/epoch_scenario";
+/// The adaptation law from a change on (0 novel, 1 gradient, 2 LS, as
+/// `Algorithm::ALL`), one row per change at its sample.
+pub const SESSION_ALGORITHM: &str = "session/algorithm";
 
 /// cond(W) = ‖W‖‖W⁻¹‖ (dimensionless).
 pub const COND_W: &str = "adapt/cond_w";
@@ -42,6 +50,18 @@ pub fn joint_q(joint: &str) -> String {
 /// `joint/<name>/qd`: demanded joint angle (rad).
 pub fn joint_qd(joint: &str) -> String {
     format!("joint/{joint}/qd")
+}
+/// `joint/<name>/qdot`: measured joint velocity q̇ (rad/s).
+pub fn joint_qdot(joint: &str) -> String {
+    format!("joint/{joint}/qdot")
+}
+/// `joint/<name>/qd_dot`: demanded joint velocity q̇d (rad/s).
+pub fn joint_qd_dot(joint: &str) -> String {
+    format!("joint/{joint}/qd_dot")
+}
+/// `joint/<name>/qd_ddot`: demanded joint acceleration q̈d (rad/s²).
+pub fn joint_qd_ddot(joint: &str) -> String {
+    format!("joint/{joint}/qd_ddot")
 }
 /// `joint/<name>/error`: tracking error qd − q (rad).
 pub fn joint_error(joint: &str) -> String {

@@ -173,6 +173,27 @@ pub fn log_header(rec: &RecordingStream, info: &SessionInfo) -> RecordingStreamR
         )?;
         series(
             rec,
+            &paths::joint_qdot(joint),
+            format!("{joint} q̇ (rad/s)"),
+            c,
+            1.0,
+        )?;
+        series(
+            rec,
+            &paths::joint_qd_dot(joint),
+            format!("{joint} q̇d (rad/s)"),
+            c_ref,
+            1.0,
+        )?;
+        series(
+            rec,
+            &paths::joint_qd_ddot(joint),
+            format!("{joint} q̈d (rad/s²)"),
+            c_ref,
+            1.0,
+        )?;
+        series(
+            rec,
             &paths::joint_error(joint),
             format!("{joint} error (rad)"),
             c,

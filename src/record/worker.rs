@@ -4,6 +4,7 @@
 use super::columns::ColumnBatch;
 use super::options::{RecordSummary, RecorderState};
 use super::session::{SessionInfo, log_provenance};
+use super::session_rows::SessionRows;
 use super::session_time::SessionTime;
 use super::tee::Tee;
 use super::{RecordError, paths};
@@ -51,6 +52,10 @@ pub(super) struct Deferred {
 pub(super) enum DeferredWhat {
     Text(String, &'static str),
     Gains(Vec<(GainId, f64)>),
+    /// The law (index in `Algorithm::ALL`) from this sample on.
+    Algorithm(usize),
+    /// The scenario (TOML) in force from this epoch's first sample.
+    Scenario(String),
 }
 
 /// Gain changes announced for sample `k` of an epoch: (epoch, k, new values).
@@ -91,6 +96,7 @@ pub struct Worker<const N: usize> {
     pub(super) file_path: Option<std::path::PathBuf>,
     pub(super) texts: Vec<TextRow>,
     pub(super) gain_rows: Vec<(GainId, f64, f64, f64)>,
+    pub(super) session_rows: SessionRows,
     pub(super) deferred: Vec<Deferred>,
     pub(super) event_epoch: Option<u32>,
     pub(super) segments_seen: usize,
@@ -128,6 +134,7 @@ impl<const N: usize> Worker<N> {
             file_path: options.file.clone(),
             texts: Vec::new(),
             gain_rows: Vec::new(),
+            session_rows: SessionRows::default(),
             deferred: Vec::new(),
             event_epoch: None,
             segments_seen: 0,
@@ -198,7 +205,11 @@ impl<const N: usize> Worker<N> {
                 break;
             }
             let now = Instant::now();
-            if self.batch.is_empty() && self.texts.is_empty() && self.gain_rows.is_empty() {
+            if self.batch.is_empty()
+                && self.texts.is_empty()
+                && self.gain_rows.is_empty()
+                && self.session_rows.is_empty()
+            {
                 batch_due = None;
             } else if batch_due.is_none() {
                 let interval = if self.tee.live_is_open() {
@@ -313,14 +324,21 @@ impl<const N: usize> Worker<N> {
         }
     }
 
-    /// A new epoch's first sample: mark it and restate every gain at its start.
+    /// A new epoch's first sample: mark it. The first epoch recorded also gets the
+    /// session's scenario and every gain restated at its start; later ones get both from
+    /// the backend's reset event (`events.rs`), which knows what the new epoch runs.
     fn start_epoch(&mut self, t_s: f64, wall_s: f64) {
         let epoch = self.time.current_epoch().unwrap_or(0);
         let text = format!("epoch {epoch} starts (t = {t_s:.3} s)");
         self.push_text(t_s, wall_s, text, TextLogLevel::DEBUG);
-        let gains = self.gains.clone();
-        for (id, v) in gains {
-            self.gain_rows.push((id, t_s, wall_s, v));
+        self.session_rows.epoch(t_s, wall_s, epoch);
+        if self.segments_seen == 1 {
+            let toml = self.session.scenario_toml.clone();
+            self.session_rows.scenario(t_s, wall_s, toml);
+            let gains = self.gains.clone();
+            for (id, v) in gains {
+                self.gain_rows.push((id, t_s, wall_s, v));
+            }
         }
     }
 
@@ -368,6 +386,8 @@ impl<const N: usize> Worker<N> {
                         self.gain_rows.push((id, t, d.wall_s, v));
                     }
                 }
+                DeferredWhat::Algorithm(index) => self.session_rows.algorithm(t, d.wall_s, index),
+                DeferredWhat::Scenario(toml) => self.session_rows.scenario(t, d.wall_s, toml),
             }
         }
     }
@@ -442,6 +462,9 @@ impl<const N: usize> Worker<N> {
                     rerun::Scalars::new(mine.iter().map(|r| r.3)).columns_of_unit_batches()?,
                 )?;
             }
+        }
+        if self.session_rows.send(&self.rec)? {
+            anything = true;
         }
         if anything {
             self.batches_sent += 1;

@@ -1,0 +1,194 @@
+//! `adaptune replay SESSION`: the estimator re-run open loop on a recorded session with
+//! other estimator gains (`--set`) or another law's estimator (`--algo`), printed against
+//! the recording in the layout of `compare`, and optionally written as a CSV.
+
+use super::AlgoChoice;
+use super::compare::{describe, warnings_of};
+use super::side_by_side::{json_rows, metrics_of, table};
+use crate::config::{load_scenario, scenario_to_toml};
+use crate::control::{Algorithm, GAINS, GainId, Role, check_value};
+use crate::record::CsvWriter;
+use crate::recorded::{CsvScenario, read_session, scenario_beside};
+use crate::replay::{ReplayOptions, replay};
+use anyhow::{Context, bail};
+use serde_json::json;
+use std::io::BufWriter;
+use std::path::PathBuf;
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct ReplayArgs {
+    /// The session to replay: an adaptune .rrd recording or .csv file.
+    pub session: PathBuf,
+    /// Hold an estimator gain at VALUE throughout, e.g. `--set omega1=4`; a vector gain's
+    /// plain key sets every entry (`gamma=30`), `gamma2=30` one. Repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+    /// Replay another law's estimator on the same data.
+    #[arg(long, value_enum)]
+    pub algo: Option<AlgoChoice>,
+    /// The run's scenario, for a CSV with none saved beside it.
+    #[arg(long)]
+    pub scenario: Option<String>,
+    /// Write the replayed samples here, with the columns of `adaptune run --csv`.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Print the result as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The keys `--set` takes: every estimator gain's key, and each vector entry's.
+fn estimator_keys() -> Vec<String> {
+    let mut keys = Vec::new();
+    for def in GAINS.iter().filter(|d| d.role == Role::Estimator) {
+        keys.push(def.key.to_string());
+        if def.len(2) > 1 {
+            keys.extend((0..def.len(2)).map(|i| GainId::new(def.gain, i).key()));
+        }
+    }
+    keys
+}
+
+/// Parses one `--set NAME=VALUE` into the entries it sets.
+pub fn parse_set(text: &str) -> anyhow::Result<Vec<(GainId, f64)>> {
+    let Some((name, value)) = text.split_once('=') else {
+        bail!("--set {text}: expected NAME=VALUE, e.g. --set omega1=4");
+    };
+    let (name, value) = (name.trim(), value.trim());
+    let ids: Vec<GainId> = match GainId::parse::<2>(name) {
+        Some(id) => vec![id],
+        None => match crate::control::Gain::from_key(name) {
+            Some(gain) => (0..gain.def().len(2))
+                .map(|i| GainId::new(gain, i))
+                .collect(),
+            None => bail!(
+                "--set {text}: unknown gain '{name}'; the estimator gains are {}",
+                estimator_keys().join(", ")
+            ),
+        },
+    };
+    let v: f64 = value
+        .parse()
+        .map_err(|_| anyhow::anyhow!("--set {text}: '{value}' is not a number"))?;
+    for id in &ids {
+        check_value(*id, v).with_context(|| format!("--set {text}"))?;
+    }
+    Ok(ids.into_iter().map(|id| (id, v)).collect())
+}
+
+fn algorithm_of(choice: Option<AlgoChoice>) -> anyhow::Result<Option<Algorithm>> {
+    Ok(match choice {
+        None => None,
+        Some(AlgoChoice::Novel) => Some(Algorithm::Novel),
+        Some(AlgoChoice::Gradient) => Some(Algorithm::Gradient),
+        Some(AlgoChoice::Ls) => Some(Algorithm::Ls),
+        Some(AlgoChoice::All) => {
+            bail!("--algo all: replay one law at a time (novel, gradient or ls)")
+        }
+    })
+}
+
+/// The whole `adaptune replay` command.
+pub fn replay_command(args: &ReplayArgs) -> anyhow::Result<()> {
+    let mut overrides = Vec::new();
+    for text in &args.set {
+        overrides.extend(parse_set(text)?);
+    }
+    let options = ReplayOptions {
+        overrides,
+        algorithm: algorithm_of(args.algo)?,
+    };
+    crate::replay::check_options(&options)?;
+    let given = match &args.scenario {
+        Some(name) => Some(load_scenario(name)?),
+        None => None,
+    };
+    let source = match &given {
+        Some(s) => CsvScenario::Given(s),
+        None => CsvScenario::Beside,
+    };
+    let rec = read_session(&args.session, source)?;
+    let replayed = replay(&rec, &options)?;
+    let (recorded, again) = (
+        metrics_of(&rec, &rec.samples),
+        metrics_of(&rec, &replayed.samples),
+    );
+    let max_diff_kg = rec
+        .samples
+        .iter()
+        .zip(&replayed.samples)
+        .map(|(a, b)| (a.theta_hat_kg - b.theta_hat_kg).amax())
+        .fold(0.0, f64::max);
+    let exact_expected = options.overrides.is_empty() && options.algorithm.is_none();
+    let mut scenario = rec.epochs[0].scenario.clone();
+    for (id, v) in &options.overrides {
+        scenario.gains.set(*id, *v)?;
+    }
+    if let Some(a) = options.algorithm {
+        scenario.algorithm = a;
+    }
+    if let Some(path) = &args.csv {
+        let file = std::fs::File::create(path)
+            .with_context(|| format!("cannot create the CSV file {}", path.display()))?;
+        let mut w = CsvWriter::new(BufWriter::new(file), rec.theta_true_kg)?;
+        for s in &replayed.samples {
+            w.write(s)
+                .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
+        }
+        w.finish()
+            .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
+        let beside = scenario_beside(path);
+        std::fs::write(&beside, scenario_to_toml(&scenario))
+            .with_context(|| format!("cannot write {}", beside.display()))?;
+        eprintln!(
+            "wrote {} ({} samples) and its scenario {}",
+            path.display(),
+            replayed.samples.len(),
+            beside.display()
+        );
+    }
+    let changed: Vec<String> = options
+        .overrides
+        .iter()
+        .map(|(id, v)| {
+            let was = rec.epochs[0].scenario.gains.get(*id).unwrap_or(f64::NAN);
+            format!(
+                "{id} = {} (recorded: {})",
+                id.value_text(*v),
+                id.value_text(was)
+            )
+        })
+        .chain(options.algorithm.map(|a| format!("the {a} estimator")))
+        .collect();
+    if args.json {
+        let doc = json!({
+            "session": rec.path,
+            "samples": rec.samples.len(),
+            "truncated": rec.truncated,
+            "warnings": warnings_of(&rec),
+            "replayed_with": changed,
+            "max_abs_theta_diff_kg": max_diff_kg,
+            "metrics": json_rows(&recorded, &again),
+        });
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+        return Ok(());
+    }
+    println!("replay of {}", describe(&rec));
+    for w in warnings_of(&rec) {
+        println!("   note: {w}");
+    }
+    if changed.is_empty() {
+        println!("replayed with the recorded gains and law");
+    } else {
+        println!("replayed with {}", changed.join(", "));
+    }
+    if exact_expected {
+        println!(
+            "largest |Θ̂ replayed − recorded| over every sample: {} kg",
+            crate::numfmt::num(max_diff_kg)
+        );
+    }
+    println!();
+    print!("{}", table("recorded", &recorded, "replayed", &again));
+    Ok(())
+}
