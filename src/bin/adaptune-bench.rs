@@ -7,6 +7,8 @@
 //! - `process [--bin PATH]`: whole `adaptune run` processes, timed from spawn to exit:
 //!   Table 3 gradient at 1 kHz and Table 4 novel at 10 kHz (PATH: another build to
 //!   compare, e.g. an older one).
+//! - `replay [--file PATH]`: reading a recorded session back and replaying its estimator
+//!   with another ω1, timed apart (by default a 10-minute 1 kHz recording it makes).
 //! - `loop [--seconds S] [--spin-us U] [--busy]`: the real-time loop at 1 kHz on the sim
 //!   plant: wake-up error at p50/p99/p99.9/max, overruns, and the control thread's CPU
 //!   share; `--busy` adds a second process spinning on a core.
@@ -190,6 +192,8 @@ mod can_bench;
 mod gui_bench;
 #[path = "bench/record_bench.rs"]
 mod record_bench;
+#[path = "bench/replay_bench.rs"]
+mod replay_bench;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -202,9 +206,10 @@ fn main() -> anyhow::Result<()> {
         "gui" => gui_bench::bench_gui(),
         "gui-window" => gui_bench::bench_gui_window(),
         "process" => bench_process(&args[1..]),
+        "replay" => replay_bench::bench_replay(&args[1..]),
         other => {
             anyhow::bail!(
-                "unknown benchmark '{other}'; the benchmarks are: core, process, loop, can, record, gui, gui-window"
+                "unknown benchmark '{other}'; the benchmarks are: core, process, replay, loop, can, record, gui, gui-window"
             )
         }
     }

@@ -1,9 +1,17 @@
 //! Decoding an `.rrd` file with Rerun's own decoder into per-entity rows on the `t`
 //! timeline. A file that ends mid-message (a crashed session's) yields what was whole,
 //! and says where it stopped.
+//!
+//! The file is read as transport messages first (cheap), and their Arrow payloads are
+//! decompressed and decoded into chunks on every core (the costly part), then gathered in
+//! file order.
 
-use re_log_encoding::DecoderApp;
-use rerun::log::{Chunk, LogMsg};
+use rayon::prelude::*;
+use re_log_encoding::{DecoderTransport, ToApplication};
+use re_protos::common::v1alpha1::StoreKind;
+use re_protos::log_msg::v1alpha1::ArrowMsg as TransportArrow;
+use re_protos::log_msg::v1alpha1::log_msg::Msg;
+use rerun::log::Chunk;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -42,14 +50,22 @@ pub enum DecodeError {
     NotRrd { path: String, message: String },
 }
 
-fn absorb(out: &mut Decoded, msg: LogMsg) -> Result<(), String> {
-    let LogMsg::ArrowMsg(store_id, arrow_msg) = msg else {
-        return Ok(());
-    };
-    if !store_id.is_recording() {
-        return Ok(());
+/// A recording's Arrow message as a chunk (a blueprint's or any other store's: `None`).
+fn to_chunk(msg: &TransportArrow) -> Result<Option<Chunk>, String> {
+    let recording = msg
+        .store_id
+        .as_ref()
+        .is_some_and(|id| id.kind == StoreKind::Recording as i32);
+    if !recording {
+        return Ok(None);
     }
-    let chunk = Chunk::from_arrow_msg(&arrow_msg).map_err(|e| e.to_string())?;
+    let app = msg.to_application(()).map_err(|e| e.to_string())?;
+    Chunk::from_arrow_msg(&app)
+        .map(Some)
+        .map_err(|e| e.to_string())
+}
+
+fn absorb(out: &mut Decoded, chunk: &Chunk) {
     let path = chunk.entity_path().to_string();
     let scalars_id = rerun::Scalars::descriptor_scalars().component;
     let text_log_id = rerun::TextLog::descriptor_text().component;
@@ -59,10 +75,10 @@ fn absorb(out: &mut Decoded, msg: LogMsg) -> Result<(), String> {
         for row in chunk.iter_slices::<String>(doc_id) {
             texts.extend(row.iter().map(|s| s.to_string()));
         }
-        return Ok(());
+        return;
     }
     let Some(t) = chunk.timelines().get(&rerun::TimelineName::from("t")) else {
-        return Ok(());
+        return;
     };
     let series = out.temporal.entry(path).or_default();
     series.t_ns.extend_from_slice(t.times_raw());
@@ -76,7 +92,6 @@ fn absorb(out: &mut Decoded, msg: LogMsg) -> Result<(), String> {
             series.texts.extend(row.iter().map(|s| s.to_string()));
         }
     }
-    Ok(())
 }
 
 /// Puts every series in time order (a stable sort: rows at the same time keep their
@@ -106,29 +121,40 @@ pub fn decode(path: &Path) -> Result<Decoded, DecodeError> {
         source,
     })?;
     let mut out = Decoded::default();
-    for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
-        let result = msg
-            .map_err(|e| e.to_string())
-            .and_then(|m| absorb(&mut out, m));
-        match result {
-            Ok(()) => out.messages += 1,
-            Err(message) if out.messages == 0 => {
+    let mut arrows = Vec::new();
+    for msg in DecoderTransport::decode_lazy(std::io::BufReader::new(file)) {
+        match msg {
+            Ok(Msg::ArrowMsg(arrow)) => arrows.push(arrow),
+            Ok(_) => {}
+            Err(e) if out.messages == 0 && arrows.is_empty() => {
                 return Err(DecodeError::NotRrd {
                     path: shown,
-                    message,
+                    message: e.to_string(),
                 });
             }
-            Err(message) => {
-                out.stopped = Some(message);
+            Err(e) => {
+                out.stopped = Some(e.to_string());
                 break;
             }
         }
+        out.messages += 1;
     }
     if out.messages == 0 {
         return Err(DecodeError::NotRrd {
             path: shown,
             message: "it holds no messages".into(),
         });
+    }
+    let chunks: Vec<Result<Option<Chunk>, String>> = arrows.par_iter().map(to_chunk).collect();
+    for chunk in chunks {
+        match chunk {
+            Ok(Some(chunk)) => absorb(&mut out, &chunk),
+            Ok(None) => {}
+            Err(e) => {
+                out.stopped.get_or_insert(e);
+                break;
+            }
+        }
     }
     out.temporal.values_mut().for_each(sort);
     Ok(out)

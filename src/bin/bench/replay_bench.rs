@@ -1,0 +1,59 @@
+//! `adaptune-bench replay [--file PATH]`: reading a recorded session back and replaying its
+//! estimator, timed apart. Without a file it first records a 10-minute, 1 kHz Table 4 run.
+
+use super::median;
+use adaptune::recorded::{CsvScenario, read_session};
+use adaptune::replay::{ReplayOptions, replay};
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Instant;
+
+fn record_ten_minutes(path: &std::path::Path) -> anyhow::Result<()> {
+    let mut s = adaptune::config::load_scenario("table4")?;
+    s.rate_hz = 1000.0;
+    s.duration_s = 600.0;
+    let options = adaptune::record::RecordOptions::to_file(path);
+    let (_, rec) = adaptune::cli::run_scenario_recorded(&s, Some(options), |_| Ok(()))?;
+    rec.ok_or_else(|| anyhow::anyhow!("not recorded"))??;
+    Ok(())
+}
+
+pub fn bench_replay(args: &[String]) -> anyhow::Result<()> {
+    let path = match args {
+        [flag, path] if flag == "--file" => PathBuf::from(path),
+        [] => {
+            let path = std::env::temp_dir().join("adaptune-bench-10min.rrd");
+            if !path.is_file() {
+                println!("recording 10 minutes at 1 kHz to {} ...", path.display());
+                record_ten_minutes(&path)?;
+            }
+            path
+        }
+        _ => anyhow::bail!("usage: adaptune-bench replay [--file PATH]"),
+    };
+    let bytes = std::fs::metadata(&path)?.len();
+    let (mut read_s, mut replay_s) = (Vec::new(), Vec::new());
+    let omega1 = ReplayOptions {
+        overrides: vec![(adaptune::control::Gain::Omega1.into(), 4.0)],
+        algorithm: None,
+    };
+    let mut samples = 0;
+    for _ in 0..3 {
+        let start = Instant::now();
+        let rec = read_session(&path, CsvScenario::Beside)?;
+        read_s.push(start.elapsed().as_secs_f64());
+        samples = rec.samples.len();
+        let start = Instant::now();
+        black_box(replay(&rec, &omega1)?);
+        replay_s.push(start.elapsed().as_secs_f64());
+    }
+    println!(
+        "{} ({:.0} MB, {samples} samples): read median {:.3} s, replay with ω1 = 4 median {:.3} s ({:.0} ns per sample)",
+        path.display(),
+        bytes as f64 / 1e6,
+        median(read_s),
+        median(replay_s.clone()),
+        median(replay_s) * 1e9 / samples.max(1) as f64
+    );
+    Ok(())
+}
