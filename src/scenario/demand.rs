@@ -177,15 +177,47 @@ mod tests {
         }
     }
 
+    /// Formula (64) in degrees, with its analytic first and second derivatives:
+    /// (q, q̇, q̈) of each joint at `t`, each a sum of `a·sin(ω t + φ)` terms.
+    fn formula_64_deg(joint: usize, t: f64) -> (f64, f64, f64) {
+        let (offset, terms): (f64, [(f64, f64, f64); 3]) = match joint {
+            0 => (
+                20.0,
+                [(1.0, 0.1, 2.0), (16.0, 0.2, 10.0), (18.0, 0.3, 12.0)],
+            ),
+            _ => (24.0, [(8.0, 0.2, 2.0), (6.0, 0.3, 10.0), (9.0, 0.36, 12.0)]),
+        };
+        let mut out = (offset, 0.0, 0.0);
+        for (a, w, phase) in terms {
+            out.0 += a * (w * t + phase).sin();
+            out.1 += a * w * (w * t + phase).cos();
+            out.2 -= a * w * w * (w * t + phase).sin();
+        }
+        out
+    }
+
     #[test]
     fn sr_demand_matches_formula_64() {
-        let t: f64 = 3.0;
-        let q1 = 20.0
-            + (0.1 * t + 2.0).sin()
-            + 16.0 * (0.2 * t + 10.0).sin()
-            + 18.0 * (0.3 * t + 12.0).sin();
-        let p = sr_demand().at(t);
-        assert!((p.q_rad[0].to_degrees() - q1).abs() < 1e-12);
+        let d = sr_demand();
+        for t in [0.0, 0.5, 3.0, 12.25, 31.4, 47.0, 60.0] {
+            let p = d.at(t);
+            for j in 0..2 {
+                let (q, qd, qdd) = formula_64_deg(j, t);
+                let got = (
+                    p.q_rad[j].to_degrees(),
+                    p.qdot_rad_s[j].to_degrees(),
+                    p.qddot_rad_s2[j].to_degrees(),
+                );
+                assert!(
+                    (got.0 - q).abs() < 1e-10
+                        && (got.1 - qd).abs() < 1e-10
+                        && (got.2 - qdd).abs() < 1e-10,
+                    "q{}d at t = {t} s: (q, q̇, q̈) = {got:?} deg, formula (64) gives {:?}",
+                    j + 1,
+                    (q, qd, qdd)
+                );
+            }
+        }
     }
 
     #[test]

@@ -98,9 +98,26 @@ mod tests {
     fn noise_is_held_seeded_and_has_the_simulink_sigma() {
         let spec = DisturbanceSpec::default();
         let mut a = BandLimitedNoise::<2>::new(spec, 7);
-        let mut b = BandLimitedNoise::<2>::new(spec, 7);
         assert_eq!(a.at(0.0), a.at(0.0199), "held within one sample time");
         assert_ne!(a.at(0.0), a.at(0.02));
+        // Seeded: the same seed gives the same sequence, another seed another one.
+        let draws = |seed: u64| -> Vec<VecN<2>> {
+            let mut noise = BandLimitedNoise::<2>::new(spec, seed);
+            (0..500).map(|k| noise.at(k as f64 * 0.02)).collect()
+        };
+        let (first, again, other) = (draws(7), draws(7), draws(8));
+        assert_eq!(first, again, "two seed-7 sequences differ");
+        let equal = first.iter().zip(&other).filter(|(x, y)| x == y).count();
+        assert_eq!(
+            equal, 0,
+            "{equal} of 500 draws of seed 8 equal those of seed 7"
+        );
+        // The joints draw independently: not one value shared between them.
+        assert!(
+            first.iter().all(|v| v[0] != v[1]),
+            "joint 1 repeats joint 0"
+        );
+        let mut b = BandLimitedNoise::<2>::new(spec, 7);
         let (mut sum, mut sum_sq, mut n) = (0.0, 0.0, 0.0);
         for k in 0..20_000 {
             let t = k as f64 * 0.02;

@@ -122,26 +122,69 @@ fn cia402_state_golden() {
     assert_eq!(Unknown(0x0061).statusword(), 0x0061);
 }
 
+/// The state patterns of SPEC §8 (and CiA 402 for the two states it leaves out):
+/// `statusword & mask == value`.
+const SPEC_PATTERNS: [(Cia402State, u16, u16); 8] = [
+    (Cia402State::NotReadyToSwitchOn, 0x4F, 0x00),
+    (Cia402State::SwitchOnDisabled, 0x4F, 0x40),
+    (Cia402State::ReadyToSwitchOn, 0x6F, 0x21),
+    (Cia402State::SwitchedOn, 0x6F, 0x23),
+    (Cia402State::OperationEnabled, 0x6F, 0x27),
+    (Cia402State::QuickStopActive, 0x6F, 0x07),
+    (Cia402State::FaultReactionActive, 0x4F, 0x0F),
+    (Cia402State::Fault, 0x4F, 0x08),
+];
+
 #[test]
 fn cia402_masks_are_disjoint_and_total() {
-    use Cia402State::*;
+    // What the codec decodes each of the 65536 statuswords to.
+    let mut decoded_count = std::collections::HashMap::new();
     for sw in 0..=u16::MAX {
-        let matches = [
-            (sw & 0x4F == 0x00, NotReadyToSwitchOn),
-            (sw & 0x4F == 0x40, SwitchOnDisabled),
-            (sw & 0x6F == 0x21, ReadyToSwitchOn),
-            (sw & 0x6F == 0x23, SwitchedOn),
-            (sw & 0x6F == 0x27, OperationEnabled),
-            (sw & 0x6F == 0x07, QuickStopActive),
-            (sw & 0x4F == 0x0F, FaultReactionActive),
-            (sw & 0x4F == 0x08, Fault),
-        ];
-        let hits: Vec<Cia402State> = matches.iter().filter(|m| m.0).map(|m| m.1).collect();
-        let expected = match hits.as_slice() {
-            [] => Unknown(sw),
-            [one] => *one,
-            many => panic!("{sw:#06X} matches {many:?}"),
-        };
-        assert_eq!(Cia402State::from_statusword(sw), expected);
+        let state = Cia402State::from_statusword(sw);
+        let matching: Vec<Cia402State> = SPEC_PATTERNS
+            .iter()
+            .filter(|(_, mask, value)| sw & mask == *value)
+            .map(|(s, _, _)| *s)
+            .collect();
+        match state {
+            // Unknown only where no pattern applies, and it carries the word back.
+            Cia402State::Unknown(w) => {
+                assert_eq!(w, sw, "Unknown carries its statusword");
+                assert!(
+                    matching.is_empty(),
+                    "{sw:#06X} decoded as Unknown but matches {matching:?}"
+                );
+                *decoded_count.entry(None).or_insert(0u32) += 1;
+            }
+            // A state only where its own pattern applies, and no other pattern does.
+            s => {
+                assert_eq!(
+                    matching,
+                    vec![s],
+                    "{sw:#06X} decoded as {s:?}; the spec patterns it matches: {matching:?}"
+                );
+                *decoded_count.entry(Some(s)).or_insert(0u32) += 1;
+            }
+        }
+        // Only the state bits (0..3, 5, 6) decide the state.
+        let state_bits = sw & 0x6F;
+        match (state, Cia402State::from_statusword(state_bits)) {
+            (Cia402State::Unknown(_), Cia402State::Unknown(_)) => {}
+            (a, b) => assert_eq!(a, b, "{sw:#06X} vs its state bits {state_bits:#06X}"),
+        }
     }
+    // The codec's output partitions the words exactly as the masks say: a pattern of
+    // b mask bits covers 2^(16 − b) words, and together the patterns cover the rest.
+    let mut covered = 0u32;
+    for (state, mask, _) in SPEC_PATTERNS {
+        let want = 1u32 << (16 - mask.count_ones());
+        let got = decoded_count.get(&Some(state)).copied().unwrap_or(0);
+        assert_eq!(got, want, "{state:?}: {got} statuswords decode to it");
+        covered += got;
+    }
+    assert_eq!(
+        decoded_count.get(&None).copied().unwrap_or(0),
+        65536 - covered,
+        "Unknown covers exactly the words no pattern matches"
+    );
 }

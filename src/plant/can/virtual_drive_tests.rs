@@ -54,9 +54,43 @@ fn the_power_state_machine_follows_cia402() {
     // Fault reset acts on the rising edge of bit 7 only.
     d.enter_fault(0x2310, &mut Vec::new());
     assert_eq!(d.state(), Fault);
-    assert_eq!(cw(&mut d, controlword::SHUTDOWN), Fault);
-    assert_eq!(cw(&mut d, controlword::FAULT_RESET), SwitchOnDisabled);
-    assert_eq!(cw(&mut d, controlword::FAULT_RESET), SwitchOnDisabled);
+    assert_eq!(
+        cw(&mut d, controlword::SHUTDOWN),
+        Fault,
+        "bit 7 low: no reset"
+    );
+    assert_eq!(
+        cw(&mut d, controlword::FAULT_RESET),
+        SwitchOnDisabled,
+        "bit 7 rises: reset"
+    );
+    // A new fault while bit 7 is still held high: holding it is not a new edge.
+    d.enter_fault(0x2310, &mut Vec::new());
+    assert_eq!(d.state(), Fault);
+    assert_eq!(
+        cw(&mut d, controlword::FAULT_RESET),
+        Fault,
+        "bit 7 held high through a new fault must not reset it"
+    );
+    assert_eq!(
+        cw(&mut d, controlword::FAULT_RESET | controlword::SHUTDOWN),
+        Fault,
+        "bit 7 still held, with other bits changing"
+    );
+    assert_eq!(
+        cw(&mut d, controlword::SHUTDOWN),
+        Fault,
+        "bit 7 falls: still Fault"
+    );
+    assert_eq!(
+        cw(&mut d, controlword::FAULT_RESET),
+        SwitchOnDisabled,
+        "bit 7 rises again: reset"
+    );
+    // Out of Fault, the usual path to operation enabled is open again.
+    assert_eq!(cw(&mut d, controlword::SHUTDOWN), ReadyToSwitchOn);
+    assert_eq!(cw(&mut d, controlword::SWITCH_ON), SwitchedOn);
+    assert_eq!(cw(&mut d, controlword::ENABLE_OPERATION), OperationEnabled);
 }
 
 #[test]
