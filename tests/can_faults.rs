@@ -65,6 +65,17 @@ fn run(rig: &mut Rig, max_cycles: u64, mut at: impl FnMut(u64, &mut Rig)) -> Opt
 /// The safe state: no drive enabled, the plant Inactive with the fault latched, the arm
 /// taking zero torque from the next period on, writes refused, peak torque within limits.
 fn assert_safe_state(rig: &mut Rig, expected: &str) {
+    assert_stopped_and_latched(rig, expected);
+    // Keep cycling: the arm gets no torque.
+    for _ in 0..5 {
+        let _ = rig.plant.read();
+        rig.with_bench(|b| assert_eq!(b.last_tau_nm, adaptune::model::VecN::<2>::zeros()));
+    }
+}
+
+/// The safe state at the plant and the drives: Inactive with the fault latched, writes
+/// refused, no drive enabled and none producing torque, peak torque within the limits.
+fn assert_stopped_and_latched(rig: &mut Rig, expected: &str) {
     assert_eq!(rig.plant.lifecycle(), Lifecycle::Inactive);
     let latched = rig
         .plant
@@ -75,10 +86,9 @@ fn assert_safe_state(rig: &mut Rig, expected: &str) {
     assert!(latched.contains(expected), "{latched}");
     rig.with_bench(|b| {
         for j in 0..2 {
-            assert!(
-                !b.drive(j).expect("drive").enabled(),
-                "joint {j} still enabled"
-            );
+            let drive = b.drive(j).expect("drive");
+            assert!(!drive.enabled(), "joint {j} still enabled");
+            assert_eq!(drive.tau_nm(), 0.0, "joint {j}'s drive still makes torque");
         }
     });
     let refused = rig.plant.write(&adaptune::model::VecN::<2>::new(1.0, 1.0));
@@ -86,11 +96,6 @@ fn assert_safe_state(rig: &mut Rig, expected: &str) {
         matches!(refused, Err(PlantError::Hardware(ref m)) if m.contains("faulted")),
         "{refused:?}"
     );
-    // Keep cycling: the arm gets no torque.
-    for _ in 0..5 {
-        let _ = rig.plant.read();
-        rig.with_bench(|b| assert_eq!(b.last_tau_nm, adaptune::model::VecN::<2>::zeros()));
-    }
     let peak = rig.with_bench(|b| b.peak_tau_nm);
     for j in 0..2 {
         assert!(peak[j] <= limits().tau_max_nm[j] + 1e-9, "{peak:?}");
@@ -340,7 +345,17 @@ fn a_bus_off_controller_quick_stops_and_latches_a_fault() {
         "{}",
         out.message
     );
-    assert_eq!(rig.plant.lifecycle(), Lifecycle::Inactive);
-    // The quick stop still went out on the (sending) bus.
-    rig.with_bench(|b| assert!(!b.drive(0).expect("drive").enabled()));
+    // The full safe state: the fault latched, writes refused, both drives quick-stopped
+    // (the quick stop still goes out on the sending side) and making no torque.
+    assert_stopped_and_latched(&mut rig, "the controller is bus-off");
+    // No SYNC goes out on a bus-off controller (the cycle fails on receiving, before its
+    // SYNC), so the arm's periods are not integrated; each read names the bus-off again.
+    for _ in 0..5 {
+        match rig.plant.read() {
+            Err(PlantError::Hardware(m)) => assert!(m.contains("bus-off"), "{m}"),
+            other => panic!("a read on a bus-off controller gave {other:?}"),
+        }
+        assert!(rig.with_bench(|b| !b.drive(0).expect("drive").enabled()));
+        assert!(rig.with_bench(|b| !b.drive(1).expect("drive").enabled()));
+    }
 }

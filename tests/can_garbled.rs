@@ -7,10 +7,11 @@ mod can_common;
 use adaptune::plant::can::frame::{Emcy, NmtState};
 use adaptune::plant::can::pdo::TpdoFeedback;
 use adaptune::plant::can::{CanBus, CanFrame, NodeId};
-use adaptune::plant::{Plant, PlantError};
+use adaptune::plant::{Lifecycle, Plant, PlantError};
 use can_common::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::collections::BTreeMap;
 
 /// A stiff PD hold around 20°, 24° (the run does not need the paper's controller).
 fn hold_torque(m: &adaptune::control::Measurement<2>) -> adaptune::model::VecN<2> {
@@ -55,6 +56,26 @@ fn frames_from_unconfigured_nodes_are_ignored_and_counted() {
     assert!(rig.plant.inner().fault().is_none());
 }
 
+/// Every error the plant returned, by kind: how many, and the first message of each.
+type Kinds = BTreeMap<&'static str, (u32, String)>;
+
+fn count(kinds: &mut Kinds, kind: &'static str, message: String) {
+    kinds.entry(kind).or_insert((0, message)).0 += 1;
+}
+
+/// After a fault the loop activates again, as an engineer would. That is refused while a
+/// drive is still faulted or disturbed, naming the node; the next writes then say so.
+fn activate_again(plant: &mut can_common::Plant, kinds: &mut Kinds) {
+    match plant.activate() {
+        Ok(()) => {}
+        Err(PlantError::Hardware(m)) => {
+            assert!(m.starts_with("node "), "activate: {m}");
+            count(kinds, "activate refused by a node", m);
+        }
+        Err(other) => panic!("activate: an error of an unexpected kind: {other:?}"),
+    }
+}
+
 #[test]
 fn random_frames_never_panic_and_faults_are_named() {
     let mut rig = rig(Default::default());
@@ -63,6 +84,7 @@ fn random_frames_never_panic_and_faults_are_named() {
     rig.plant.activate().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(0xCA11);
     let mut faults = 0;
+    let mut kinds = Kinds::new();
     for _ in 0..3000 {
         for _ in 0..rng.random_range(0..4) {
             // Bias toward the ids that matter: nodes 1, 2 and a stranger.
@@ -80,27 +102,50 @@ fn random_frames_never_panic_and_faults_are_named() {
                 .unwrap();
         }
         match rig.plant.read() {
-            Ok(m) => {
-                let _ = rig.plant.write(&hold_torque(&m));
-            }
+            Ok(m) => match rig.plant.write(&hold_torque(&m)) {
+                Ok(()) => {}
+                // Refused while the fault is latched (activate was refused), naming it.
+                Err(PlantError::Hardware(m)) => {
+                    assert!(
+                        m.starts_with("the CAN arm is faulted (node ")
+                            || m.starts_with("the CAN arm is faulted (joint "),
+                        "write: {m}"
+                    );
+                    count(&mut kinds, "write refused: fault latched", m);
+                }
+                Err(e @ PlantError::NotActive(Lifecycle::Inactive)) => {
+                    count(&mut kinds, "write refused: inactive", e.to_string());
+                }
+                Err(other) => panic!("write: an error of an unexpected kind: {other:?}"),
+            },
             Err(PlantError::Hardware(m)) => {
                 faults += 1;
                 assert!(m.starts_with("node "), "{m}");
-                // Clear and go on, as an engineer would.
-                let _ = rig.plant.activate();
+                count(&mut kinds, "read fault from a node", m);
+                activate_again(&mut rig.plant, &mut kinds);
             }
             // Random RPDOs and SDO writes reach the drives too (as another master's would),
             // so the arm can be thrown about: the limits then fault, by name.
             Err(e @ PlantError::LimitHit { .. }) => {
                 faults += 1;
                 assert!(e.to_string().starts_with("joint "), "{e}");
+                count(&mut kinds, "read fault: a limit", e.to_string());
                 rig.plant.halt();
-                let _ = rig.plant.activate();
+                activate_again(&mut rig.plant, &mut kinds);
             }
-            Err(other) => panic!("unexpected {other:?}"),
+            Err(other) => panic!("read: an error of an unexpected kind: {other:?}"),
         }
     }
     let c = rig.plant.inner().counters();
     assert!(c.foreign_frames > 0 && c.garbled_frames > 0, "{c:?}");
-    eprintln!("{faults} faults from random frames; {c:?}");
+    eprintln!("{faults} faults from random frames; {c:?}; errors by kind: {kinds:#?}");
+    // With this seed the random frames do fault the plant, both ways, so the checks on
+    // the names above ran (1728 faults: 203 named by a node, 1525 by a joint limit).
+    assert!(
+        faults > 0,
+        "3000 cycles of random frames never faulted the plant; {c:?}"
+    );
+    for kind in ["read fault from a node", "read fault: a limit"] {
+        assert!(kinds.contains_key(kind), "no {kind:?} in {kinds:#?}");
+    }
 }

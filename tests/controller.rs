@@ -2,7 +2,7 @@
 //! changes, and convergence of the finite-time estimates.
 
 use adaptune::config::load_scenario;
-use adaptune::control::{Algorithm, Controller, DemandPoint, Measurement};
+use adaptune::control::{Algorithm, Controller, DemandPoint, Gains, Measurement};
 use adaptune::model::VecN;
 use adaptune::sim::{SimArm, Simulation};
 
@@ -92,29 +92,111 @@ fn a_nan_measurement_is_an_error_and_leaves_the_state_alone() {
     assert_eq!(*ctrl.state(), before);
 }
 
-#[test]
-fn a_gain_change_is_bumpless() {
-    let s = load_scenario("table4").expect("table4");
-    let (mut sim, _) = Simulation::new(&s).expect("valid");
+/// Table 4 after 0.5 s, and the same simulation with Kr2 5 → 8 and γ 15 → 30 applied.
+fn before_and_after_a_gain_change(
+    s: &adaptune::scenario::Scenario<2>,
+) -> (Simulation<2>, Simulation<2>, Gains<2>, Gains<2>) {
+    let (mut sim, _) = Simulation::new(s).expect("valid");
     for _ in 0..5000 {
         sim.step().expect("finite");
     }
+    let unchanged = sim.clone();
     let before = *sim.controller.state();
-    let mut gains = *sim.controller.gains();
-    gains.kr2 = 8.0;
-    gains.gamma = [30.0, 30.0];
-    sim.controller.set_gains(gains).expect("valid");
+    let old = *sim.controller.gains();
+    let mut new = old;
+    new.kr2 = 8.0;
+    new.gamma = [30.0, 30.0];
+    sim.controller.set_gains(new).expect("valid");
     assert_eq!(
         *sim.controller.state(),
         before,
         "filters, W, N and Θ̂ carry over"
     );
-    gains.kappa_s = -1.0;
-    assert!(sim.controller.set_gains(gains).is_err());
+    (sim, unchanged, old, new)
+}
+
+#[test]
+fn a_gain_change_is_bumpless() {
+    // Bumpless: a change acts through the gains only. The integrated states carry over,
+    // so the step after the change differs from the same step without it by exactly what
+    // the new gains do with the present r, φᵀr and R. A reset of the filters, W, N or Θ̂
+    // would instead move τ by up to the whole φΘ̂ (about 10 N·m here).
+    let s = load_scenario("table4").expect("table4");
+    let (mut sim, mut unchanged, old, new) = before_and_after_a_gain_change(&s);
+    let theta_k = sim.controller.state().theta_hat;
+    let with = sim.step().expect("finite");
+    let without = unchanged.step().expect("finite");
+    assert_eq!(with.theta_hat_kg, without.theta_hat_kg, "Θ̂_k carried over");
+    let jump = with.tau_nm - without.tau_nm;
+    let want = (new.kr2 - old.kr2) * without.r;
+    assert!(
+        (jump - want).norm() <= 1e-9 * without.tau_nm.norm(),
+        "τ after the change − τ without it = {jump} N·m; expected ΔKr2·r = {want} N·m"
+    );
+    // Θ̂ then moves by one Euler step of the new Γ: ΔΘ̂_k+1 = dt·ΔΓ·(φᵀr − R).
+    let dt = s.dt_secs();
+    let (next_with, next_without) = (
+        sim.controller.state().theta_hat,
+        unchanged.controller.state().theta_hat,
+    );
+    for i in 0..2 {
+        let rate = (next_without[i] - theta_k[i]) / (dt * old.gamma[i]);
+        let want = dt * (new.gamma[i] - old.gamma[i]) * rate;
+        let got = next_with[i] - next_without[i];
+        assert!(
+            (got - want).abs() <= 1e-9 * want.abs().max(1e-6),
+            "m̂{} one step after the change: {got} kg from the run without it; \
+             one Euler step of ΔΓ gives {want} kg",
+            i + 1
+        );
+    }
+    let mut rejected = new;
+    rejected.kappa_s = -1.0;
+    assert!(sim.controller.set_gains(rejected).is_err());
     assert_eq!(
-        sim.controller.gains().kappa_s,
-        0.02,
-        "a rejected set keeps the old gains"
+        *sim.controller.gains(),
+        new,
+        "a rejected set keeps the gains in force"
+    );
+}
+
+#[test]
+fn after_a_gain_change_the_run_leaves_the_unchanged_one_smoothly() {
+    // Without the sliding terms (Kr1 = 0, ω1 = 0) the loop is smooth and the two runs can
+    // be compared step by step (SPEC §7). Their torque difference D starts at ΔKr2·r and
+    // then moves no faster from one step to the next than τ itself does: no delayed bump.
+    let mut s = load_scenario("table4").expect("table4");
+    s.gains.kr1_nm = 0.0;
+    s.gains.omega1 = 0.0;
+    let (mut sim, mut unchanged, old, new) = before_and_after_a_gain_change(&s);
+    let mut prev: Option<(VecN<2>, VecN<2>)> = None;
+    let (mut largest_tau_step, mut largest_d_step): (f64, f64) = (0.0, 0.0);
+    for step in 0..1000 {
+        let with = sim.step().expect("finite");
+        let without = unchanged.step().expect("finite");
+        let d = with.tau_nm - without.tau_nm;
+        if step == 0 {
+            let want = (new.kr2 - old.kr2) * without.r;
+            assert!(
+                (d - want).norm() <= 1e-9 * without.tau_nm.norm(),
+                "D at the change = {d} N·m; expected ΔKr2·r = {want} N·m"
+            );
+        }
+        if let Some((prev_tau, prev_d)) = prev {
+            largest_tau_step = largest_tau_step.max((without.tau_nm - prev_tau).norm());
+            largest_d_step = largest_d_step.max((d - prev_d).norm());
+        }
+        prev = Some((without.tau_nm, d));
+    }
+    assert!(
+        largest_tau_step > 0.0,
+        "the arm moves: τ changes from step to step"
+    );
+    eprintln!("largest step of D {largest_d_step} N·m, of τ {largest_tau_step} N·m");
+    assert!(
+        largest_d_step <= largest_tau_step,
+        "over 0.1 s after the change the difference jumped by {largest_d_step} N·m in one \
+         step; τ itself changes by at most {largest_tau_step} N·m a step"
     );
 }
 
