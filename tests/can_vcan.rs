@@ -1,11 +1,13 @@
 //! CanPlant over a real SocketCAN interface through `socketcan::CanSocket`. Needs a kernel
-//! with CAN: run `tests/vcan/run-vm.sh`, which boots a small VM, creates `vcan0` and runs
-//! this binary with `ADAPTUNE_CAN_IFACE=vcan0`. Without the variable (this host has no
-//! AF_CAN) every test returns early and says it was skipped.
+//! with CAN, so every test here is `#[ignore]`d: `cargo test` lists them as ignored, never
+//! as passed. `tests/vcan/run-vm.sh` boots a small VM, creates `vcan0` and runs them with
+//! `--ignored` and `ADAPTUNE_CAN_IFACE=vcan0`; run without that variable, each one fails
+//! saying what it needs.
 //!
 //! `ADAPTUNE_CAN_DRIVES=external` means `adaptune virtual-drive` is already answering on
 //! the interface (the VM script runs it as a separate process); otherwise the test runs
-//! the virtual bench on a thread over its own socket.
+//! the virtual bench on a thread over its own socket. `external-emcy` means the drive
+//! process sends an EMCY; only the EMCY test runs against it, and it needs that mode.
 
 mod can_common;
 
@@ -18,16 +20,24 @@ use adaptune::sim::SimArm;
 use can_common::*;
 use std::time::Duration;
 
-fn iface() -> Option<String> {
+const NEEDS_VCAN: &str = "needs vcan: tests/vcan/run-vm.sh runs them";
+
+/// The CAN interface to test on; a test that needs one fails without it.
+fn iface() -> String {
     match std::env::var("ADAPTUNE_CAN_IFACE") {
-        Ok(i) if !i.is_empty() => Some(i),
-        _ => {
-            eprintln!(
-                "skipped: set ADAPTUNE_CAN_IFACE=vcan0 on a kernel with CAN (tests/vcan/run-vm.sh does)"
-            );
-            None
-        }
+        Ok(i) if !i.is_empty() => i,
+        _ => panic!(
+            "set ADAPTUNE_CAN_IFACE=vcan0 on a kernel with CAN ({NEEDS_VCAN} with --ignored)"
+        ),
     }
+}
+
+/// These tests need healthy drives: not the EMCY-sending drive process.
+fn assert_healthy_drives() {
+    assert!(
+        !emcy_drives(),
+        "this test needs healthy drives, not ADAPTUNE_CAN_DRIVES=external-emcy"
+    );
 }
 
 fn drives_mode() -> String {
@@ -55,11 +65,10 @@ fn vm_settings(iface: &str) -> CanSettings<2> {
 }
 
 #[test]
+#[ignore = "needs vcan: tests/vcan/run-vm.sh runs them"]
 fn can_plant_runs_the_closed_loop_over_socketcan() {
-    let Some(iface) = iface() else { return };
-    if emcy_drives() {
-        return;
-    }
+    let iface = iface();
+    assert_healthy_drives();
     let settings = vm_settings(&iface);
     let period = settings.bus.sync_period_secs;
     let thread = if external_drives() {
@@ -126,11 +135,10 @@ fn can_plant_runs_the_closed_loop_over_socketcan() {
 }
 
 #[test]
+#[ignore = "needs vcan: tests/vcan/run-vm.sh runs them"]
 fn bring_up_fails_clearly_when_a_node_is_missing_on_socketcan() {
-    let Some(iface) = iface() else { return };
-    if emcy_drives() {
-        return;
-    }
+    let iface = iface();
+    assert_healthy_drives();
     let mut file = example_bert2(&iface);
     file.joints[1].node_id = 9; // nobody answers for node 9
     file.bus.boot_timeout_ms = 300.0;
@@ -166,12 +174,14 @@ fn bring_up_fails_clearly_when_a_node_is_missing_on_socketcan() {
 }
 
 #[test]
+#[ignore = "needs vcan: tests/vcan/run-vm.sh runs them"]
 fn an_emcy_from_the_virtual_drive_process_quick_stops_the_plant() {
-    let Some(iface) = iface() else { return };
-    if !emcy_drives() {
-        eprintln!("skipped: needs ADAPTUNE_CAN_DRIVES=external-emcy (tests/vcan/run-vm.sh)");
-        return;
-    }
+    let iface = iface();
+    assert!(
+        emcy_drives(),
+        "needs a virtual-drive process sending an EMCY (ADAPTUNE_CAN_DRIVES=external-emcy; \
+         {NEEDS_VCAN})"
+    );
     let bus = SocketCanBus::open(&iface).expect("master socket");
     let mut plant = Limited::new(
         CanPlant::new(Box::new(bus), vm_settings(&iface)),

@@ -5,10 +5,13 @@
 # a busybox initramfs, and isa-debug-exit for the result.
 #
 # Inside the VM, /init loads can-dev, vcan, can, can-raw, creates vcan0 and runs the
-# test binary three times: with the virtual drives on a thread in the test (over their
-# own socket); against `adaptune virtual-drive --iface vcan0` running as a separate
-# process; and against one started with `--fault-node 2 --emcy-at-s 0.5`. Exit status:
-# 0 when all passed, non-zero otherwise.
+# test binary's ignored tests (they are #[ignore]d because they need vcan) three times:
+# the two with healthy drives, with the virtual drives on a thread in the test (over their
+# own socket) and then against `adaptune virtual-drive --iface vcan0` running as a
+# separate process; and the EMCY one against a drive process started with
+# `--fault-node 2 --emcy-at-s 0.5`. Each run must report exactly the tests it was given as
+# passed (a filter that matched nothing would pass with 0 tests). Exit status: 0 when all
+# passed, non-zero otherwise.
 #
 # Downloads and the extracted kernel are cached under target/vcan-cache.
 # Usage: tests/vcan/run-vm.sh            (from the repository root or anywhere)
@@ -115,14 +118,25 @@ for m in can-dev vcan can can-raw; do
   insmod /lib/can/$m.ko || { echo "VM: insmod $m failed"; report 1; }
 done
 ip link add dev vcan0 type vcan && ip link set up vcan0 || { echo "VM: no vcan0"; report 1; }
+HEALTHY="can_plant_runs_the_closed_loop_over_socketcan bring_up_fails_clearly_when_a_node_is_missing_on_socketcan"
+EMCY="an_emcy_from_the_virtual_drive_process_quick_stops_the_plant"
+# run_tests N TESTS...: the named ignored tests, exactly; passes only if all N passed.
+run_tests() {
+  want=$1; shift
+  /bin/can_vcan --ignored --exact --test-threads=1 --nocapture "$@" 2>&1 | tee /tmp/tests.log
+  grep -q "^test result: ok. $want passed; 0 failed" /tmp/tests.log || {
+    echo "VM: expected $want passed tests"; return 1; }
+}
+export ADAPTUNE_CAN_IFACE=vcan0
 echo "VM: vcan0 up; running the SocketCAN tests with in-process drives"
-ADAPTUNE_CAN_IFACE=vcan0 /bin/can_vcan --test-threads=1 --nocapture
+run_tests 2 $HEALTHY
 r1=$?
 echo "VM: running them against adaptune virtual-drive as a separate process"
 /bin/adaptune virtual-drive --iface vcan0 &
 drive_pid=$!
 sleep 1
-ADAPTUNE_CAN_IFACE=vcan0 ADAPTUNE_CAN_DRIVES=external /bin/can_vcan --test-threads=1 --nocapture
+export ADAPTUNE_CAN_DRIVES=external
+run_tests 2 $HEALTHY
 r2=$?
 kill $drive_pid 2>/dev/null
 wait $drive_pid 2>/dev/null
@@ -130,8 +144,10 @@ echo "VM: and against a virtual-drive process told to send an EMCY from node 2 a
 /bin/adaptune virtual-drive --iface vcan0 --fault-node 2 --emcy-at-s 0.5 &
 drive_pid=$!
 sleep 1
-ADAPTUNE_CAN_IFACE=vcan0 ADAPTUNE_CAN_DRIVES=external-emcy /bin/can_vcan --test-threads=1 --nocapture
+export ADAPTUNE_CAN_DRIVES=external-emcy
+run_tests 1 $EMCY
 r3=$?
+unset ADAPTUNE_CAN_DRIVES
 kill $drive_pid 2>/dev/null
 wait $drive_pid 2>/dev/null
 echo "VM: adaptune run --plant can against a virtual-drive process (the CLI path, backend in real time)"
