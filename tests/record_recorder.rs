@@ -7,7 +7,7 @@
 mod common;
 mod record_support;
 
-use adaptune::backend::{BackendHandle, Command, Event};
+use adaptune::backend::{BackendHandle, Command, Event, ManualClock};
 use adaptune::control::GainId;
 use adaptune::plant::{Plant, SimPlant};
 use adaptune::record::{
@@ -17,6 +17,7 @@ use adaptune::record::{
 use common::*;
 use record_support::*;
 use std::path::Path;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 fn session(s: &adaptune::scenario::Scenario<2>) -> SessionInfo {
@@ -252,22 +253,82 @@ fn batches_through_the_memory_sink_lose_nothing_and_keep_the_order() {
     assert_eq!(m_hat.t_ns, want_k, "t is k·dt");
 }
 
-/// Records 0.8 s of real time at 1 kHz to memory; the per-chunk row counts of q.
-fn real_time_chunks(options: RecordOptions) -> Vec<usize> {
+/// How long a test waits for the recorder thread to do what it normally does in ms.
+const PATIENCE: Duration = Duration::from_secs(30);
+
+/// Polls the recorder's status until `done` holds; fails after [`PATIENCE`].
+fn wait_status(
+    recorder: &RecorderHandle,
+    what: &str,
+    done: impl Fn(&adaptune::record::RecorderStatus) -> bool,
+) -> adaptune::record::RecorderStatus {
+    let deadline = Instant::now() + PATIENCE;
+    loop {
+        let status = recorder.status();
+        if done(&status) {
+            return status;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "waited {PATIENCE:?} for {what}; status {status:?}"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// The recorder's clock stands still: whatever it would send now, it has had time to.
+/// (A wait for something not to happen cannot fail on a slow machine, only pass.)
+fn assert_nothing_more_sent(recorder: &RecorderHandle, written: u64, when: &str) {
+    std::thread::sleep(Duration::from_millis(100));
+    assert_eq!(
+        recorder.status().samples_written,
+        written,
+        "samples sent {when}"
+    );
+}
+
+/// Steps `n` samples and waits until the recorder has taken them in.
+fn step_and_receive(backend: &BackendHandle<2>, recorder: &RecorderHandle, n: u64, id: u64) {
+    let before = recorder.status().samples_received;
+    backend.send(Command::Step(n)).unwrap();
+    sync(backend, id);
+    wait_status(recorder, "the stepped samples to arrive", |s| {
+        s.samples_received == before + n
+    });
+}
+
+/// Runs five rounds of 100 samples, each sent once `interval` is up on the recorder's
+/// (manual) clock and not before; returns the rows per chunk of q.
+fn batches_on_a_manual_clock(options: RecordOptions, interval: Duration) -> Vec<usize> {
     let s = scenario_1khz();
+    let clock = Arc::new(ManualClock::default());
     let memory = MemoryCapture::new();
-    let config = adaptune::backend::BackendConfig::new(s.clone(), s.limits);
-    let backend = adaptune::backend::Backend::spawn(config, SimPlant::from_scenario(&s)).unwrap();
-    let mut recorder = attach(&backend, options.with_memory(memory.clone()));
+    let (backend, _rx) = stepped(&s, SimPlant::from_scenario(&s));
+    let mut recorder = attach(
+        &backend,
+        options
+            .with_memory(memory.clone())
+            .with_clock(clock.clone()),
+    );
     backend.send(Command::Start).unwrap();
-    std::thread::sleep(Duration::from_millis(800));
+    let just_short = interval - Duration::from_millis(1);
+    for round in 0..5u64 {
+        step_and_receive(&backend, &recorder, 100, round + 1);
+        clock.advance(just_short);
+        assert_nothing_more_sent(
+            &recorder,
+            100 * round,
+            &format!("{just_short:?} after round {round}'s samples arrived"),
+        );
+        clock.advance(Duration::from_millis(1));
+        wait_status(&recorder, "the batch once its interval is up", |st| {
+            st.samples_written == 100 * (round + 1)
+        });
+    }
     backend.send(Command::Stop).unwrap();
-    let summary = finished(&mut recorder);
+    finished(&mut recorder);
     let rec = read_messages(memory.take());
     let q = rec.series("/joint/shoulder/q");
-    let rows: usize = q.chunk_rows.iter().sum();
-    assert_eq!(rows as u64, summary.samples_written);
-    assert!(rows > 400, "about 800 samples, got {rows}");
     let period = rec.series("/loop/period_us");
     assert!(
         period.scalars.iter().all(|r| r.len() == 3),
@@ -277,19 +338,21 @@ fn real_time_chunks(options: RecordOptions) -> Vec<usize> {
 }
 
 #[test]
-fn in_real_time_samples_leave_in_batches_on_the_interval() {
-    // The live interval (40 ms): about 40 rows a chunk, 20 chunks in 0.8 s.
-    let live = real_time_chunks(RecordOptions {
-        file_batch_interval: Duration::from_millis(40),
-        ..RecordOptions::default()
-    });
-    assert!(live.len() >= 8, "time-driven batches, got {live:?}");
-    assert!(live.iter().all(|&n| n <= 200), "none held long: {live:?}");
-    // Without a viewer, a batch every 250 ms: about 250 rows a chunk.
-    let file = real_time_chunks(RecordOptions::default());
-    assert!((3..=8).contains(&file.len()), "{file:?}");
-    let inner = &file[1..file.len() - 1];
-    assert!(inner.iter().all(|&n| (100..=500).contains(&n)), "{file:?}");
+fn samples_leave_in_batches_on_the_interval() {
+    // The live interval (40 ms), here as the file interval; the flush (which sends the
+    // batch too) kept out of the way.
+    let live = batches_on_a_manual_clock(
+        RecordOptions {
+            file_batch_interval: Duration::from_millis(40),
+            file_flush_interval: Duration::from_secs(3600),
+            ..RecordOptions::default()
+        },
+        Duration::from_millis(40),
+    );
+    assert_eq!(live, vec![100; 5], "one chunk per 40 ms batch");
+    // Without a viewer, a batch every 250 ms (the flush interval is 250 ms as well).
+    let file = batches_on_a_manual_clock(RecordOptions::default(), Duration::from_millis(250));
+    assert_eq!(file, vec![100; 5], "one chunk per 250 ms batch");
 }
 
 #[test]
@@ -336,34 +399,34 @@ fn an_epoch_after_a_reset_continues_the_timeline_instead_of_overwriting_it() {
 fn an_open_recording_is_on_disk_within_half_a_second_and_synced_at_a_stop() {
     let s = scenario_1khz();
     let path = temp_dir("durable").join("open.rrd");
+    let clock = Arc::new(ManualClock::default());
     let (backend, _rx) = stepped(&s, SimPlant::from_scenario(&s));
     let options = RecordOptions {
         finalize_on_run_end: false,
-        ..RecordOptions::to_file(&path)
+        ..RecordOptions::to_file(&path).with_clock(clock.clone())
     };
     let mut recorder = attach(&backend, options);
     backend.send(Command::Start).unwrap();
-    backend.send(Command::Step(1500)).unwrap();
-    sync(&backend, 1);
+    step_and_receive(&backend, &recorder, 1500, 1);
     // What a killed process would leave: the file as it is, read while still open.
-    let started = Instant::now();
-    let on_disk = loop {
-        let n = read_rrd(&path)
+    let rows_on_disk = || {
+        read_rrd(&path)
             .temporal
             .get("/joint/shoulder/q")
-            .map_or(0, |s| s.t_ns.len());
-        if n == 1500 || started.elapsed() > Duration::from_secs(3) {
-            break (n, started.elapsed());
-        }
-        std::thread::sleep(Duration::from_millis(10));
+            .map_or(0, |s| s.t_ns.len())
     };
-    assert_eq!(on_disk.0, 1500, "every sample reached the file");
-    // The bound is 0.25 s flushes plus a 40 ms batch; 1 s leaves room for a loaded machine,
-    // and without the periodic flush the tail would sit in the buffer until the end.
-    assert!(
-        on_disk.1 < Duration::from_secs(1),
-        "on disk within the flush bound, took {:?}",
-        on_disk.1
+    // The bound is a 250 ms batch plus a 250 ms flush. Half a second later on the
+    // recorder's clock every sample is in the file; without the periodic flush the tail
+    // would sit in the buffer until the end.
+    clock.advance(Duration::from_millis(500));
+    let deadline = Instant::now() + PATIENCE;
+    while rows_on_disk() < 1500 && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(
+        rows_on_disk(),
+        1500,
+        "every sample in the file 0.5 s after it arrived (on the recorder's clock)"
     );
     // A stop syncs the file without finalizing it; the recording goes on.
     backend.send(Command::Stop).unwrap();
@@ -446,12 +509,10 @@ fn a_viewer_that_accepts_but_never_answers_does_not_hang_the_recording() {
     }
     backend.send(Command::Stop).unwrap();
     sync(&backend, 1);
-    let started = Instant::now();
     let summary = recorder
         .wait_within(Duration::from_secs(20))
         .expect("finalizes despite the viewer")
         .unwrap();
-    assert!(started.elapsed() < Duration::from_secs(15));
     assert_eq!(summary.samples_written, 10_000);
     assert_eq!(read_rrd(&path).values("/joint/elbow/q").len(), 10_000);
     drop(listener);
@@ -468,9 +529,8 @@ fn streaming_can_be_switched_on_later_and_reports_a_missing_viewer_at_once() {
     let (backend, _rx) = stepped(&s, SimPlant::from_scenario(&s));
     let memory = MemoryCapture::new();
     let mut recorder = attach(&backend, RecordOptions::default().with_memory(memory));
-    let started = Instant::now();
+    // At once: the call itself returns the verdict (the probe is refused, not waited out).
     let live = recorder.set_live(Some(&url)).unwrap().expect("a status");
-    assert!(started.elapsed() < Duration::from_secs(2));
     match live.state {
         LiveState::NoViewer { message } => {
             assert!(

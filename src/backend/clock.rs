@@ -11,6 +11,12 @@ pub trait Clock: Send + Sync {
     fn sleep_until(&self, deadline: Duration);
 }
 
+impl std::fmt::Debug for dyn Clock {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Clock(now = {:?})", self.now())
+    }
+}
+
 /// The system's monotonic clock: sleeps until `spin` before the deadline, then spins.
 #[derive(Debug)]
 pub struct SystemClock {

@@ -139,6 +139,7 @@ impl RecorderHandle {
             file: self.file.clone(),
             file_bytes: file.as_ref().map_or(0, |f| f.bytes_written),
             samples_written: c.samples_written,
+            samples_received: c.samples_received,
             batches_sent: c.batches_sent,
             samples_dropped: c.samples_dropped,
             recorded_until_s: c.recorded_until_s,

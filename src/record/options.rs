@@ -3,7 +3,9 @@
 use super::RecordError;
 use super::live::LiveStatus;
 use super::tee::MemoryCapture;
+use crate::backend::{Clock, SystemClock};
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Duration;
 
 /// What to record to and how often.
@@ -40,6 +42,9 @@ pub struct RecordOptions {
     /// Ask the backend not to drop samples for the recorder (honoured outside real time:
     /// an as-fast-as-possible run then waits for the recorder).
     pub lossless: bool,
+    /// The clock the batch and flush intervals are measured on: the system clock, or a
+    /// `ManualClock` in tests (injected, as the backend's pacing clock is).
+    pub clock: Arc<dyn Clock>,
 }
 
 impl Default for RecordOptions {
@@ -57,6 +62,7 @@ impl Default for RecordOptions {
             probe_timeout: super::live::PROBE_TIMEOUT,
             telemetry_capacity_blocks: 512,
             lossless: true,
+            clock: Arc::new(SystemClock::default()),
         }
     }
 }
@@ -81,6 +87,12 @@ impl RecordOptions {
         self.memory = Some(memory);
         self
     }
+
+    /// Measures the batch and flush intervals on `clock`.
+    pub fn with_clock(mut self, clock: Arc<dyn Clock>) -> Self {
+        self.clock = clock;
+        self
+    }
 }
 
 /// Where the recorder is in its life.
@@ -102,6 +114,8 @@ pub struct RecorderStatus {
     pub file_bytes: u64,
     /// Samples sent to the recording (each becomes a row of every per-sample series).
     pub samples_written: u64,
+    /// Samples taken from the backend: those sent plus those waiting for the next batch.
+    pub samples_received: u64,
     /// Batches sent (`send_columns` rounds).
     pub batches_sent: u64,
     /// Samples the backend dropped because the recorder fell behind.

@@ -7,12 +7,12 @@ use super::session::{SessionInfo, log_provenance};
 use super::session_time::SessionTime;
 use super::tee::Tee;
 use super::{RecordError, paths};
-use crate::backend::{Event, TelemetryBlock};
+use crate::backend::{Clock, Event, TelemetryBlock};
 use crate::control::GainId;
 use crossbeam_channel::{Receiver, never, select};
 use rerun::{RecordingStream, RecordingStreamResult, TextLogLevel, TimeColumn};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 /// How long the final flush may take before the file is finalized anyway.
 const FINAL_FLUSH_TIMEOUT: Duration = Duration::from_secs(5);
@@ -60,6 +60,7 @@ pub(super) type GainChangeAt = (Option<u32>, u64, Vec<(GainId, f64)>);
 #[derive(Debug, Default)]
 pub struct Counters {
     pub samples_written: u64,
+    pub samples_received: u64,
     pub batches_sent: u64,
     pub samples_dropped: u64,
     pub recorded_until_s: f64,
@@ -84,6 +85,8 @@ pub struct Worker<const N: usize> {
     pub max_batch_samples: usize,
     pub file_flush_interval: Duration,
     pub finalize_on_run_end: bool,
+    /// What the batch and flush intervals are measured on.
+    pub clock: Arc<dyn Clock>,
     /// The gains in force at the latest recorded sample.
     pub gains: Vec<(GainId, f64)>,
     /// Announced changes not yet reached by the samples: (epoch, k, values).
@@ -123,6 +126,7 @@ impl<const N: usize> Worker<N> {
             max_batch_samples: options.max_batch_samples.max(1),
             file_flush_interval: options.file_flush_interval,
             finalize_on_run_end: options.finalize_on_run_end,
+            clock: options.clock.clone(),
             gains,
             gain_changes: Vec::new(),
             file_path: options.file.clone(),
@@ -151,12 +155,12 @@ impl<const N: usize> Worker<N> {
     ) -> Result<RecordSummary, RecordError> {
         let (mut telemetry, mut events, mut control) = (telemetry, events, control);
         let (mut telemetry_open, mut events_open) = (true, true);
-        let mut batch_due: Option<Instant> = None;
-        let mut next_flush = Instant::now() + self.file_flush_interval;
+        let mut batch_due: Option<Duration> = None;
+        let mut next_flush = self.clock.now() + self.file_flush_interval;
         loop {
-            let now = Instant::now();
+            let now = self.clock.now();
             let wake = batch_due.map_or(next_flush, |d| d.min(next_flush));
-            let timeout = wake.saturating_duration_since(now);
+            let timeout = wake.saturating_sub(now);
             let mut end = false;
             select! {
                 recv(telemetry) -> block => match block {
@@ -197,7 +201,7 @@ impl<const N: usize> Worker<N> {
             if end || !(telemetry_open || events_open) {
                 break;
             }
-            let now = Instant::now();
+            let now = self.clock.now();
             if self.batch.is_empty() && self.texts.is_empty() && self.gain_rows.is_empty() {
                 batch_due = None;
             } else if batch_due.is_none() {
@@ -287,6 +291,7 @@ impl<const N: usize> Worker<N> {
             block.dropped_samples_total,
         );
         self.resolve_deferred(false);
+        lock(&self.counters).samples_received += samples.len() as u64;
     }
 
     /// Brings the gains in force up to sample `at` (`None`: apply every change announced).
