@@ -5,20 +5,23 @@
 
 mod gui_support;
 
-use adaptune::backend::{Command, EndAction, FaultCause, RunState};
-use adaptune::config::{DemandFile, scenario_from_str, scenario_to_toml};
+use adaptune::backend::{Command, EndAction, FaultCause, ManualClock, Pacing, RunState};
+use adaptune::config::{DemandFile, scenario_from_str};
 use adaptune::control::{Algorithm, GainId, Gains};
 use adaptune::gui::gain_history::revert_label;
 use adaptune::gui::gains_panel::{field_name, slider_range};
 use adaptune::gui::run_panel::ESTOP_LABEL;
 use adaptune::gui::{AdaptuneApp, Session};
 use adaptune::model::VecN;
+use adaptune::plant::SimPlant;
 use adaptune::sample::Sample;
+use adaptune::scenario::Scenario;
 use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use gui_support::{SYNC, app, harness};
+use std::sync::Arc;
 use std::time::Duration;
 
 /// Lets the GUI send what the last input produced, then waits for the backend's answer.
@@ -291,6 +294,41 @@ fn start_pause_resume_stop_and_reset_do_what_they_say() {
     assert_eq!(h.state().session.state, RunState::Stopped);
 }
 
+/// Compares two scenarios field by field (not through the TOML writer, which would hide a
+/// field it drops). The pattern names every field: a new one must be added here.
+fn assert_same_scenario(got: &Scenario<2>, want: &Scenario<2>, what: &str) {
+    let Scenario {
+        name,
+        paper_table,
+        arm_preset,
+        arm,
+        algorithm,
+        gains,
+        demand_spec,
+        demand,
+        disturbance,
+        rate_hz,
+        duration_s,
+        seed,
+        initial,
+        limits,
+    } = want;
+    assert_eq!(&got.name, name, "{what}: name");
+    assert_eq!(&got.paper_table, paper_table, "{what}: paper_table");
+    assert_eq!(&got.arm_preset, arm_preset, "{what}: arm_preset");
+    assert_eq!(&got.arm, arm, "{what}: arm");
+    assert_eq!(&got.algorithm, algorithm, "{what}: algorithm");
+    assert_eq!(&got.gains, gains, "{what}: gains");
+    assert_eq!(&got.demand_spec, demand_spec, "{what}: demand_spec");
+    assert_eq!(&got.demand, demand, "{what}: demand");
+    assert_eq!(&got.disturbance, disturbance, "{what}: disturbance");
+    assert_eq!(&got.rate_hz, rate_hz, "{what}: rate_hz");
+    assert_eq!(&got.duration_s, duration_s, "{what}: duration_s");
+    assert_eq!(&got.seed, seed, "{what}: seed");
+    assert_eq!(&got.initial, initial, "{what}: initial");
+    assert_eq!(&got.limits, limits, "{what}: limits");
+}
+
 #[test]
 fn a_preset_save_then_load_round_trips_every_field_and_a_bad_file_changes_nothing() {
     let dir = std::env::temp_dir().join(format!("adaptune-gui-{}", std::process::id()));
@@ -328,9 +366,8 @@ fn a_preset_save_then_load_round_trips_every_field_and_a_bad_file_changes_nothin
     h.get_by_label("Save").click();
     h.run_steps(2);
     let text = std::fs::read_to_string(&path).expect("saved");
-    assert_eq!(scenario_from_str(&text, "saved").expect("parses"), {
-        scenario_from_str(&scenario_to_toml(&expected), "expected").expect("parses")
-    });
+    let saved = scenario_from_str(&text, "saved").expect("parses");
+    assert_same_scenario(&saved, &expected, "the saved file");
 
     // Change everything back, then load.
     h.get_by_label("Reset all to Table 2").click();
@@ -342,11 +379,11 @@ fn a_preset_save_then_load_round_trips_every_field_and_a_bad_file_changes_nothin
     let s = &h.state().session;
     assert!(!s.scenario_pending(), "the backend confirmed the scenario");
     assert_eq!(s.confirmed, expected.gains, "every gain, bit for bit");
-    assert_eq!(scenario_to_toml(&s.scenario), scenario_to_toml(&expected));
+    assert_same_scenario(&s.scenario, &expected, "the loaded scenario");
 
     // A bad file shows the parser's message and changes nothing.
     std::fs::write(&path, "rate_hz = 1000.0\n[gains]\nkappa_s = -1.0\n").expect("write");
-    let before = scenario_to_toml(&h.state().session.scenario);
+    let before = h.state().session.scenario.clone();
     let events_before = h.state().session.event_log.len();
     h.get_by_label("Load").click();
     settle(&mut h);
@@ -356,7 +393,7 @@ fn a_preset_save_then_load_round_trips_every_field_and_a_bad_file_changes_nothin
         "{message:?}"
     );
     let _ = h.get_by_label_contains("gains.kappa_s");
-    assert_eq!(scenario_to_toml(&h.state().session.scenario), before);
+    assert_same_scenario(&h.state().session.scenario, &before, "after a bad file");
     assert_eq!(
         h.state().session.event_log.len(),
         events_before,
@@ -415,19 +452,43 @@ fn the_plots_draw_ten_minutes_of_1khz_history_in_bounded_points() {
 
 #[test]
 fn the_first_screen_is_the_simulated_arm_alive_at_1khz_with_table2() {
-    let session = Session::bench_default(None).expect("the bench default starts");
+    // The bench default paced on a manual clock: the loop statistics then show the rate
+    // the pacing keeps, whatever else runs on this machine.
+    let clock = Arc::new(ManualClock::default());
+    let session = Session::bench_default_with_clock(None, clock).expect("the bench default starts");
     let mut h = harness(AdaptuneApp::new(session));
-    let deadline = std::time::Instant::now() + Duration::from_secs(10);
-    while h.state().session.latest.is_none_or(|s| s.k < 100) {
+    let deadline = std::time::Instant::now() + SYNC;
+    // The first statistics window closes after 1 s of the loop's clock.
+    while h.state().session.loop_stats.rate_hz == 0.0 {
         assert!(
             std::time::Instant::now() < deadline,
-            "no telemetry in real time"
+            "no loop statistics within {SYNC:?}"
         );
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(5));
         h.run_steps(1);
     }
     let s = &h.state().session;
     assert_eq!(s.state, RunState::Running, "alive at once");
+    let stats = s.loop_stats;
+    // A window counts the periods started in it, both ends included: 1000 or 1001 a second.
+    assert!(
+        (stats.rate_hz - 1000.0).abs() <= 1.0,
+        "the loop's own rate: {stats:?}"
+    );
+    assert_eq!(
+        (
+            stats.period_p50_us,
+            stats.period_max_us,
+            stats.overruns_total
+        ),
+        (1000.0, 1000.0, 0),
+        "periods of 1 ms, none missed: {stats:?}"
+    );
+    assert!(
+        s.latest.is_some_and(|x| x.k >= 1000),
+        "the plots have the samples: {:?}",
+        s.latest.map(|x| x.k)
+    );
     assert_eq!(s.scenario.rate_hz, 1000.0);
     assert_eq!(s.confirmed, Gains::default(), "Table 2");
     assert_eq!(s.scenario.demand_spec, DemandFile::Sr);
@@ -528,14 +589,31 @@ fn freeze_view_stops_the_plots_while_the_history_grows() {
 
 #[test]
 fn the_steps_of_one_slider_drag_make_one_gain_history_entry() {
-    let mut app = app(false);
-    let s = &mut app.session;
+    // The session's clock is a manual one: the 0.5 s merge tail is exact, load or not.
+    let clock = Arc::new(ManualClock::default());
+    let scenario = gui_support::table2();
+    let plant = SimPlant::from_scenario(&scenario);
+    let mut session = Session::spawn_with_clock(
+        scenario,
+        Pacing::Stepped,
+        EndAction::Continue,
+        None,
+        plant,
+        clock.clone(),
+    )
+    .expect("spawn");
+    session.command(Command::Start, "start");
+    session.step_backend(200).expect("steps");
+    let s = &mut session;
     s.gain_drag_active();
     for kr2 in [6.0, 7.0, 8.0] {
         s.request_gains(vec![(GainId::Kr2, kr2)]);
         s.sync(SYNC).expect("sync");
     }
     s.gain_drag_ended();
+    // Within the tail, a confirmation still joins the drag's entry.
+    let tail = Duration::from_secs_f64(adaptune::gui::session::DRAG_MERGE_TAIL_S);
+    clock.advance(tail.mul_f64(0.8));
     s.request_gains(vec![(GainId::Kr2, 9.0)]);
     s.sync(SYNC).expect("sync");
     assert_eq!(s.gain_log.len(), 1, "one entry for the drag");
@@ -543,9 +621,7 @@ fn the_steps_of_one_slider_drag_make_one_gain_history_entry() {
     assert_eq!((entry.changes[0].old, entry.changes[0].new), (5.0, 9.0));
     assert_eq!(entry.gains_after.kr2, 9.0);
     // Once the tail has passed, a new change is a new entry.
-    std::thread::sleep(Duration::from_secs_f64(
-        adaptune::gui::session::DRAG_MERGE_TAIL_S + 0.1,
-    ));
+    clock.advance(tail.mul_f64(0.4));
     s.request_gains(vec![(GainId::Kr2, 10.0)]);
     s.sync(SYNC).expect("sync");
     assert_eq!(s.gain_log.len(), 2);

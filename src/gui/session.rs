@@ -8,8 +8,8 @@
 use super::history::{History, STORED_RATE_HZ};
 use crate::backend::GainChange;
 use crate::backend::{
-    Backend, BackendConfig, BackendError, BackendHandle, Command, EndAction, Event, FaultCause,
-    LoopStats, Pacing, RunState, SubscribeOptions, TelemetryBlock,
+    Backend, BackendConfig, BackendError, BackendHandle, Clock, Command, EndAction, Event,
+    FaultCause, LoopStats, Pacing, RunState, SubscribeOptions, SystemClock, TelemetryBlock,
 };
 use crate::config::{DemandFile, demand_from_file};
 use crate::control::{Algorithm, GainId, Gains};
@@ -83,7 +83,9 @@ pub fn fmt_num(x: f64) -> String {
 pub struct Session {
     handle: BackendHandle<2>,
     telemetry: Receiver<TelemetryBlock<2>>,
-    started: Instant,
+    /// The backend's pacing clock, and the session's own times (event log, gain history,
+    /// the drag merge tail): the system clock, or a `ManualClock` in tests.
+    clock: Arc<dyn Clock>,
     /// What the backend runs, as far as events have confirmed it.
     pub scenario: Scenario<2>,
     /// The gains the backend confirmed (GainsApplied).
@@ -139,9 +141,24 @@ impl Session {
         on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
         plant: P,
     ) -> Result<Self, BackendError> {
+        let clock = Arc::new(SystemClock::default());
+        Self::spawn_with_clock(scenario, pacing, end_action, on_telemetry, plant, clock)
+    }
+
+    /// [`Self::spawn_with_plant`] on an injected clock: the backend paces on it and the
+    /// session times its events and the drag merge tail with it.
+    pub fn spawn_with_clock<P: crate::plant::Plant<2> + 'static>(
+        scenario: Scenario<2>,
+        pacing: Pacing,
+        end_action: EndAction,
+        on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
+        plant: P,
+        clock: Arc<dyn Clock>,
+    ) -> Result<Self, BackendError> {
         let mut config = BackendConfig::new(scenario.clone(), scenario.limits)
             .with_pacing(pacing)
-            .with_end_action(end_action);
+            .with_end_action(end_action)
+            .with_clock(clock.clone());
         config.on_telemetry = on_telemetry;
         let handle = Backend::spawn(config, plant)?;
         let telemetry = handle.subscribe(SubscribeOptions {
@@ -153,7 +170,7 @@ impl Session {
         Ok(Self {
             handle,
             telemetry,
-            started: Instant::now(),
+            clock,
             confirmed: scenario.gains,
             desired: scenario.gains,
             algorithm_desired: scenario.algorithm,
@@ -185,14 +202,25 @@ impl Session {
     pub fn bench_default(
         on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
     ) -> Result<Self, String> {
+        Self::bench_default_with_clock(on_telemetry, Arc::new(SystemClock::default()))
+    }
+
+    /// [`Self::bench_default`] paced on an injected clock (tests use a `ManualClock`).
+    pub fn bench_default_with_clock(
+        on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
+        clock: Arc<dyn Clock>,
+    ) -> Result<Self, String> {
         let scenario =
             crate::config::scenario_from_str(TABLE2_PRESET, "assets/presets/table2.toml")
                 .map_err(|e| e.to_string())?;
-        let mut session = Self::spawn(
+        let plant = SimPlant::from_scenario(&scenario);
+        let mut session = Self::spawn_with_clock(
             scenario,
             Pacing::RealTime,
             EndAction::Continue,
             on_telemetry,
+            plant,
+            clock,
         )
         .map_err(|e| e.to_string())?;
         session.command(Command::Start, "start");
@@ -201,7 +229,7 @@ impl Session {
 
     /// Seconds since the GUI started.
     pub fn wall_s(&self) -> f64 {
-        self.started.elapsed().as_secs_f64()
+        self.clock.now().as_secs_f64()
     }
 
     fn send(&self, command: Command<2>) -> bool {
