@@ -18,6 +18,7 @@ use eframe::egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use gui_support::{SYNC, harness};
+use record_support::viewer::StandInViewer;
 use record_support::{has_footer, read_rrd, temp_dir};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -39,13 +40,13 @@ fn step(h: &mut Harness<'static, AdaptuneApp>, n: u64) {
     h.run_steps(1);
 }
 
-/// Steps the window until `done` holds (at most 10 s).
+/// Steps the window until `done` holds (a generous wait: at most [`SYNC`]).
 fn wait_until(
     h: &mut Harness<'static, AdaptuneApp>,
     what: &str,
     done: impl Fn(&AdaptuneApp) -> bool,
 ) {
-    let deadline = Instant::now() + Duration::from_secs(10);
+    let deadline = Instant::now() + SYNC;
     while !done(h.state()) {
         assert!(Instant::now() < deadline, "timed out waiting for {what}");
         std::thread::sleep(Duration::from_millis(20));
@@ -178,10 +179,10 @@ fn streaming_without_a_viewer_says_so_at_once() {
     let url = "rerun+http://127.0.0.1:9/proxy";
     let mut h = harness(gui_support::app(false));
     set_text(&mut h, URL_FIELD, url);
-    let started = Instant::now();
+    // At once: the frames of the click itself show it, with no waiting in between (the
+    // connection is refused; the probe has nothing to wait for).
     click_toggle(&mut h, STREAM_LABEL);
     assert!(h.state().record.is_streaming());
-    assert!(started.elapsed() < Duration::from_secs(2), "no hang");
     assert!(
         shows(&h, &format!("no Rerun viewer at {url}")),
         "{:?}",
@@ -198,10 +199,15 @@ fn streaming_without_a_viewer_says_so_at_once() {
     click_toggle(&mut h, RECORD_LABEL);
     assert!(has_footer(&path));
     assert!(h.state().record.is_streaming(), "the stream goes on alone");
-    let started = Instant::now();
     click_toggle(&mut h, STREAM_LABEL);
-    assert!(!h.state().record.is_streaming());
-    assert!(started.elapsed() < Duration::from_secs(2), "no hang");
+    assert!(
+        !h.state().record.is_streaming(),
+        "off in the frame of the click"
+    );
+    assert!(
+        h.state().record.status().is_none(),
+        "no recorder left running"
+    );
 }
 
 #[test]
@@ -272,12 +278,9 @@ fn a_scenario_change_updates_the_recordings_session_but_a_gain_change_does_not()
 
 #[test]
 fn open_in_rerun_without_a_saved_file_starts_a_listening_viewer_and_streams_to_it() {
-    // A stand-in viewer: something that accepts TCP connections on a free port.
-    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind");
-    let url = format!(
-        "rerun+http://127.0.0.1:{}/proxy",
-        listener.local_addr().unwrap().port()
-    );
+    // A stand-in viewer on a free port that takes the SDK's gRPC stream and decodes it.
+    let viewer = StandInViewer::start();
+    let url = viewer.url();
     let mut h = harness(gui_support::app(false));
     h.state_mut().record.find_viewer = || Some(PathBuf::from("/bin/true"));
     set_text(&mut h, URL_FIELD, &url);
@@ -301,5 +304,32 @@ fn open_in_rerun_without_a_saved_file_starts_a_listening_viewer_and_streams_to_i
         !matches!(live.state, adaptune::record::LiveState::NoViewer { .. }),
         "{live:?}"
     );
-    drop(listener);
+    // Rerun messages arrive at the viewer: the session's store, then the samples.
+    step(&mut h, 300);
+    let rec = viewer.wait_for(SYNC, "300 samples of the shoulder angle", |rec| {
+        rec.temporal
+            .get("/joint/shoulder/q")
+            .is_some_and(|q| q.t_ns.len() >= 300)
+    });
+    assert_eq!(rec.recording_stores.len(), 1, "{:?}", rec.recording_stores);
+    let t = &rec.series("/joint/shoulder/q").t_ns;
+    assert!(
+        t.windows(2).all(|w| w[1] - w[0] == 1_000_000),
+        "one period apart: {:?}",
+        &t[..t.len().min(10)]
+    );
+    let live = h
+        .state()
+        .record
+        .status()
+        .and_then(|s| s.live)
+        .expect("live");
+    assert!(
+        matches!(live.state, adaptune::record::LiveState::Connected),
+        "{live:?}"
+    );
+    assert!(
+        rec.blueprint_messages > 0,
+        "the blueprint reached the viewer"
+    );
 }

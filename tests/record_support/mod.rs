@@ -3,6 +3,8 @@
 
 #![allow(dead_code, clippy::unwrap_used)]
 
+pub mod viewer;
+
 use re_log_encoding::DecoderApp;
 use rerun::log::{Chunk, LogMsg};
 use std::collections::{BTreeMap, BTreeSet};
