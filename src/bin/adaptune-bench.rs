@@ -4,11 +4,13 @@
 //! - `core`: one control step of the novel law for N = 2 (regressors, filters, W/N,
 //!   cond(W)), one RK4 arm step, and a whole 60 s Table 4 run at 10 kHz.
 //! - `loop [--seconds S] [--spin-us U] [--busy]`: the real-time loop at 1 kHz on the sim
-//!   plant: wake-up error at p50/p99/p99.9/max, overruns, and the control thread's CPU
-//!   share; `--busy` adds a second process spinning on a core.
-//! - `can`: the CAN cycle latency, SYNC sent → last RPDO sent, over the in-memory bus
-//!   (controller, CanPlant and two virtual EPOS drives on the simulated arm), with the
-//!   drives answering synchronously and on their own thread; plus the bus-load figure.
+//!   plant: wake-up error at p50/p99/p99.9/max, the sample count against the wall time,
+//!   overruns, the control thread's CPU share, and how long a shutdown of a running loop
+//!   takes; `--busy` adds a second process spinning on a core.
+//! - `can`: the SYNC rate of a backend idling in real time on the CAN plant; the CAN cycle
+//!   latency, SYNC sent → last RPDO sent, over the in-memory bus (controller, CanPlant and
+//!   two virtual EPOS drives on the simulated arm), with the drives answering
+//!   synchronously and on their own thread; plus the bus-load figure.
 //! - `record`: the Rerun recorder: throughput as fast as possible (simulated seconds
 //!   recorded per wall second), `.rrd` size per minute at 1 kHz, and the control thread's
 //!   loop statistics in real time with the recorder on and off.

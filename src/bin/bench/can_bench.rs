@@ -119,7 +119,48 @@ pub fn frame_bits_worst(n: u32) -> u32 {
     47 + 8 * n + (34 + 8 * n - 1) / 4
 }
 
+/// SYNCs per second a backend in real-time pacing sends while idle (not running), on the
+/// CAN plant with synchronous virtual drives: what keeps the drives from faulting on a
+/// silent master (tests/can_backend.rs checks that they do not; the rate is this figure).
+fn idle_sync_rate(seconds: f64) -> anyhow::Result<f64> {
+    let mut s = load_scenario("table4")?;
+    s.rate_hz = 1000.0;
+    s.disturbance.enabled = false;
+    let settings = example_bert2("mem").validate::<2>()?;
+    let period = settings.bus.sync_period_secs;
+    let drives = (0..2)
+        .map(|j| {
+            (
+                j,
+                VirtualDrive::new(settings.joints[j], period, DriveFaults::default(), 1),
+            )
+        })
+        .collect();
+    let mut bench = VirtualBench::new(SimArm::from_scenario(&s), drives, period);
+    bench.power_on(&mut Vec::new());
+    let bench = Arc::new(Mutex::new(bench));
+    let bus = MemoryBus::new(256);
+    bus.attach(Arc::clone(&bench));
+    let plant = CanPlant::new(Box::new(bus.endpoint("master")), settings);
+    let mut backend = adaptune::backend::Backend::spawn(
+        adaptune::backend::BackendConfig::new(s.clone(), s.limits),
+        plant,
+    )?;
+    // Let bring-up finish, then count.
+    std::thread::sleep(Duration::from_millis(500));
+    let syncs = || bench.lock().map(|b| b.syncs()).unwrap_or(0);
+    let (n0, t0) = (syncs(), Instant::now());
+    std::thread::sleep(Duration::from_secs_f64(seconds));
+    let rate = (syncs() - n0) as f64 / t0.elapsed().as_secs_f64();
+    backend.shutdown()?;
+    Ok(rate)
+}
+
 pub fn bench() -> anyhow::Result<()> {
+    println!(
+        "SYNC while the backend idles in real time (synchronous drives, 5 s): {:.0} per second (nominal 1000)",
+        idle_sync_rate(5.0)?
+    );
     for (name, threaded, cycles) in [
         ("synchronous drives (in send)", false, 60_000),
         ("drives on their own thread", true, 10_000),

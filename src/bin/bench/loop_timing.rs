@@ -158,5 +158,30 @@ pub fn bench_loop(args: &[String]) -> anyhow::Result<()> {
     if !faults.is_empty() {
         println!("  faults and refusals: {}", faults.join("; "));
     }
+    println!(
+        "  shutdown while running (Shutdown sent -> thread joined), 5 runs: {}",
+        shutdown_times_ms(&scenario)?
+            .iter()
+            .map(|ms| format!("{ms:.2} ms"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     Ok(())
+}
+
+/// How long `shutdown` takes on a loop running in real time (tests/backend_realtime.rs
+/// checks that it joins; the time is this figure).
+fn shutdown_times_ms(scenario: &adaptune::scenario::Scenario<2>) -> anyhow::Result<Vec<f64>> {
+    let mut times = Vec::new();
+    for _ in 0..5 {
+        let config = BackendConfig::new(scenario.clone(), scenario.limits)
+            .with_end_action(EndAction::Continue);
+        let mut backend = Backend::spawn(config, SimPlant::from_scenario(scenario))?;
+        backend.send(Command::Start)?;
+        std::thread::sleep(Duration::from_millis(100));
+        let t0 = Instant::now();
+        backend.shutdown()?;
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+    }
+    Ok(times)
 }
