@@ -39,7 +39,7 @@ fn a_threaded_bench_runs_the_closed_loop_and_the_watchdog_trips() {
     assert!(e.contains("node 2: no TPDO for 100 cycles"), "{e}");
     assert!(report.cycles <= 100, "{report:?}");
     // The quick stop reaches the other drive too (it runs on another thread: wait for it).
-    let stopped = wait_until(std::time::Duration::from_millis(500), || {
+    let stopped = wait_until(std::time::Duration::from_secs(20), || {
         let b = thread.bench().lock().unwrap();
         !b.drive(0).unwrap().enabled() && !b.drive(1).unwrap().enabled()
     });

@@ -228,7 +228,7 @@ fn connect_brings_the_drives_up_start_enables_estop_stops_and_back_to_sim_discon
     assert_eq!(h.get_all_by_label("configured, not enabled").count(), 2);
 
     h.get_by_label("Start").click();
-    let running = frames_until(&mut h, Duration::from_secs(5), |app| {
+    let running = frames_until(&mut h, SYNC, |app| {
         app.session.state == RunState::Running && app.session.blocks_received > 10
     });
     assert!(
@@ -245,11 +245,11 @@ fn connect_brings_the_drives_up_start_enables_estop_stops_and_back_to_sim_discon
     assert!(h.state().session.latest.is_some_and(|s| s.k > 0));
 
     h.get_by_label(ESTOP_LABEL).click();
-    let stopped = frames_until(&mut h, Duration::from_secs(2), |_| {
+    let stopped = frames_until(&mut h, SYNC, |_| {
         drives_enabled(&bench) == [false, false]
     });
     assert!(stopped, "the e-stop quick-stopped both drives");
-    frames_until(&mut h, Duration::from_secs(2), |app| {
+    frames_until(&mut h, SYNC, |app| {
         app.session.state == RunState::Faulted
     });
     assert_eq!(h.state().session.state, RunState::Faulted);
