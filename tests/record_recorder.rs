@@ -407,7 +407,7 @@ fn an_open_recording_is_on_disk_within_half_a_second_and_synced_at_a_stop() {
     };
     let mut recorder = attach(&backend, options);
     backend.send(Command::Start).unwrap();
-    step_and_receive(&backend, &recorder, 1500, 1);
+    step_and_receive(&backend, &recorder, 200, 1);
     // What a killed process would leave: the file as it is, read while still open.
     let rows_on_disk = || {
         read_rrd(&path)
@@ -416,16 +416,16 @@ fn an_open_recording_is_on_disk_within_half_a_second_and_synced_at_a_stop() {
             .map_or(0, |s| s.t_ns.len())
     };
     // The bound is a 250 ms batch plus a 250 ms flush. Half a second later on the
-    // recorder's clock every sample is in the file; without the periodic flush the tail
-    // would sit in the buffer until the end.
+    // recorder's clock every sample is in the file. 200 samples are far less than the
+    // file's 256 KiB buffer: without the periodic flush they would sit there until the end.
     clock.advance(Duration::from_millis(500));
     let deadline = Instant::now() + PATIENCE;
-    while rows_on_disk() < 1500 && Instant::now() < deadline {
+    while rows_on_disk() < 200 && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(10));
     }
     assert_eq!(
         rows_on_disk(),
-        1500,
+        200,
         "every sample in the file 0.5 s after it arrived (on the recorder's clock)"
     );
     // A stop syncs the file without finalizing it; the recording goes on.
@@ -439,9 +439,9 @@ fn an_open_recording_is_on_disk_within_half_a_second_and_synced_at_a_stop() {
     backend.send(Command::Step(100)).unwrap();
     sync(&backend, 3);
     let summary = recorder.stop().unwrap();
-    assert_eq!(summary.samples_written, 1600);
+    assert_eq!(summary.samples_written, 300);
     let rec = assert_complete(&path);
-    assert_eq!(rec.values("/joint/shoulder/q").len(), 1600);
+    assert_eq!(rec.values("/joint/shoulder/q").len(), 300);
 }
 
 #[test]
