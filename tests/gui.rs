@@ -335,6 +335,27 @@ fn a_preset_save_then_load_round_trips_every_field_and_a_bad_file_changes_nothin
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join("preset.toml");
     let mut h = harness(app(false));
+    // Every field a preset holds away from the Table 2 preset: first those the scenario
+    // carries (name, seed, run length, rate, true masses, disturbance, initial state,
+    // limits), then through the panels the gains, algorithm, disturbance switch, demand.
+    {
+        let s = &mut h.state_mut().session;
+        let mut other = s.scenario.clone();
+        other.name = "every field changed".into();
+        other.seed = 4242;
+        other.duration_s = 42.5;
+        other.rate_hz = 2000.0;
+        other.arm.masses_kg = VecN::<2>::new(2.5, 2.75);
+        other.disturbance.power = 0.05;
+        other.disturbance.sample_time_s = 0.01;
+        other.initial.q_rad = Some(VecN::<2>::new(0.25, 0.5));
+        other.initial.qdot_rad_s = VecN::<2>::new(0.125, -0.25);
+        other.initial.theta_hat_kg = VecN::<2>::new(1.0, 1.5);
+        other.limits.tau_max_nm = [35.0, 25.0];
+        other.limits.qdot_max_rad_s = [5.0, 4.0];
+        s.request_scenario(other).expect("a valid scenario");
+    }
+    settle(&mut h);
     {
         let s = &mut h.state_mut().session;
         let changes: Vec<(GainId, f64)> = GainId::all::<2>()
@@ -356,6 +377,11 @@ fn a_preset_save_then_load_round_trips_every_field_and_a_bad_file_changes_nothin
         assert_eq!(s.scenario.algorithm, Algorithm::Gradient);
         assert!(!s.scenario.disturbance.enabled);
         assert!(s.confirmed.baseline_kr1);
+        assert_eq!(
+            (s.scenario.seed, s.scenario.rate_hz, s.scenario.duration_s),
+            (4242, 2000.0, 42.5),
+            "the scenario change took"
+        );
         let mut e = s.scenario.clone();
         e.gains = s.confirmed;
         e
@@ -370,10 +396,16 @@ fn a_preset_save_then_load_round_trips_every_field_and_a_bad_file_changes_nothin
     assert_same_scenario(&saved, &expected, "the saved file");
 
     // Change everything back, then load.
+    h.state_mut()
+        .session
+        .request_scenario(gui_support::table2())
+        .expect("Table 2");
+    settle(&mut h);
     h.get_by_label("Reset all to Table 2").click();
     h.state_mut().session.request_algorithm(Algorithm::Novel);
     settle(&mut h);
     assert_eq!(h.state().session.confirmed, Gains::default());
+    assert_same_scenario(&h.state().session.scenario, &gui_support::table2(), "reset");
     h.get_by_label("Load").click();
     settle(&mut h);
     let s = &h.state().session;

@@ -245,13 +245,9 @@ fn connect_brings_the_drives_up_start_enables_estop_stops_and_back_to_sim_discon
     assert!(h.state().session.latest.is_some_and(|s| s.k > 0));
 
     h.get_by_label(ESTOP_LABEL).click();
-    let stopped = frames_until(&mut h, SYNC, |_| {
-        drives_enabled(&bench) == [false, false]
-    });
+    let stopped = frames_until(&mut h, SYNC, |_| drives_enabled(&bench) == [false, false]);
     assert!(stopped, "the e-stop quick-stopped both drives");
-    frames_until(&mut h, SYNC, |app| {
-        app.session.state == RunState::Faulted
-    });
+    frames_until(&mut h, SYNC, |app| app.session.state == RunState::Faulted);
     assert_eq!(h.state().session.state, RunState::Faulted);
     assert_eq!(h.get_all_by_label("quick stop sent").count(), 2);
 
