@@ -32,7 +32,7 @@ fn subscribe(
             capacity_blocks,
             lossless: false,
         })
-        .unwrap()
+        .expect("subscribe")
 }
 
 /// Every event up to and including the first that `last` accepts.
