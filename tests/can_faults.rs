@@ -359,3 +359,69 @@ fn a_bus_off_controller_quick_stops_and_latches_a_fault() {
         assert!(rig.with_bench(|b| !b.drive(1).expect("drive").enabled()));
     }
 }
+
+/// An endpoint whose master is descheduled after every SYNC: it looks at the bus only once
+/// the TPDO deadline has passed (the TPDOs of the synchronous drives are queued by then,
+/// behind a frame another node sent just before the SYNC went out).
+struct LooksLate {
+    inner: adaptune::plant::can::MemoryEndpoint,
+    other_node: adaptune::plant::can::MemoryEndpoint,
+    after_sync: bool,
+    late_by: std::time::Duration,
+}
+
+impl adaptune::plant::can::CanBus for LooksLate {
+    fn send(
+        &mut self,
+        f: &adaptune::plant::can::CanFrame,
+    ) -> Result<(), adaptune::plant::can::BusError> {
+        if f.id == 0x080 {
+            self.after_sync = true;
+            // TIME from another node, on the bus just ahead of the SYNC.
+            let time = adaptune::plant::can::CanFrame::new(0x100, &[1, 2, 3]).expect("TIME");
+            self.other_node.send(&time)?;
+        }
+        self.inner.send(f)
+    }
+    fn recv_timeout(
+        &mut self,
+        t: std::time::Duration,
+    ) -> Result<Option<adaptune::plant::can::CanFrame>, adaptune::plant::can::BusError> {
+        if std::mem::take(&mut self.after_sync) {
+            std::thread::sleep(self.late_by);
+        }
+        self.inner.recv_timeout(t)
+    }
+    fn describe(&self) -> String {
+        "descheduled master endpoint".into()
+    }
+}
+
+#[test]
+fn a_master_that_looks_late_still_takes_the_tpdos_that_came_in_time() {
+    // Both TPDOs are in the queue before the deadline, behind another node's frame; the
+    // master only reads after the deadline. They came in time: none is missed, none is
+    // late, the watchdog stays quiet.
+    let mut rig = rig(Default::default());
+    let deadline = std::time::Duration::from_secs_f64(rig.settings.bus.tpdo_deadline_secs);
+    let bus = LooksLate {
+        inner: rig.bus.endpoint("master-late"),
+        other_node: rig.bus.endpoint("other node"),
+        after_sync: false,
+        late_by: deadline + std::time::Duration::from_millis(1),
+    };
+    rig.plant = adaptune::plant::Limited::new(
+        adaptune::plant::can::CanPlant::new(Box::new(bus), rig.settings.clone()),
+        limits(),
+    );
+    let out = run(&mut rig, 50, |_, _| {});
+    assert!(
+        out.is_none(),
+        "faulted: {}",
+        out.map(|o| format!("cycle {}: {}", o.fault_cycle, o.message))
+            .unwrap_or_default()
+    );
+    let c = rig.plant.inner().counters();
+    assert_eq!((c.tpdo_missed, c.tpdo_late), (0, 0), "{c:?}");
+    assert_eq!(c.foreign_frames, 50, "{c:?}");
+}

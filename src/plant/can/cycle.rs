@@ -20,6 +20,10 @@ use crate::control::Measurement;
 use crate::model::VecN;
 use std::time::{Duration, Instant};
 
+/// Frames taken from the queue once the TPDO deadline has passed, at most (what a
+/// descheduled master finds waiting for it; more would be a flood).
+const MAX_QUEUED_PAST_DEADLINE: usize = 64;
+
 /// What the cycle counted (cumulative since the plant was made).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct CanCounters {
@@ -253,14 +257,21 @@ impl<const N: usize> Cycle<N> {
             self.bus.tpdo_deadline_secs
         };
         let deadline = Instant::now() + Duration::from_secs_f64(wait_secs);
+        // Past the deadline, frames already queued still count: they came in time and only
+        // the master looked late (descheduled). At most a queue's worth, so a flood cannot
+        // hold the cycle.
+        let mut taken_late = 0;
         while self.fresh.iter().any(Option::is_none) {
             let remaining = deadline.saturating_duration_since(Instant::now());
+            if remaining.is_zero() {
+                taken_late += 1;
+                if taken_late > MAX_QUEUED_PAST_DEADLINE {
+                    break;
+                }
+            }
             match bus.recv_timeout(remaining)? {
                 Some(f) => self.dispatch(&f, true)?,
                 None => break,
-            }
-            if remaining.is_zero() {
-                break;
             }
         }
         self.counters.cycles += 1;
