@@ -1,9 +1,18 @@
-//! The GUI benchmark: whole-frame CPU time with 10 minutes of 1 kHz history, resident
-//! memory, and (with a display) frame-to-frame time of the real window.
+//! The GUI benchmark: whole-frame CPU time with 10 minutes of 1 kHz history, the area the
+//! renderer has to shade per frame (overdraw), resident memory, and (with a display) the
+//! frame-to-frame time of the real window against a bare window of the same size.
+//!
+//! The real-window run alternates blocks of frames of the app and of a bare window (one
+//! label, nothing else) in the same window, so both see the same load, renderer and
+//! surface; `ADAPTUNE_BENCH_SIZE=1280x800` picks another window size.
 
 use super::median;
-use adaptune::sim::Simulation;
+use adaptune::backend::{Command, EndAction, Pacing};
+use adaptune::gui::session::TABLE2_PRESET;
+use adaptune::gui::{AdaptuneApp, Session};
 use eframe::egui;
+use egui::epaint::{ClippedPrimitive, Primitive};
+use egui::{Pos2, Rect};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -15,13 +24,104 @@ fn resident_mb() -> Option<f64> {
     Some(kb / 1024.0)
 }
 
+/// The window size (points) from `ADAPTUNE_BENCH_SIZE=WxH`, default 1600×1000.
+fn window_size() -> egui::Vec2 {
+    std::env::var("ADAPTUNE_BENCH_SIZE")
+        .ok()
+        .and_then(|s| {
+            let (w, h) = s.split_once('x')?;
+            Some(egui::vec2(w.parse().ok()?, h.parse().ok()?))
+        })
+        .unwrap_or(egui::vec2(1600.0, 1000.0))
+}
+
+/// The area of a polygon (shoelace), px².
+fn polygon_area(p: &[Pos2]) -> f32 {
+    let n = p.len();
+    let twice: f32 = (0..n)
+        .map(|i| {
+            let (a, b) = (p[i], p[(i + 1) % n]);
+            a.x * b.y - b.x * a.y
+        })
+        .sum();
+    twice.abs() / 2.0
+}
+
+/// A triangle clipped to a rectangle (Sutherland–Hodgman against the four edges).
+fn clip_to_rect(triangle: [Pos2; 3], r: Rect) -> Vec<Pos2> {
+    let mut poly = triangle.to_vec();
+    let edges: [fn(Pos2, Rect) -> f32; 4] = [
+        |p, r| p.x - r.min.x,
+        |p, r| r.max.x - p.x,
+        |p, r| p.y - r.min.y,
+        |p, r| r.max.y - p.y,
+    ];
+    for inside in edges {
+        let input = std::mem::take(&mut poly);
+        for i in 0..input.len() {
+            let (a, b) = (input[i], input[(i + 1) % input.len()]);
+            let (da, db) = (inside(a, r), inside(b, r));
+            if da >= 0.0 {
+                poly.push(a);
+            }
+            if (da >= 0.0) != (db >= 0.0) {
+                poly.push(a + (b - a) * (da / (da - db)));
+            }
+        }
+        if poly.is_empty() {
+            break;
+        }
+    }
+    poly
+}
+
+/// What a frame asks the renderer to do: the area of every triangle inside its clip
+/// rectangle (px², what a software rasteriser shades), and the triangle count.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct Overdraw {
+    pub shaded_px: f64,
+    pub triangles: usize,
+}
+
+fn overdraw(primitives: &[ClippedPrimitive], pixels_per_point: f32) -> Overdraw {
+    let mut out = Overdraw::default();
+    let detail = std::env::var_os("ADAPTUNE_BENCH_DETAIL").is_some();
+    for p in primitives {
+        let Primitive::Mesh(mesh) = &p.primitive else {
+            continue;
+        };
+        if detail {
+            let a: f32 = mesh.indices.chunks_exact(3).map(|t| {
+                let v = |i: u32| mesh.vertices[i as usize].pos;
+                polygon_area(&clip_to_rect([v(t[0]), v(t[1]), v(t[2])], p.clip_rect))
+            }).sum();
+            println!("    clip {:?}: {} tris, {:.0} px2 ({:.2}x clip)", p.clip_rect, mesh.indices.len() / 3, a, a / p.clip_rect.area());
+        }
+        for t in mesh.indices.chunks_exact(3) {
+            let v = |i: u32| mesh.vertices[i as usize].pos;
+            let tri = [v(t[0]), v(t[1]), v(t[2])];
+            out.shaded_px += f64::from(polygon_area(&clip_to_rect(tri, p.clip_rect)));
+            out.triangles += 1;
+        }
+    }
+    out.shaded_px *= f64::from(pixels_per_point * pixels_per_point);
+    out
+}
+
+/// A bare window's content: one label, as in eframe's hello world.
+fn bare_ui(ui: &mut egui::Ui) {
+    egui::CentralPanel::default().show(ui, |ui| ui.label("bare eframe window"));
+}
+
+/// CPU time of `frames` frames (layout and tessellation) and the last frame's overdraw.
 fn frame_times_ms(
     ctx: &egui::Context,
-    app: &mut adaptune::gui::AdaptuneApp,
+    mut show: impl FnMut(&mut egui::Ui),
     frames: usize,
-) -> (f64, f64, f64) {
-    let size = egui::vec2(1600.0, 1000.0);
+) -> ((f64, f64, f64), Overdraw) {
+    let size = window_size();
     let mut times = Vec::with_capacity(frames);
+    let mut last = Overdraw::default();
     for i in 0..frames + 5 {
         let input = egui::RawInput {
             screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, size)),
@@ -29,96 +129,145 @@ fn frame_times_ms(
             ..Default::default()
         };
         let start = Instant::now();
-        let out = ctx.run_ui(input, |ui| app.show(ui));
+        let out = ctx.run_ui(input, &mut show);
         let primitives = ctx.tessellate(out.shapes, out.pixels_per_point);
-        black_box(primitives);
         if i >= 5 {
             times.push(start.elapsed().as_secs_f64() * 1e3);
         }
+        last = overdraw(&primitives, out.pixels_per_point);
+        black_box(primitives);
     }
     times.sort_by(f64::total_cmp);
     let p95 = times[(times.len() * 95 / 100).min(times.len() - 1)];
     let max = times[times.len() - 1];
-    (median(times), p95, max)
+    ((median(times), p95, max), last)
 }
 
-const HISTORY_SAMPLES: usize = 600_000;
+const HISTORY_SAMPLES: u64 = 600_000;
+/// Periods stepped between drains of the GUI's telemetry (its queue holds 2560 samples).
+const FILL_CHUNK: u64 = 2000;
 
-/// The GUI on a stepped backend with 10 minutes of the real controller at 1 kHz in its
-/// history (from the core simulation); also the resident memory before filling (MB).
-fn filled_app() -> anyhow::Result<(adaptune::gui::AdaptuneApp, usize, f64)> {
-    use adaptune::backend::{EndAction, Pacing};
-    use adaptune::gui::session::TABLE2_PRESET;
-    use adaptune::gui::{AdaptuneApp, Session};
+/// The GUI on a stepped backend after 10 minutes of the Table 2 run at 1 kHz (through the
+/// backend and the session, as the window gets them); also the resident memory before
+/// filling (MB).
+fn filled_app() -> anyhow::Result<(AdaptuneApp, u64, f64)> {
     let scenario = adaptune::config::scenario_from_str(TABLE2_PRESET, "table2")?;
-    let session = Session::spawn(scenario.clone(), Pacing::Stepped, EndAction::Continue, None)
+    let mut session = Session::spawn(scenario, Pacing::Stepped, EndAction::Continue, None)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut app = AdaptuneApp::new(session);
     let rss_empty = resident_mb().unwrap_or(0.0);
-    let (mut sim, _) = Simulation::new(&scenario)?;
     // ADAPTUNE_BENCH_SAMPLES overrides the history length (to compare with an empty one).
     let samples = std::env::var("ADAPTUNE_BENCH_SAMPLES")
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(HISTORY_SAMPLES);
-    for _ in 0..samples {
-        let s = sim.step()?;
-        app.session.history.push(0, scenario.dt_secs(), &s);
-        app.session.metrics.push(&s);
-        app.session.latest = Some(s);
+    session.command(Command::Start, "start");
+    let mut done = 0;
+    while done < samples {
+        let n = FILL_CHUNK.min(samples - done);
+        session
+            .step_backend(n)
+            .map_err(|e| anyhow::anyhow!("filling the history: {e}"))?;
+        done += n;
     }
-    Ok((app, samples, rss_empty))
+    Ok((AdaptuneApp::new(session), samples, rss_empty))
 }
 
-/// Frame-to-frame times of a real window (ms): follow mode, then zoomed out.
+/// What the real window shows in a block of frames.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Phase {
+    Bare,
+    Follow,
+    All,
+}
+
+/// Blocks of frames, alternating so that load changes hit both alike.
+const SCHEDULE: [Phase; 12] = [
+    Phase::Bare,
+    Phase::Follow,
+    Phase::Bare,
+    Phase::All,
+    Phase::Bare,
+    Phase::Follow,
+    Phase::Bare,
+    Phase::All,
+    Phase::Bare,
+    Phase::Follow,
+    Phase::Bare,
+    Phase::All,
+];
+/// Frames per block, and how many at the start of a block are not timed.
+const BLOCK_FRAMES: usize = 40;
+const SETTLE_FRAMES: usize = 5;
+
+/// Frame-to-frame times of the real window (ms) per phase.
 #[derive(Default)]
 struct WindowTimes {
+    bare_ms: Vec<f64>,
     follow_ms: Vec<f64>,
     all_ms: Vec<f64>,
     rss_mb: f64,
 }
 
 struct WindowBench {
-    app: adaptune::gui::AdaptuneApp,
+    app: AdaptuneApp,
     frame: usize,
     last: Option<Instant>,
     times: std::sync::Arc<std::sync::Mutex<WindowTimes>>,
 }
 
-const WINDOW_FRAMES: usize = 150;
-
 impl eframe::App for WindowBench {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let now = Instant::now();
-        let n = WINDOW_FRAMES;
-        if let (Some(last), Ok(mut t)) = (self.last, self.times.lock()) {
+        let block = self.frame / BLOCK_FRAMES;
+        let in_block = self.frame % BLOCK_FRAMES;
+        let Some(&phase) = SCHEDULE.get(block) else {
+            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+            return;
+        };
+        // The time since the previous frame belongs to the frame drawn then, of the same
+        // block when `in_block > SETTLE_FRAMES`.
+        if let (Some(last), Ok(mut t)) = (self.last, self.times.lock())
+            && in_block > SETTLE_FRAMES
+        {
             let ms = (now - last).as_secs_f64() * 1e3;
-            match self.frame {
-                f if (20..20 + n).contains(&f) => t.follow_ms.push(ms),
-                f if (40 + n..40 + 2 * n).contains(&f) => t.all_ms.push(ms),
-                _ => {}
+            match phase {
+                Phase::Bare => t.bare_ms.push(ms),
+                Phase::Follow => t.follow_ms.push(ms),
+                Phase::All => t.all_ms.push(ms),
             }
             t.rss_mb = resident_mb().unwrap_or(0.0);
         }
         self.last = Some(now);
-        if self.frame == 30 + n {
-            self.app.plots.show_all(&self.app.session.history);
+        if in_block == 0 {
+            match phase {
+                Phase::All => self.app.plots.show_all(&self.app.session.history),
+                Phase::Follow => self.app.plots.follow = true,
+                Phase::Bare => {}
+            }
         }
-        self.app.show(ui);
+        match phase {
+            Phase::Bare => bare_ui(ui),
+            Phase::Follow | Phase::All => self.app.show(ui),
+        }
         self.frame += 1;
-        if self.frame > 45 + 2 * n {
-            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
-        }
         ui.ctx().request_repaint();
     }
+}
+
+fn stats(v: &[f64]) -> (f64, f64) {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    let p95 = v.get(v.len() * 95 / 100).copied().unwrap_or(f64::NAN);
+    (median(v), p95)
 }
 
 pub fn bench_gui_window() -> anyhow::Result<()> {
     let (app, samples, _) = filled_app()?;
     let times = std::sync::Arc::new(std::sync::Mutex::new(WindowTimes::default()));
     let shared = times.clone();
+    let size = window_size();
     let mut options = eframe::NativeOptions {
-        viewport: egui::ViewportBuilder::default().with_inner_size([1600.0, 1000.0]),
+        viewport: egui::ViewportBuilder::default().with_inner_size(size),
         ..Default::default()
     };
     // Time the frames themselves, not the display's refresh.
@@ -139,19 +288,23 @@ pub fn bench_gui_window() -> anyhow::Result<()> {
     let t = times
         .lock()
         .map_err(|_| anyhow::anyhow!("the timing lock was poisoned"))?;
-    let stats = |v: &[f64]| {
-        let mut v = v.to_vec();
-        v.sort_by(f64::total_cmp);
-        let p95 = v.get(v.len() * 95 / 100).copied().unwrap_or(f64::NAN);
-        (median(v), p95)
-    };
+    let (b50, b95) = stats(&t.bare_ms);
     let (f50, f95) = stats(&t.follow_ms);
     let (a50, a95) = stats(&t.all_ms);
     println!(
-        "real window 1600x1000, {samples} samples of 1 kHz history, frame to frame incl. rendering:"
+        "real window {}x{}, {samples} samples of 1 kHz history, frame to frame incl. rendering \
+         (blocks of app and bare frames alternating in one window):",
+        size.x, size.y
     );
-    println!("  follow mode, 20 s window: median {f50:.1} ms, p95 {f95:.1} ms");
-    println!("  zoomed out to all 10 min: median {a50:.1} ms, p95 {a95:.1} ms");
+    println!("  bare window: median {b50:.1} ms, p95 {b95:.1} ms");
+    println!(
+        "  follow mode, 20 s window: median {f50:.1} ms, p95 {f95:.1} ms ({:.2}x the bare window)",
+        f50 / b50
+    );
+    println!(
+        "  zoomed out to all 10 min: median {a50:.1} ms, p95 {a95:.1} ms ({:.2}x the bare window)",
+        a50 / b50
+    );
     println!("resident memory with the window open: {:.0} MB", t.rss_mb);
     Ok(())
 }
@@ -160,17 +313,22 @@ pub fn bench_gui() -> anyhow::Result<()> {
     let rss_start = resident_mb().unwrap_or(0.0);
     let (mut app, samples, rss_empty) = filled_app()?;
     let rss_full = resident_mb().unwrap_or(0.0);
+    let size = window_size();
     let ctx = egui::Context::default();
-    let (f50, f95, fmax) = frame_times_ms(&ctx, &mut app, 200);
+    let ((f50, f95, fmax), follow_od) = frame_times_ms(&ctx, |ui| app.show(ui), 200);
     let follow_points = app.plots.last_points_drawn;
     app.plots.show_all(&app.session.history);
-    let (a50, a95, amax) = frame_times_ms(&ctx, &mut app, 200);
+    let ((a50, a95, amax), all_od) = frame_times_ms(&ctx, |ui| app.show(ui), 200);
     let all_points = app.plots.last_points_drawn;
+    let bare_ctx = egui::Context::default();
+    let ((b50, _, _), bare_od) = frame_times_ms(&bare_ctx, bare_ui, 100);
     let rss_end = resident_mb().unwrap_or(0.0);
     let span_s = app.session.history.latest_t_s() - app.session.history.oldest_t_s();
+    let window_px = f64::from(size.x * size.y);
     println!(
-        "GUI frame, 1600x1000, {samples} samples ({span_s:.0} s of 1 kHz history), CPU side \
-         (egui layout + tessellation, no GPU):"
+        "GUI frame, {}x{}, {samples} samples ({span_s:.0} s of 1 kHz history), CPU side \
+         (egui layout + tessellation, no GPU):",
+        size.x, size.y
     );
     println!(
         "  follow mode, 20 s window: median {f50:.2} ms, p95 {f95:.2} ms, max {fmax:.2} ms ({follow_points} points drawn)"
@@ -178,6 +336,19 @@ pub fn bench_gui() -> anyhow::Result<()> {
     println!(
         "  zoomed out to all 10 min: median {a50:.2} ms, p95 {a95:.2} ms, max {amax:.2} ms ({all_points} points drawn)"
     );
+    println!("  bare window: median {b50:.2} ms");
+    println!("area the renderer shades per frame (triangles inside their clip, x the window):");
+    for (what, od) in [
+        ("follow mode", follow_od),
+        ("all 10 min", all_od),
+        ("bare window", bare_od),
+    ] {
+        println!(
+            "  {what}: {:.2}x ({} triangles)",
+            od.shaded_px / window_px,
+            od.triangles
+        );
+    }
     println!(
         "resident memory: {rss_start:.0} MB at start, {rss_empty:.0} MB with the empty history \
          allocated, {rss_full:.0} MB with 10 min stored, {rss_end:.0} MB after drawing"
