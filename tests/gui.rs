@@ -215,7 +215,8 @@ fn the_estop_button_faults_the_backend_from_running_and_idle() {
         h.get_by_label(ESTOP_LABEL).click();
         settle(&mut h);
         assert_faulted_by_estop(&h);
-        let _ = h.get_by_label("FAULT: e-stop pressed");
+        let _ = h.get_by_label("FAULT: e-stop");
+        let _ = h.get_by_label("fault: e-stop pressed");
         // Start is refused until the deliberate clear.
         h.state_mut().session.command(Command::Start, "start");
         settle(&mut h);
@@ -350,7 +351,7 @@ fn a_preset_save_then_load_round_trips_every_field_and_a_bad_file_changes_nothin
     let events_before = h.state().session.event_log.len();
     h.get_by_label("Load").click();
     settle(&mut h);
-    let message = h.state().scenario.preset_message.clone();
+    let message = h.state().presets.message.clone();
     assert!(
         matches!(&message, Some(Err(m)) if m.contains("gains.kappa_s")),
         "{message:?}"

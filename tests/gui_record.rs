@@ -303,3 +303,72 @@ fn open_in_rerun_without_a_saved_file_starts_a_listening_viewer_and_streams_to_i
     );
     drop(listener);
 }
+
+#[test]
+fn a_recording_has_the_moving_means_of_the_chattering_series_at_the_plots_window() {
+    let dir = temp_dir("gui-record-means");
+    let path = rrd_in(&dir, "means.rrd");
+    let mut h = harness(gui_support::app(false));
+    h.state_mut().plots.mean_window_s = 0.05;
+    h.run_steps(1);
+    set_text(&mut h, FILE_FIELD, path.to_str().unwrap());
+    click_toggle(&mut h, RECORD_LABEL);
+    assert!(
+        h.state().record.is_recording(),
+        "{:?}",
+        h.state().record.message()
+    );
+    step(&mut h, 2000);
+    click_toggle(&mut h, RECORD_LABEL);
+    let rec = read_rrd(&path);
+    assert!(rec.complete, "{:?}", rec.decode_error);
+    for j in ["shoulder", "elbow"] {
+        for s in ["error", "tau"] {
+            let p = format!("/joint/{j}/{s}/mean");
+            assert!(
+                rec.temporal.contains_key(&p),
+                "{p}: {:?}",
+                rec.temporal.keys()
+            );
+        }
+    }
+    for l in ["upper_arm", "forearm"] {
+        assert!(
+            rec.temporal
+                .contains_key(&format!("/estimate/m_hat/{l}/mean"))
+        );
+    }
+    for i in 1..=2 {
+        assert!(rec.temporal.contains_key(&format!("/adapt/R/{i}/mean")));
+        assert!(
+            rec.temporal
+                .contains_key(&format!("/adapt/WthetaN/{i}/mean"))
+        );
+    }
+    // Each mean series has its static name and colour.
+    assert!(
+        rec.statics.contains_key("/joint/shoulder/tau/mean"),
+        "{:?}",
+        rec.statics.keys()
+    );
+    // Each mean is the centred average of the recorded samples around it.
+    let tau = rec.series("/joint/shoulder/tau");
+    let mean = rec.series("/joint/shoulder/tau/mean");
+    assert!(mean.t_ns.len() >= 20, "{} rows", mean.t_ns.len());
+    for (t, m) in mean.t_ns.iter().zip(&mean.scalars).skip(2).step_by(7) {
+        let half = 25_000_000; // 25 ms
+        let around: Vec<f64> = tau
+            .t_ns
+            .iter()
+            .zip(&tau.scalars)
+            .filter(|(tt, _)| (**tt - t).abs() <= half)
+            .map(|(_, v)| v[0])
+            .collect();
+        let expected = around.iter().sum::<f64>() / around.len() as f64;
+        assert!(
+            (m[0] - expected).abs() < 1e-6 * (1.0 + expected.abs()),
+            "{} vs {expected}",
+            m[0]
+        );
+    }
+}

@@ -3,7 +3,8 @@
 //!
 //! Reads the [`Session`]'s gain log; sends only through `Session::request_all_gains`.
 
-use super::session::{Session, fmt_num};
+use super::gains_panel::displayable;
+use super::session::Session;
 use crate::control::Gains;
 use eframe::egui;
 use egui::RichText;
@@ -37,16 +38,11 @@ impl GainHistoryPanel {
                 for (i, entry) in session.gain_log.iter().enumerate().rev() {
                     ui.horizontal_wrapped(|ui| {
                         ui.label(
-                            RichText::new(format!(
-                                "#{i} {:.1} s (epoch {}, t = {} s)",
-                                entry.wall_s,
-                                entry.epoch,
-                                fmt_num(entry.t_epoch_s)
-                            ))
-                            .small()
-                            .weak(),
+                            RichText::new(format!("#{i} {}:", entry.at()))
+                                .small()
+                                .weak(),
                         );
-                        ui.label(RichText::new(entry.summary()).small());
+                        ui.label(RichText::new(displayable(&entry.summary())).small());
                         if ui
                             .small_button(revert_label(i))
                             .on_hover_text("Send the whole set that was in force after this change")

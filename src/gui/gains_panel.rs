@@ -33,9 +33,30 @@ pub fn slider_range(id: GainId) -> (f64, f64) {
     }
 }
 
-/// Text for display: the few symbols the GUI font lacks spelled in ASCII.
+/// Text for display: numbers rounded, one arrow style, and the one symbol the GUI's
+/// fonts lack ("≪") spelled in ASCII (see [`super::style::displayable`]).
 pub fn displayable(text: &str) -> String {
-    text.replace('≪', "<<").replace('‖', "|").replace('→', "->")
+    super::style::displayable(&text.replace('≪', "<<"))
+}
+
+/// Widths of the columns of a gain row, so that fields, units, `def` buttons and dots
+/// line up whatever the symbol and unit (points).
+const SYMBOL_W: f32 = 58.0;
+const FIELD_W: f32 = 64.0;
+const UNIT_W: f32 = 66.0;
+const DEF_W: f32 = 30.0;
+
+/// Lays out `add` in exactly `width` points (wider content still shows).
+pub fn fixed_width<R>(ui: &mut egui::Ui, width: f32, add: impl FnOnce(&mut egui::Ui) -> R) -> R {
+    ui.allocate_ui_with_layout(
+        egui::vec2(width, ui.spacing().interact_size.y),
+        egui::Layout::left_to_right(egui::Align::Center),
+        |ui| {
+            ui.set_min_width(width);
+            add(ui)
+        },
+    )
+    .inner
 }
 
 /// A small coloured dot (confirmed green, pending amber) with an explanation on hover.
@@ -212,12 +233,15 @@ impl GainsPanel {
                 .show_value(false)
                 .logarithmic(spec.log_scale)
                 .clamping(SliderClamping::Edits);
-            let resp = ui.add_sized([150.0, 18.0], slider).on_hover_text(format!(
-                "{}: {} {}",
-                label,
-                spec.doc,
-                spec.range_text()
-            ));
+            // The rail takes what the fixed columns leave, within reason.
+            let gaps = 5.0 * ui.spacing().item_spacing.x + 12.0;
+            let rail = (ui.available_width() - SYMBOL_W - FIELD_W - UNIT_W - DEF_W - gaps)
+                .clamp(60.0, 180.0);
+            let resp = fixed_width(ui, rail + SYMBOL_W, |ui| {
+                ui.spacing_mut().slider_width = rail;
+                ui.add(slider)
+            })
+            .on_hover_text(format!("{}: {} {}", label, spec.doc, spec.range_text()));
             // Live while dragging; the steps of one drag make one gain-history entry.
             if resp.dragged() {
                 session.gain_drag_active();
@@ -242,18 +266,15 @@ impl GainsPanel {
             }
             let edit = egui::TextEdit::singleline(&mut field.text)
                 .id(edit_id)
-                .desired_width(64.0);
+                .desired_width(FIELD_W - 8.0);
             let resp = ui.add(edit).accessible_name(field_name(id));
             let mut commit = None;
             // Leaving a field that was not edited sends nothing (its text may be rounded).
             if resp.lost_focus() && field.text != field.filled {
                 commit = Some(field.text.trim().to_string());
             }
-            if let Some(unit) = (!spec.unit.is_empty()).then_some(spec.unit) {
-                ui.label(RichText::new(unit).small());
-            }
-            if ui
-                .small_button("def")
+            fixed_width(ui, UNIT_W, |ui| ui.label(RichText::new(spec.unit).small()));
+            if fixed_width(ui, DEF_W, |ui| ui.small_button("def"))
                 .on_hover_text(format!("Reset {} to its default", id.symbol()))
                 .clicked()
             {

@@ -37,6 +37,14 @@ impl MetricsPanel {
     }
 
     pub fn ui(&mut self, ui: &mut egui::Ui, session: &Session) {
+        // Small text throughout, so both grids fit a narrow side panel.
+        ui.scope(|ui| {
+            ui.style_mut().override_text_style = Some(egui::TextStyle::Small);
+            self.grids(ui, session);
+        });
+    }
+
+    fn grids(&mut self, ui: &mut egui::Ui, session: &Session) {
         let m = session.metrics.finish();
         ui.label(RichText::new(format!("Metrics (this epoch, {:.1} s)", m.duration_s)).strong());
         egui::Grid::new("metrics")
@@ -145,7 +153,7 @@ impl MetricsPanel {
             ui.end_row();
             ui.label("GUI frame (CPU)");
             match self.frame_stats_ms() {
-                Some((mean, max)) => ui.label(format!("{mean:.1} ms mean, {max:.1} ms max")),
+                Some((mean, max)) => ui.label(format!("{mean:.1} / {max:.1} ms (mean / max)")),
                 None => ui.label("-"),
             };
             ui.end_row();

@@ -118,10 +118,7 @@ pub fn mentions_node(text: &str, node: u8) -> bool {
 }
 
 fn repaint_for(ctx: &egui::Context) -> Option<Arc<dyn Fn() + Send + Sync>> {
-    let ctx = ctx.clone();
-    Some(Arc::new(move || {
-        ctx.request_repaint_after(super::REPAINT_INTERVAL)
-    }))
+    Some(super::repaint::telemetry_waker(ctx))
 }
 
 impl PlantPanel {
@@ -156,6 +153,14 @@ impl PlantPanel {
                 self.can_source = format!("the example_bert2 defaults (preset: {e})");
             }
         }
+    }
+
+    /// Takes the `[can]` section of a preset that was loaded (any source); `origin` says
+    /// where it came from.
+    pub fn set_can(&mut self, can: CanFile, origin: &str) {
+        self.can = can;
+        self.can_source = origin.to_string();
+        self.can_loaded = true;
     }
 
     /// Follows the CAN backend's bring-up through the session's events.

@@ -26,9 +26,9 @@ use crate::scenario::Scenario;
 use crossbeam_channel::{Receiver, bounded};
 use eframe::egui;
 use egui::RichText;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Child;
-use std::time::{Duration, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, SystemTime};
 
 /// The Record toggle's label (tests find it by this name).
 pub const RECORD_LABEL: &str = "Record";
@@ -38,6 +38,8 @@ pub const STREAM_LABEL: &str = "Stream to Rerun";
 pub const OPEN_LABEL: &str = "Open in Rerun";
 /// The accessible name of the file name field.
 pub const FILE_FIELD: &str = "Recording file";
+/// The label of the checkbox that lets Record replace an existing file.
+pub const REPLACE_LABEL: &str = "replace an existing file";
 /// The accessible name of the viewer URL field.
 pub const URL_FIELD: &str = "Viewer URL";
 /// How long a viewer started by Open in Rerun gets to start listening.
@@ -45,29 +47,13 @@ pub const VIEWER_START_TIMEOUT: Duration = Duration::from_secs(15);
 
 /// `adaptune-YYYYmmdd-HHMMSS.rrd` for the given time (UTC; std has no time zones).
 pub fn default_file_name(now: SystemTime) -> String {
-    let secs = now.duration_since(UNIX_EPOCH).map_or(0, |d| d.as_secs());
-    let (days, rem) = (secs / 86_400, secs % 86_400);
-    let (y, m, d) = civil_from_days(days as i64);
-    format!(
-        "adaptune-{y:04}{m:02}{d:02}-{:02}{:02}{:02}.rrd",
-        rem / 3600,
-        rem % 3600 / 60,
-        rem % 60
-    )
+    format!("adaptune-{}.rrd", super::files::timestamp(now))
 }
 
-/// Days since 1970-01-01 to (year, month, day) (Howard Hinnant's algorithm).
-fn civil_from_days(z: i64) -> (i64, u32, u32) {
-    let z = z + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    (y, m, d)
+/// A recording name no file has yet: [`default_file_name`] in `dir`, with `-2`, `-3`, …
+/// if that exists.
+pub fn fresh_file_name(dir: &Path, now: SystemTime) -> PathBuf {
+    super::files::unique_path(dir, "adaptune", "rrd", now)
 }
 
 /// Bytes as megabytes with two decimals.
@@ -143,6 +129,15 @@ impl SessionKey {
 pub struct RecordPanel {
     /// Where the next recording goes (relative to the current directory).
     pub file_name: String,
+    /// The file name is the proposed one (not typed): each recording then gets a fresh
+    /// name, to the second and with a counter, made when Record is switched on.
+    pub name_is_auto: bool,
+    /// Let Record replace an existing file (off by default; off again after use).
+    pub replace_existing: bool,
+    /// The clock for fresh names (tests pin it).
+    pub now: fn() -> SystemTime,
+    /// The window of the `…/mean` series a recording logs (the plots' "mean over").
+    pub mean_window_s: f64,
     /// Where Stream to Rerun streams to.
     pub url: String,
     /// Finds the `rerun` executable (default [`find_rerun`]: `$ADAPTUNE_RERUN`, then PATH).
@@ -166,7 +161,13 @@ pub struct RecordPanel {
 impl Default for RecordPanel {
     fn default() -> Self {
         Self {
-            file_name: default_file_name(SystemTime::now()),
+            file_name: fresh_file_name(Path::new(""), SystemTime::now())
+                .display()
+                .to_string(),
+            name_is_auto: true,
+            replace_existing: false,
+            now: SystemTime::now,
+            mean_window_s: super::plots::DEFAULT_MEAN_WINDOW_S,
             url: DEFAULT_VIEWER_URL.to_string(),
             find_viewer: find_rerun,
             active: None,
@@ -225,6 +226,7 @@ impl RecordPanel {
             options = options.with_live(self.url.trim());
         }
         options.finalize_on_run_end = false;
+        options.mean_window_s = self.mean_window_s;
         let handle = RecorderHandle::attach(
             session.backend(),
             session.scenario.arm.geometry,
@@ -258,16 +260,37 @@ impl RecordPanel {
             }
             Err(e) => (e.to_string(), true),
         });
+        if self.name_is_auto {
+            self.file_name = fresh_file_name(Path::new(""), (self.now)())
+                .display()
+                .to_string();
+        }
     }
 
     /// Record on: a recorder with the file (and the live stream, if on) replaces any
     /// live-only one. On failure the toggle stays off and the error is shown.
     pub fn start_recording(&mut self, session: &Session) {
+        if self.name_is_auto {
+            self.file_name = fresh_file_name(Path::new(""), (self.now)())
+                .display()
+                .to_string();
+        }
         let path = PathBuf::from(self.file_name.trim());
         if path.as_os_str().is_empty() {
             self.message = Some(("choose a file name for the recording".into(), true));
             return;
         }
+        if path.exists() && !self.replace_existing {
+            self.message = Some((
+                format!(
+                    "{} exists: choose another name, or tick \"{REPLACE_LABEL}\"",
+                    super::files::absolute(&path).display()
+                ),
+                true,
+            ));
+            return;
+        }
+        self.replace_existing = false;
         self.finish_active();
         self.message = None;
         if let Err(e) = self.attach(session, Some(path)) {
@@ -435,15 +458,26 @@ impl RecordPanel {
                     self.stop_recording(session);
                 }
             }
-            ui.add_enabled(
-                !recording,
-                egui::TextEdit::singleline(&mut self.file_name)
-                    .desired_width(f32::INFINITY)
-                    .hint_text("file.rrd"),
-            )
-            .accessible_name(FILE_FIELD)
-            .on_hover_text("The .rrd file (relative to the current directory)");
+            let edit = ui
+                .add_enabled(
+                    !recording,
+                    egui::TextEdit::singleline(&mut self.file_name)
+                        .desired_width(f32::INFINITY)
+                        .hint_text("file.rrd"),
+                )
+                .accessible_name(FILE_FIELD)
+                .on_hover_text(
+                    "The .rrd file (relative to the current directory). Left as proposed, \
+                     each recording gets a new name; an existing file is never replaced \
+                     unless you tick the box below",
+                );
+            if edit.changed() {
+                self.name_is_auto = false;
+            }
         });
+        if !recording && !self.name_is_auto && Path::new(self.file_name.trim()).exists() {
+            ui.checkbox(&mut self.replace_existing, REPLACE_LABEL);
+        }
         ui.horizontal(|ui| {
             let mut on = self.streaming;
             if ui
@@ -487,7 +521,7 @@ impl RecordPanel {
                 ui.label(
                     RichText::new(format!(
                         "recording {}: {} samples · {} · until t = {:.2} s · {} dropped",
-                        file.display(),
+                        super::files::absolute(file).display(),
                         status.samples_written,
                         megabytes(status.file_bytes),
                         status.recorded_until_s,
@@ -503,13 +537,14 @@ impl RecordPanel {
             if let Some(e) = &status.last_error {
                 ui.colored_label(ERROR_RED, RichText::new(displayable(e)).small());
             }
-            // Live figures change without telemetry reaching the window (e.g. paused).
-            ui.ctx().request_repaint_after(super::IDLE_POLL_INTERVAL);
+            // The figures change with the data, whose frames show them; paused, they
+            // do not change.
         } else if let Some((text, colour)) = &self.live_note {
             ui.colored_label(*colour, RichText::new(displayable(text)).small());
         }
         if self.viewer_wait.is_some() {
-            ui.ctx().request_repaint_after(super::IDLE_POLL_INTERVAL);
+            // Waiting for a viewer to come up (seconds at most).
+            ui.ctx().request_repaint_after(Duration::from_millis(200));
         }
         if let Some((text, is_error)) = &self.message {
             let text = RichText::new(displayable(text)).small();
@@ -535,11 +570,7 @@ mod tests {
     #[test]
     fn the_default_file_name_has_the_utc_date_and_time() {
         // 2026-12-14 17:16:32 UTC
-        let t = UNIX_EPOCH + Duration::from_secs(1_797_268_592);
+        let t = std::time::UNIX_EPOCH + Duration::from_secs(1_797_268_592);
         assert_eq!(default_file_name(t), "adaptune-20261214-171632.rrd");
-        assert_eq!(
-            default_file_name(UNIX_EPOCH),
-            "adaptune-19700101-000000.rrd"
-        );
     }
 }

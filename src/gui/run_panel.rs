@@ -11,6 +11,10 @@ use crate::control::Algorithm;
 use eframe::egui;
 use egui::{Color32, RichText};
 
+/// Width of the run buttons, and of the state label, in the toolbar (points).
+pub const BUTTON_W: f32 = 64.0;
+pub const STATE_W: f32 = 62.0;
+
 /// The label of the e-stop button (tests find it by this name).
 pub const ESTOP_LABEL: &str = "E-STOP";
 
@@ -40,18 +44,17 @@ impl RunPanel {
             } else {
                 "Start"
             };
+            // Fixed widths: whatever the state, the E-STOP stays where it is.
+            let button = |text: &str| egui::Button::new(text).min_size(egui::vec2(BUTTON_W, 0.0));
             if ui
-                .add_enabled(
-                    !faulted && state != RunState::Running,
-                    egui::Button::new(start_text),
-                )
+                .add_enabled(!faulted && state != RunState::Running, button(start_text))
                 .on_hover_text("Start a run (a stopped run starts afresh); resumes when paused")
                 .clicked()
             {
                 session.command(Command::Start, "start");
             }
             if ui
-                .add_enabled(state == RunState::Running, egui::Button::new("Pause"))
+                .add_enabled(state == RunState::Running, button("Pause"))
                 .on_hover_text("Suspend stepping, keeping every state")
                 .clicked()
             {
@@ -60,7 +63,7 @@ impl RunPanel {
             if ui
                 .add_enabled(
                     matches!(state, RunState::Running | RunState::Paused),
-                    egui::Button::new("Stop"),
+                    button("Stop"),
                 )
                 .on_hover_text("Stop the run; the next Start begins afresh")
                 .clicked()
@@ -68,18 +71,20 @@ impl RunPanel {
                 session.command(Command::Stop, "stop");
             }
             if ui
-                .button("Reset")
+                .add(button("Reset"))
                 .on_hover_text("Estimates, filters and the arm back to their initial values")
                 .clicked()
             {
                 session.command(Command::Reset, "reset");
             }
             ui.separator();
-            ui.label(
-                RichText::new(format!("{state:?}"))
-                    .color(state_colour(state))
-                    .strong(),
-            );
+            super::gains_panel::fixed_width(ui, STATE_W, |ui| {
+                ui.label(
+                    RichText::new(format!("{state:?}"))
+                        .color(state_colour(state))
+                        .strong(),
+                )
+            });
             ui.separator();
             let estop = egui::Button::new(
                 RichText::new(ESTOP_LABEL)
@@ -97,14 +102,20 @@ impl RunPanel {
                 session.estop();
             }
             if ui
-                .add_enabled(faulted, egui::Button::new("Clear fault"))
+                .add_enabled(
+                    faulted,
+                    egui::Button::new("Clear fault").min_size(egui::vec2(BUTTON_W + 20.0, 0.0)),
+                )
                 .on_hover_text("Release the e-stop latch and leave the faulted state")
                 .clicked()
             {
                 session.command(Command::ClearFault, "clear fault");
             }
             if let Some(cause) = &session.fault {
-                ui.colored_label(ERROR_RED, format!("FAULT: {cause}"));
+                let text = RichText::new(format!("FAULT: {}", super::window::fault_short(cause)))
+                    .color(ERROR_RED);
+                ui.add(egui::Label::new(text).truncate())
+                    .on_hover_text(format!("FAULT: {cause}"));
             }
         });
     }

@@ -1,18 +1,13 @@
 //! Scenario settings: the demand and its parameters, the disturbance, the controller
-//! rate, presets (save/load TOML in the scenario format) and the safety limits.
+//! rate, and the safety limits (presets are in `presets.rs`).
 //!
-//! Sends `SetDemand`, `SetDisturbance` and `SetScenario` through the [`Session`]. A preset
-//! that fails to parse shows the parser's message and changes nothing.
+//! Sends `SetDemand`, `SetDisturbance` and `SetScenario` through the [`Session`].
 
 use super::gains_panel::{ERROR_RED, OK_GREEN, displayable};
 use super::session::{Session, fmt_num};
-use crate::config::{DemandFile, SineJointFile, SineTermFile, scenario_from_str, scenario_to_toml};
+use crate::config::{DemandFile, SineJointFile, SineTermFile};
 use eframe::egui;
 use egui::RichText;
-use std::path::Path;
-
-/// The default preset path in the text field.
-pub const DEFAULT_PRESET_PATH: &str = "assets/presets/table2.toml";
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum DemandKind {
@@ -151,10 +146,6 @@ pub struct ScenarioPanel {
     rate_hz: f64,
     scenario_seen: Option<(f64, f64)>,
     scenario_message: Option<Result<String, String>>,
-    /// The preset path text field.
-    pub preset_path: String,
-    /// The outcome of the last save or load.
-    pub preset_message: Option<Result<String, String>>,
 }
 
 impl Default for ScenarioPanel {
@@ -167,8 +158,6 @@ impl Default for ScenarioPanel {
             rate_hz: 1000.0,
             scenario_seen: None,
             scenario_message: None,
-            preset_path: DEFAULT_PRESET_PATH.into(),
-            preset_message: None,
         }
     }
 }
@@ -300,49 +289,6 @@ impl ScenarioPanel {
         show_message(ui, &self.scenario_message);
     }
 
-    /// The presets section: a path, Save and Load.
-    pub fn presets_ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
-        ui.label(RichText::new("Preset (TOML, scenario format)").strong());
-        ui.horizontal(|ui| {
-            ui.add(egui::TextEdit::singleline(&mut self.preset_path).desired_width(190.0))
-                .accessible_name("Preset path");
-            if ui.button("Save").clicked() {
-                self.preset_message = Some(self.save(session));
-            }
-            if ui.button("Load").clicked() {
-                self.preset_message = Some(self.load(session));
-            }
-        });
-        show_message(ui, &self.preset_message);
-    }
-
-    /// Writes everything the backend runs (confirmed gains included) to the path.
-    pub fn save(&self, session: &Session) -> Result<String, String> {
-        let mut s = session.scenario.clone();
-        s.gains = session.confirmed;
-        let text = format!(
-            "# adaptune preset saved from the GUI\n{}",
-            scenario_to_toml(&s)
-        );
-        let path = Path::new(self.preset_path.trim());
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-        }
-        std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        Ok(format!("saved {}", path.display()))
-    }
-
-    /// Reads, parses and validates the file, then sends it; on any error nothing changes.
-    pub fn load(&self, session: &mut Session) -> Result<String, String> {
-        let path = self.preset_path.trim();
-        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {path}: {e}"))?;
-        let scenario = scenario_from_str(&text, path).map_err(|e| e.to_string())?;
-        let name = scenario.name.clone();
-        session.request_scenario(scenario)?;
-        Ok(format!("loaded '{name}'; the run restarts"))
-    }
-
     /// The safety limits of the running scenario, per joint.
     pub fn limits_ui(&mut self, ui: &mut egui::Ui, session: &Session) {
         ui.label(RichText::new("Safety limits (τ clamped; q, dq/dt fault)").strong());
@@ -351,20 +297,24 @@ impl ScenarioPanel {
             .striped(true)
             .num_columns(4)
             .show(ui, |ui| {
-                ui.label("joint");
-                ui.label("|τ| max N·m");
-                ui.label("q range deg");
-                ui.label("|dq/dt| deg/s");
+                let small = |ui: &mut egui::Ui, text: String| ui.label(RichText::new(text).small());
+                small(ui, "joint".into());
+                small(ui, "|τ| max (N·m)".into());
+                small(ui, "q (deg)".into());
+                small(ui, "|dq/dt| (deg/s)".into());
                 ui.end_row();
                 for j in 0..2 {
-                    ui.label(crate::model::BERT2_JOINT_NAMES[j]);
-                    ui.label(fmt_num(l.tau_max_nm[j]));
-                    ui.label(format!(
-                        "{} to {}",
-                        fmt_num(l.q_min_rad[j].to_degrees()),
-                        fmt_num(l.q_max_rad[j].to_degrees())
-                    ));
-                    ui.label(fmt_num(l.qdot_max_rad_s[j].to_degrees()));
+                    small(ui, crate::model::BERT2_JOINT_NAMES[j].into());
+                    small(ui, fmt_num(l.tau_max_nm[j]));
+                    small(
+                        ui,
+                        format!(
+                            "{} to {}",
+                            fmt_num(l.q_min_rad[j].to_degrees()),
+                            fmt_num(l.q_max_rad[j].to_degrees())
+                        ),
+                    );
+                    small(ui, fmt_num(l.qdot_max_rad_s[j].to_degrees()));
                     ui.end_row();
                 }
             });

@@ -6,6 +6,7 @@
 //! controller state: everything it knows arrives as an event or a telemetry block.
 
 use super::history::{History, STORED_RATE_HZ};
+use super::style::ARROW;
 use crate::backend::GainChange;
 use crate::backend::{
     Backend, BackendConfig, BackendError, BackendHandle, Command, EndAction, Event, FaultCause,
@@ -30,8 +31,22 @@ pub const TELEMETRY_CAPACITY_BLOCKS: usize = 256;
 pub const EVENT_LOG_LEN: usize = 200;
 /// Gain changes kept in the history list.
 pub const GAIN_LOG_LEN: usize = 1000;
+/// Events the window's forwarder holds before the backend's own queue takes over.
+pub const EVENT_FORWARD_CAPACITY: usize = 4096;
 /// Confirmations arriving this long after a slider drag ends still join its entry (s).
 pub const DRAG_MERGE_TAIL_S: f64 = 0.5;
+
+/// Faults and E-STOPs kept for the plots' markers.
+pub const FAULT_LOG_LEN: usize = 200;
+
+/// A fault (the E-STOP included) where it happened, for the plots' markers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultMark {
+    pub epoch: u32,
+    /// Run time within the epoch: the faulting sample's k·dt (s).
+    pub t_epoch_s: f64,
+    pub cause: FaultCause,
+}
 
 /// One applied gain change, as the backend confirmed it.
 #[derive(Debug, Clone)]
@@ -51,32 +66,52 @@ pub struct GainLogEntry {
 }
 
 impl GainLogEntry {
-    /// "Kr2 5 -> 8, κ 0.02 -> 0.03".
+    /// "Kr2 5 → 8, κ 0.02 → 0.03".
     pub fn summary(&self) -> String {
         if self.changes.is_empty() {
             return self.warnings.join("; ");
         }
         self.changes
             .iter()
-            .map(|c| format!("{} {} -> {}", c.id.symbol(), fmt_num(c.old), fmt_num(c.new)))
+            .map(|c| {
+                format!(
+                    "{} {} {ARROW} {}",
+                    c.id.symbol(),
+                    fmt_num(c.old),
+                    fmt_num(c.new)
+                )
+            })
             .collect::<Vec<_>>()
             .join(", ")
     }
+
+    /// When it took effect, on the run clock.
+    pub fn at(&self) -> RunClock {
+        RunClock {
+            epoch: self.epoch,
+            t_s: self.t_epoch_s,
+        }
+    }
 }
 
-/// A number in the shortest readable form (4 significant digits).
+/// A time on the run clock: seconds into an epoch. The gain history, the event log and
+/// the status bar all say when something happened this way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunClock {
+    pub epoch: u32,
+    pub t_s: f64,
+}
+
+impl std::fmt::Display for RunClock {
+    /// "t = 58.5 s (epoch 1)".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "t = {:.1} s (epoch {})", self.t_s, self.epoch)
+    }
+}
+
+/// A number in the shortest readable form: four significant digits at most.
 pub fn fmt_num(x: f64) -> String {
-    if x == 0.0 {
-        return "0".into();
-    }
-    let a = x.abs();
-    if (1e-3..1e5).contains(&a) {
-        let s = format!("{:.6}", x);
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
-    } else {
-        format!("{x:.3e}")
-    }
+    super::style::sig4(x)
 }
 
 /// The backend as the GUI sees it.
@@ -110,7 +145,13 @@ pub struct Session {
     pub telemetry_drop_reports: u64,
     pub blocks_received: u64,
     pub gain_log: VecDeque<GainLogEntry>,
-    pub event_log: VecDeque<(f64, String)>,
+    pub fault_log: VecDeque<FaultMark>,
+    /// Backend events in words, with when they happened on the run clock.
+    pub event_log: VecDeque<(RunClock, String)>,
+    /// Where events are read from: the backend's stream, or the window's forwarder of it
+    /// ([`Self::wake_on_events`]).
+    events: Receiver<Event<2>>,
+    events_forwarded: bool,
     next_ping: u64,
     /// While a slider is dragged (and shortly after), changes of the same gains merge into
     /// one gain-log entry: the wall time until which they still merge.
@@ -150,7 +191,10 @@ impl Session {
             lossless: false,
         })?;
         let metrics = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
+        let events = handle.events().clone();
         Ok(Self {
+            events,
+            events_forwarded: false,
             handle,
             telemetry,
             started: Instant::now(),
@@ -175,6 +219,7 @@ impl Session {
             telemetry_drop_reports: 0,
             blocks_received: 0,
             gain_log: VecDeque::new(),
+            fault_log: VecDeque::new(),
             event_log: VecDeque::new(),
             next_ping: 1,
             merge_until_s: None,
@@ -335,20 +380,73 @@ impl Session {
         self.desired.get(id) != self.confirmed.get(id)
     }
 
+    /// The run clock now: the newest sample's time in its epoch.
+    pub fn now(&self) -> RunClock {
+        RunClock {
+            epoch: self.epoch,
+            t_s: self.latest.map_or(0.0, |s| s.t_s),
+        }
+    }
+
+    /// The run clock at sample `k` of the current epoch.
+    fn at_k(&self, k: u64) -> RunClock {
+        RunClock {
+            epoch: self.epoch,
+            t_s: k as f64 * self.scenario.dt_secs(),
+        }
+    }
+
+    /// From now on, `wake` is called whenever a backend event arrives (the window asks for
+    /// a repaint with it), so a change shows in the next frame without polling. A thread
+    /// (`adaptune-gui-events`) forwards the events; it ends with the backend.
+    pub fn wake_on_events(&mut self, wake: Arc<dyn Fn() + Send + Sync>) {
+        if self.events_forwarded {
+            return;
+        }
+        let (tx, rx) = crossbeam_channel::bounded(EVENT_FORWARD_CAPACITY);
+        let from = self.events.clone();
+        let spawned = std::thread::Builder::new()
+            .name("adaptune-gui-events".into())
+            .spawn(move || {
+                for event in from.iter() {
+                    if tx.send(event).is_err() {
+                        break;
+                    }
+                    wake();
+                }
+            });
+        if spawned.is_ok() {
+            self.events = rx;
+            self.events_forwarded = true;
+        }
+    }
+
+    /// Whether events already wake the window ([`Self::wake_on_events`]).
+    pub fn wakes_on_events(&self) -> bool {
+        self.events_forwarded
+    }
+
     fn log_event(&mut self, text: String) {
-        let t = self.wall_s();
-        self.event_log.push_back((t, text));
+        let at = self.now();
+        self.log_event_at(at, text);
+    }
+
+    fn log_event_at(&mut self, at: RunClock, text: String) {
+        self.event_log.push_back((at, text));
         while self.event_log.len() > EVENT_LOG_LEN {
             self.event_log.pop_front();
         }
     }
 
-    /// Drains telemetry and events (never blocks). Call once per frame.
-    pub fn poll(&mut self) {
+    /// Drains telemetry and events (never blocks); returns how many telemetry blocks
+    /// arrived. Call once per frame.
+    pub fn poll(&mut self) -> usize {
+        let mut blocks = 0;
         while let Ok(block) = self.telemetry.try_recv() {
             self.ingest(&block);
+            blocks += 1;
         }
-        while let Ok(event) = self.handle.events().try_recv() {
+        while let Ok(event) = self.events.try_recv() {
             self.on_event(event);
         }
         if let Err(e) = self.handle.check_alive()
@@ -356,6 +454,7 @@ impl Session {
         {
             self.last_error = Some(e.to_string());
         }
+        blocks
     }
 
     /// Pings the backend and processes everything up to the answer (tests and benchmarks;
@@ -369,7 +468,7 @@ impl Session {
         let deadline = Instant::now() + timeout;
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
-            match self.handle.events().recv_timeout(left) {
+            match self.events.recv_timeout(left) {
                 Ok(Event::Pong(p)) if p == id => break,
                 Ok(e) => self.on_event(e),
                 Err(e) => return Err(format!("no answer from the backend: {e}")),
@@ -418,18 +517,35 @@ impl Session {
 
     /// Applies one backend event to the GUI's picture.
     pub fn on_event(&mut self, event: Event<2>) {
+        let dt_s = self.scenario.dt_secs();
+        let at = match &event {
+            Event::StateChanged { k, .. }
+            | Event::Fault { k, .. }
+            | Event::AlgorithmChanged { k, .. }
+            | Event::DemandChanged { k, .. }
+            | Event::DisturbanceChanged { k, .. } => self.at_k(*k),
+            Event::GainsApplied { k, epoch, .. } | Event::RunComplete { k, epoch } => RunClock {
+                epoch: *epoch,
+                t_s: *k as f64 * dt_s,
+            },
+            Event::Reset { epoch } => RunClock {
+                epoch: *epoch,
+                t_s: 0.0,
+            },
+            _ => self.now(),
+        };
         let text = match &event {
             Event::Pong(_) => return,
             Event::Ready { plant, rate_hz } => {
                 self.plant_description = plant.clone();
                 format!("ready: {plant} at {rate_hz} Hz")
             }
-            Event::StateChanged { from, to, k } => {
+            Event::StateChanged { from, to, .. } => {
                 self.state = *to;
                 if *to != RunState::Faulted {
                     self.fault = None;
                 }
-                format!("{from:?} -> {to:?} at k = {k}")
+                format!("{from:?} {ARROW} {to:?}")
             }
             Event::GainsApplied {
                 k,
@@ -447,6 +563,18 @@ impl Session {
                 self.scenario.gains = self.confirmed;
                 self.last_rejection = None;
                 if !changes.is_empty() && self.merge_into_last(*epoch, changes) {
+                    // A drag's later steps: the log says where it ended up.
+                    if let Some(last) = self.gain_log.back() {
+                        let text = format!("applied: {}", last.summary());
+                        if let Some(e) = self
+                            .event_log
+                            .iter_mut()
+                            .rev()
+                            .find(|(_, t)| t.starts_with("applied: "))
+                        {
+                            e.1 = text;
+                        }
+                    }
                     return;
                 }
                 let now = self.wall_s();
@@ -461,7 +589,7 @@ impl Session {
                     warnings: warnings.clone(),
                     gains_after: self.confirmed,
                 };
-                let text = format!("applied at k = {k}: {}", entry.summary());
+                let text = format!("applied: {}", entry.summary());
                 self.gain_log.push_back(entry);
                 while self.gain_log.len() > GAIN_LOG_LEN {
                     self.gain_log.pop_front();
@@ -477,24 +605,21 @@ impl Session {
                 self.last_rejection = Some((id, reason.clone()));
                 format!("rejected: {reason}")
             }
-            Event::AlgorithmChanged { k, algorithm } => {
+            Event::AlgorithmChanged { algorithm, .. } => {
                 self.scenario.algorithm = *algorithm;
                 self.algorithm_desired = *algorithm;
-                format!("algorithm {algorithm} from k = {k}")
+                format!("algorithm {algorithm}")
             }
-            Event::DemandChanged { k, demand } => {
+            Event::DemandChanged { demand, .. } => {
                 if let Ok(d) = demand_from_file::<2>(demand, "demand") {
                     self.scenario.demand = d;
                     self.scenario.demand_spec = (**demand).clone();
                 }
-                format!("demand changed at k = {k}")
+                "demand changed".to_string()
             }
-            Event::DisturbanceChanged { k, enabled } => {
+            Event::DisturbanceChanged { enabled, .. } => {
                 self.scenario.disturbance.enabled = *enabled;
-                format!(
-                    "disturbance {} at k = {k}",
-                    if *enabled { "on" } else { "off" }
-                )
+                format!("disturbance {}", if *enabled { "on" } else { "off" })
             }
             Event::ScenarioChanged { name, rate_hz } => {
                 // The new scenario's masses and rate apply to the metrics from here.
@@ -509,15 +634,23 @@ impl Session {
             }
             Event::Reset { epoch } => format!("reset: epoch {epoch}"),
             Event::Fault { k, cause } => {
+                self.fault_log.push_back(FaultMark {
+                    epoch: self.epoch,
+                    t_epoch_s: *k as f64 * self.scenario.dt_secs(),
+                    cause: cause.clone(),
+                });
+                while self.fault_log.len() > FAULT_LOG_LEN {
+                    self.fault_log.pop_front();
+                }
                 self.fault = Some(cause.clone());
                 self.state = RunState::Faulted;
-                format!("FAULT at k = {k}: {cause}")
+                format!("FAULT: {cause}")
             }
             Event::FaultCleared => {
                 self.fault = None;
                 "fault cleared".into()
             }
-            Event::RunComplete { k, epoch } => format!("run complete: epoch {epoch}, k = {k}"),
+            Event::RunComplete { .. } => "run complete".to_string(),
             Event::TelemetryDropped {
                 consumer,
                 dropped_samples_total,
@@ -538,7 +671,7 @@ impl Session {
                 format!("backend crashed: {message}")
             }
         };
-        self.log_event(text);
+        self.log_event_at(at, text);
     }
 
     /// The backend handle, for consumers with streams of their own (the recorder).

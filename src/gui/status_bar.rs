@@ -25,20 +25,22 @@ impl StatusBar {
                 ui.colored_label(ERROR_RED, format!("fault: {cause}"));
             }
             ui.separator();
-            ui.label(format!(
-                "epoch {} · t = {:.2} s",
-                session.epoch,
-                session.latest.map_or(0.0, |s| s.t_s)
-            ));
+            ui.label(session.now().to_string());
             ui.separator();
             if let Some(e) = &session.last_error {
                 ui.colored_label(ERROR_RED, displayable(e));
                 ui.separator();
             }
-            for (_, text) in session.event_log.iter().rev().take(3) {
-                ui.label(RichText::new(displayable(text)).small().weak());
-                ui.separator();
-            }
+            // The newest events, cut at the window's edge (never widening the window).
+            let events = session
+                .event_log
+                .iter()
+                .rev()
+                .take(3)
+                .map(|(at, text)| format!("{at}: {}", displayable(text)))
+                .collect::<Vec<_>>()
+                .join("  ·  ");
+            ui.add(egui::Label::new(RichText::new(events).small()).truncate());
         });
     }
 
@@ -48,8 +50,8 @@ impl StatusBar {
             .id_salt("event-log")
             .max_height(120.0)
             .show(ui, |ui| {
-                for (t, text) in session.event_log.iter().rev() {
-                    ui.label(RichText::new(format!("{t:7.1} s  {}", displayable(text))).small());
+                for (at, text) in session.event_log.iter().rev() {
+                    ui.label(RichText::new(format!("{at}: {}", displayable(text))).small());
                 }
             });
     }

@@ -30,16 +30,24 @@ pub fn default_blueprint(session: &SessionInfo) -> Blueprint {
     tracking.extend(each(joints, paths::joint_qd));
     let mut estimates = each(links, paths::m_hat);
     estimates.extend(each(links, paths::m_true));
+    let means = |names: &[String], path: fn(&str) -> String| -> Vec<String> {
+        names
+            .iter()
+            .map(|n| format!("+ /{}", paths::mean_of(&path(n))))
+            .collect()
+    };
+    estimates.extend(means(links, paths::m_hat));
+    let mut errors = each(joints, paths::joint_error);
+    errors.extend(means(joints, paths::joint_error));
+    let mut torques = each(joints, paths::joint_tau);
+    torques.extend(means(joints, paths::joint_tau));
     let one = |p: &str| vec![format!("+ /{p}")];
     let plots = Grid::new([
         plot("tracking q, qd (rad)", tracking),
         plot("estimates m̂, m (kg)", estimates),
-        plot(
-            "tracking error qd − q (rad)",
-            each(joints, paths::joint_error),
-        ),
+        plot("tracking error qd − q (rad)", errors),
         plot("cond(W)", one(paths::COND_W)),
-        plot("torques τ (N·m)", each(joints, paths::joint_tau)),
+        plot("torques τ (N·m)", torques),
         plot("gains", one("gains/**")),
         plot("adaptation R", one("adapt/R/**")),
         plot("adaptation WΘ̂ − N", one("adapt/WthetaN/**")),

@@ -1,6 +1,7 @@
 //! Column buffers: samples accumulate here between batches and leave as one
 //! `send_columns` chunk per entity, so the recording costs a few calls per batch rather
-//! than a call per sample and series.
+//! than a call per sample and series. The moving means of the chattering series
+//! (`…/mean`) are computed here too, centred, at a tenth of their window.
 
 use super::paths;
 use crate::model::{ArmGeometry, VecN};
@@ -18,12 +19,15 @@ pub struct SeriesPaths {
     pub m_true: Vec<String>,
     pub big_r: Vec<String>,
     pub w_err: Vec<String>,
+    /// The `…/mean` paths of the chattering series, in this order: error, τ (per
+    /// joint), m̂, R, WΘ̂ − N (per link).
+    pub means: Vec<String>,
 }
 
 impl SeriesPaths {
     pub fn new(joint_names: &[String], link_names: &[String]) -> Self {
         let per = |names: &[String], f: fn(&str) -> String| names.iter().map(|n| f(n)).collect();
-        Self {
+        let mut p = Self {
             q: per(joint_names, paths::joint_q),
             qd: per(joint_names, paths::joint_qd),
             error: per(joint_names, paths::joint_error),
@@ -32,7 +36,14 @@ impl SeriesPaths {
             m_true: per(link_names, paths::m_true),
             big_r: (0..link_names.len()).map(paths::adapt_r).collect(),
             w_err: (0..link_names.len()).map(paths::adapt_wtheta_n).collect(),
-        }
+            means: Vec::new(),
+        };
+        p.means = [&p.error, &p.tau, &p.m_hat, &p.big_r, &p.w_err]
+            .into_iter()
+            .flatten()
+            .map(|path| paths::mean_of(path))
+            .collect();
+        p
     }
 }
 
@@ -64,6 +75,83 @@ struct BlockRows {
     dropped: Vec<f64>,
 }
 
+/// Centred moving means over a window of run time: the samples of the last window are
+/// kept, and once it is full the mean is due at its middle sample's time.
+#[derive(Debug, Default)]
+struct MovingMeans {
+    window_s: f64,
+    /// Emit a row at most this often (s): the mean changes slowly.
+    every_s: f64,
+    next_t_s: Option<f64>,
+    times: std::collections::VecDeque<(f64, f64)>,
+    values: std::collections::VecDeque<Vec<f64>>,
+    sums: Vec<f64>,
+    /// Rows waiting: times, and per mean series its values.
+    t_s: Vec<f64>,
+    wall_s: Vec<f64>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl MovingMeans {
+    fn new(window_s: f64, series: usize) -> Self {
+        Self {
+            window_s,
+            every_s: window_s / 10.0,
+            sums: vec![0.0; series],
+            rows: vec![Vec::new(); series],
+            ..Default::default()
+        }
+    }
+
+    fn restart(&mut self) {
+        self.times.clear();
+        self.values.clear();
+        self.sums.iter_mut().for_each(|s| *s = 0.0);
+        self.next_t_s = None;
+    }
+
+    fn push(&mut self, t_s: f64, wall_s: f64, values: Vec<f64>) {
+        if self.window_s <= 0.0 {
+            return;
+        }
+        if self.times.back().is_some_and(|(last, _)| t_s < *last) {
+            // A new epoch: its means start afresh.
+            self.restart();
+        }
+        for (s, v) in self.sums.iter_mut().zip(&values) {
+            *s += v;
+        }
+        self.times.push_back((t_s, wall_s));
+        self.values.push_back(values);
+        while self
+            .times
+            .front()
+            .is_some_and(|(t0, _)| t_s - t0 > self.window_s + 1e-12)
+        {
+            self.times.pop_front();
+            if let Some(old) = self.values.pop_front() {
+                for (s, v) in self.sums.iter_mut().zip(old) {
+                    *s -= v;
+                }
+            }
+        }
+        let full = self
+            .times
+            .front()
+            .is_some_and(|(t0, _)| t_s - t0 >= self.window_s - 1e-9);
+        let (t_mid, wall_mid) = self.times[self.times.len() / 2];
+        if full && self.next_t_s.is_none_or(|next| t_mid >= next - 1e-12) {
+            let n = self.times.len() as f64;
+            self.t_s.push(t_mid);
+            self.wall_s.push(wall_mid);
+            for (row, s) in self.rows.iter_mut().zip(&self.sums) {
+                row.push(s / n);
+            }
+            self.next_t_s = Some(t_mid + self.every_s);
+        }
+    }
+}
+
 /// Arm poses, decimated to the pose rate.
 #[derive(Debug, Default)]
 struct PoseRows {
@@ -79,6 +167,7 @@ pub struct ColumnBatch<const N: usize> {
     samples: SampleRows,
     blocks: BlockRows,
     poses: PoseRows,
+    means: MovingMeans,
     geometry: ArmGeometry<N>,
     pose_period_s: f64,
     next_pose_t_s: Option<f64>,
@@ -116,9 +205,17 @@ fn strip<const N: usize>(geometry: &ArmGeometry<N>, q_rad: &VecN<N>) -> Vec<[f32
 }
 
 impl<const N: usize> ColumnBatch<N> {
-    pub fn new(paths: SeriesPaths, geometry: ArmGeometry<N>, pose_rate_hz: f64) -> Self {
+    /// `mean_window_s`: the window of the `…/mean` series (0: none).
+    pub fn new(
+        paths: SeriesPaths,
+        geometry: ArmGeometry<N>,
+        pose_rate_hz: f64,
+        mean_window_s: f64,
+    ) -> Self {
         let series = || vec![Vec::new(); N];
+        let means = MovingMeans::new(mean_window_s, paths.means.len());
         Self {
+            means,
             paths,
             samples: SampleRows {
                 q: series(),
@@ -145,7 +242,10 @@ impl<const N: usize> ColumnBatch<N> {
 
     /// Whether anything at all waits to be sent.
     pub fn is_empty(&self) -> bool {
-        self.samples.t_s.is_empty() && self.blocks.t_s.is_empty() && self.poses.t_s.is_empty()
+        self.samples.t_s.is_empty()
+            && self.blocks.t_s.is_empty()
+            && self.poses.t_s.is_empty()
+            && self.means.t_s.is_empty()
     }
 
     /// Adds one sample at recording time `t_s`.
@@ -165,6 +265,15 @@ impl<const N: usize> ColumnBatch<N> {
         }
         rows.cond_w.push(s.cond_w);
         rows.lambda_min_w.push(s.lambda_min_w);
+        if self.means.window_s > 0.0 {
+            let mut meaned = Vec::with_capacity(5 * N);
+            meaned.extend(error.iter());
+            meaned.extend(s.tau_nm.iter());
+            meaned.extend(s.theta_hat_kg.iter());
+            meaned.extend(s.big_r.iter());
+            meaned.extend(s.w_err.iter());
+            self.means.push(t_s, wall_s, meaned);
+        }
         // Poses at the pose rate; a time going back (a new epoch) restarts the grid.
         let due = match self.next_pose_t_s {
             None => true,
@@ -217,6 +326,9 @@ impl<const N: usize> ColumnBatch<N> {
         if !self.poses.t_s.is_empty() {
             self.send_poses(rec)?;
         }
+        if !self.means.t_s.is_empty() {
+            self.send_means(rec)?;
+        }
         Ok(sent)
     }
 
@@ -260,6 +372,18 @@ impl<const N: usize> ColumnBatch<N> {
         Ok(())
     }
 
+    fn send_means(&mut self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+        let m = &mut self.means;
+        let times = timelines(&m.t_s, &m.wall_s);
+        for (path, column) in self.paths.means.iter().zip(m.rows.iter_mut()) {
+            send_scalars(rec, path, &times, column)?;
+            column.clear();
+        }
+        m.t_s.clear();
+        m.wall_s.clear();
+        Ok(())
+    }
+
     fn send_blocks(&mut self, rec: &RecordingStream) -> RecordingStreamResult<()> {
         let rows = &mut self.blocks;
         let times = timelines(&rows.t_s, &rows.wall_s);
@@ -295,5 +419,42 @@ impl<const N: usize> ColumnBatch<N> {
         rows.t_s.clear();
         rows.wall_s.clear();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MovingMeans;
+
+    #[test]
+    fn the_moving_mean_is_centred_and_starts_afresh_each_epoch() {
+        let mut m = MovingMeans::new(0.1, 1);
+        // A square wave of ±1 around 3 at 1 kHz, then a new epoch around -2.
+        for k in 0..1000u64 {
+            let v = 3.0 + if k % 2 == 0 { 1.0 } else { -1.0 };
+            m.push(k as f64 * 1e-3, 0.0, vec![v]);
+        }
+        assert!(!m.t_s.is_empty());
+        assert!(
+            (m.t_s[0] - 0.05).abs() < 1e-9,
+            "the first mean sits mid-window: {}",
+            m.t_s[0]
+        );
+        assert!(
+            m.rows[0].iter().all(|v| (v - 3.0).abs() < 0.02),
+            "{:?}",
+            &m.rows[0][..5]
+        );
+        // At most one row per tenth of the window.
+        assert!(m.t_s.windows(2).all(|w| w[1] - w[0] >= 0.01 - 1e-9));
+        let before = m.t_s.len();
+        for k in 0..200u64 {
+            m.push(k as f64 * 1e-3, 0.0, vec![-2.0]);
+        }
+        let new = &m.rows[0][before..];
+        assert!(
+            !new.is_empty() && new.iter().all(|v| (v + 2.0).abs() < 1e-12),
+            "{new:?}"
+        );
     }
 }

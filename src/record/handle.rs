@@ -7,7 +7,7 @@ use super::columns::{ColumnBatch, SeriesPaths};
 use super::live::{LiveLink, LiveStatus};
 use super::options::{RecordOptions, RecordSummary, RecorderState, RecorderStatus};
 use super::rrd_file::RrdFile;
-use super::session::{SessionInfo, log_header};
+use super::session::{SessionInfo, log_header, log_mean_names};
 use super::tee::{Tee, TeeSink};
 use super::worker::{Control, Counters, Worker, lock};
 use crate::backend::{BackendHandle, Event, SubscribeOptions, TelemetryBlock};
@@ -99,7 +99,9 @@ impl RecorderHandle {
 
         let counters = Arc::new(Mutex::new(Counters::default()));
         let paths = SeriesPaths::new(&session.joint_names, &session.link_names);
-        let batch = ColumnBatch::new(paths, geometry, options.pose_rate_hz);
+        log_mean_names(&rec, &session, options.mean_window_s)
+            .map_err(|e| RecordError::Setup(e.to_string()))?;
+        let batch = ColumnBatch::new(paths, geometry, options.pose_rate_hz, options.mean_window_s);
         let worker = Worker::new(rec, tee.clone(), counters.clone(), session, batch, &options);
         let (control_tx, control_rx) = bounded(64);
         let (done_tx, done_rx) = bounded(1);

@@ -30,6 +30,9 @@ pub struct RecordOptions {
     pub file_flush_interval: Duration,
     /// Arm poses per second of run time.
     pub pose_rate_hz: f64,
+    /// The window of the moving means logged beside the chattering series (`…/mean`,
+    /// centred, s); the GUI passes its own "mean over" setting. 0 logs no means.
+    pub mean_window_s: f64,
     /// Finalize (footer, fsync) when the run stops, faults or ends; otherwise only sync
     /// then, and finalize when the recorder is stopped or the backend shuts down.
     pub finalize_on_run_end: bool,
@@ -53,6 +56,7 @@ impl Default for RecordOptions {
             max_batch_samples: 8192,
             file_flush_interval: Duration::from_millis(250),
             pose_rate_hz: 50.0,
+            mean_window_s: 0.1,
             finalize_on_run_end: true,
             probe_timeout: super::live::PROBE_TIMEOUT,
             telemetry_capacity_blocks: 512,

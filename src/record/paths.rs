@@ -67,6 +67,11 @@ pub fn adapt_r(i: usize) -> String {
 pub fn adapt_wtheta_n(i: usize) -> String {
     format!("adapt/WthetaN/{}", i + 1)
 }
+/// `<path>/mean`: the moving mean of a chattering series (error, τ, m̂, R, WΘ̂ − N), centred,
+/// over the recording's mean window (its series name says which), in the series' unit.
+pub fn mean_of(path: &str) -> String {
+    format!("{path}/mean")
+}
 /// `gains/<key>`: one gain's value over time, a step at each change. The key is the
 /// file name of the gain with elements numbered from 1: `gamma1`, `k_ff`, `kr2`, `lambda2`.
 pub fn gain(id: GainId) -> String {

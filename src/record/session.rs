@@ -160,6 +160,42 @@ fn series(
     )
 }
 
+/// The names and colours of the `…/mean` series (static), which say their window:
+/// "shoulder τ, mean over 0.1 s (N·m)". Nothing without a window.
+pub fn log_mean_names(
+    rec: &RecordingStream,
+    info: &SessionInfo,
+    window_s: f64,
+) -> RecordingStreamResult<()> {
+    if window_s <= 0.0 {
+        return Ok(());
+    }
+    let over = format!("mean over {} s", format_gain(window_s));
+    for (i, joint) in info.joint_names.iter().enumerate() {
+        let c = paths::series_colour(i);
+        let error = paths::mean_of(&paths::joint_error(joint));
+        series(rec, &error, format!("{joint} error, {over} (rad)"), c, 2.0)?;
+        let tau = paths::mean_of(&paths::joint_tau(joint));
+        series(rec, &tau, format!("{joint} τ, {over} (N·m)"), c, 2.0)?;
+    }
+    for (i, link) in info.link_names.iter().enumerate() {
+        let c = paths::series_colour(i);
+        let m = paths::mean_of(&paths::m_hat(link));
+        series(rec, &m, format!("{link} m̂, {over} (kg)"), c, 2.0)?;
+        let r = paths::mean_of(&paths::adapt_r(i));
+        series(rec, &r, format!("R{}, {over} (N·m/(kg·s))", i + 1), c, 2.0)?;
+        let w = paths::mean_of(&paths::adapt_wtheta_n(i));
+        series(
+            rec,
+            &w,
+            format!("(WΘ̂−N){}, {over} ((N·m)²/kg)", i + 1),
+            c,
+            2.0,
+        )?;
+    }
+    Ok(())
+}
+
 /// Logs the static header: provenance documents, and the name, colour and width of every
 /// series (once, static, so they hold on every timeline).
 pub fn log_header(rec: &RecordingStream, info: &SessionInfo) -> RecordingStreamResult<()> {

@@ -30,7 +30,13 @@ pub fn app(idle: bool) -> AdaptuneApp {
 
 /// A tall window, so every panel is laid out without scrolling.
 pub fn harness(app: AdaptuneApp) -> Harness<'static, AdaptuneApp> {
+    harness_sized(app, [1800.0, 2300.0])
+}
+
+/// The window at a given size, with the GUI's fonts and text sizes.
+pub fn harness_sized(app: AdaptuneApp, size: [f32; 2]) -> Harness<'static, AdaptuneApp> {
     Harness::builder()
-        .with_size([1800.0, 2300.0])
+        .with_size(size)
+        .with_context_setup(adaptune::gui::style::install)
         .build_ui_state(|ui, app: &mut AdaptuneApp| app.show(ui), app)
 }

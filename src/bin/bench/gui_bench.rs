@@ -57,17 +57,7 @@ fn clip_to_rect(triangle: [Pos2; 3], r: Rect) -> Vec<Pos2> {
         |p, r| r.max.y - p.y,
     ];
     for inside in edges {
-        let input = std::mem::take(&mut poly);
-        for i in 0..input.len() {
-            let (a, b) = (input[i], input[(i + 1) % input.len()]);
-            let (da, db) = (inside(a, r), inside(b, r));
-            if da >= 0.0 {
-                poly.push(a);
-            }
-            if (da >= 0.0) != (db >= 0.0) {
-                poly.push(a + (b - a) * (da / (da - db)));
-            }
-        }
+        poly = clip_edge(&poly, r, inside);
         if poly.is_empty() {
             break;
         }
@@ -75,11 +65,70 @@ fn clip_to_rect(triangle: [Pos2; 3], r: Rect) -> Vec<Pos2> {
     poly
 }
 
+/// One Sutherland–Hodgman step: the part of `poly` where `inside(p, r) >= 0`.
+fn clip_edge(poly: &[Pos2], r: Rect, inside: fn(Pos2, Rect) -> f32) -> Vec<Pos2> {
+    let mut out = Vec::with_capacity(poly.len() + 2);
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        let (da, db) = (inside(a, r), inside(b, r));
+        if da >= 0.0 {
+            out.push(a);
+        }
+        if (da >= 0.0) != (db >= 0.0) {
+            out.push(a + (b - a) * (da / (da - db)));
+        }
+    }
+    out
+}
+
+/// A software rasteriser (llvmpipe) shades whole blocks of 4×4 pixels: a thin line or a
+/// glyph costs every block it touches, not just its area.
+const BLOCK_PX: f32 = 4.0;
+
+/// The 4×4 blocks a convex polygon touches: per block row, the span of its x extent.
+fn blocks_touched(poly: &[Pos2]) -> f64 {
+    let (y0, y1) = poly
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.y), b.max(p.y))
+        });
+    if poly.len() < 3 || polygon_area(poly) <= 0.0 {
+        return 0.0;
+    }
+    let mut blocks = 0.0;
+    let mut row = (y0 / BLOCK_PX).floor();
+    while row * BLOCK_PX < y1 {
+        let band = Rect::from_min_max(
+            egui::pos2(f32::NEG_INFINITY, row * BLOCK_PX),
+            egui::pos2(f32::INFINITY, (row + 1.0) * BLOCK_PX),
+        );
+        let mut clipped = poly.to_vec();
+        for inside in [
+            |p: Pos2, r: Rect| p.y - r.min.y,
+            |p: Pos2, r: Rect| r.max.y - p.y,
+        ] {
+            clipped = clip_edge(&clipped, band, inside);
+        }
+        if clipped.len() >= 3 && polygon_area(&clipped) > 1e-3 {
+            let (x0, x1) = clipped
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p.x), b.max(p.x))
+                });
+            blocks += f64::from((x1 / BLOCK_PX).ceil() - (x0 / BLOCK_PX).floor());
+        }
+        row += 1.0;
+    }
+    blocks
+}
+
 /// What a frame asks the renderer to do: the area of every triangle inside its clip
-/// rectangle (px², what a software rasteriser shades), and the triangle count.
+/// rectangle (px²), the 4×4 blocks they touch (counted once per triangle), and the
+/// triangle count.
 #[derive(Debug, Default, Clone, Copy)]
 pub struct Overdraw {
     pub shaded_px: f64,
+    pub blocks: f64,
     pub triangles: usize,
 }
 
@@ -91,20 +140,34 @@ fn overdraw(primitives: &[ClippedPrimitive], pixels_per_point: f32) -> Overdraw 
             continue;
         };
         if detail {
-            let a: f32 = mesh.indices.chunks_exact(3).map(|t| {
+            let (a, blocks) = mesh.indices.chunks_exact(3).fold((0.0, 0.0), |(a, b), t| {
                 let v = |i: u32| mesh.vertices[i as usize].pos;
-                polygon_area(&clip_to_rect([v(t[0]), v(t[1]), v(t[2])], p.clip_rect))
-            }).sum();
-            println!("    clip {:?}: {} tris, {:.0} px2 ({:.2}x clip)", p.clip_rect, mesh.indices.len() / 3, a, a / p.clip_rect.area());
+                let poly = clip_to_rect([v(t[0]), v(t[1]), v(t[2])], p.clip_rect);
+                (a + polygon_area(&poly), b + blocks_touched(&poly))
+            });
+            println!(
+                "    clip {:?}: {} tris, {:.0} px2, {:.0} blocks ({:.2}x clip)",
+                p.clip_rect,
+                mesh.indices.len() / 3,
+                a,
+                blocks,
+                blocks * 16.0 / f64::from(p.clip_rect.area())
+            );
         }
         for t in mesh.indices.chunks_exact(3) {
             let v = |i: u32| mesh.vertices[i as usize].pos;
-            let tri = [v(t[0]), v(t[1]), v(t[2])];
-            out.shaded_px += f64::from(polygon_area(&clip_to_rect(tri, p.clip_rect)));
+            let s = pixels_per_point;
+            let tri = [v(t[0]), v(t[1]), v(t[2])].map(|p| egui::pos2(p.x * s, p.y * s));
+            let clip = Rect::from_min_max(
+                egui::pos2(p.clip_rect.min.x * s, p.clip_rect.min.y * s),
+                egui::pos2(p.clip_rect.max.x * s, p.clip_rect.max.y * s),
+            );
+            let poly = clip_to_rect(tri, clip);
+            out.shaded_px += f64::from(polygon_area(&poly));
+            out.blocks += blocks_touched(&poly);
             out.triangles += 1;
         }
     }
-    out.shaded_px *= f64::from(pixels_per_point * pixels_per_point);
     out
 }
 
@@ -134,7 +197,9 @@ fn frame_times_ms(
         if i >= 5 {
             times.push(start.elapsed().as_secs_f64() * 1e3);
         }
-        last = overdraw(&primitives, out.pixels_per_point);
+        if i + 1 == frames + 5 || std::env::var_os("ADAPTUNE_BENCH_DETAIL").is_none() {
+            last = overdraw(&primitives, out.pixels_per_point);
+        }
         black_box(primitives);
     }
     times.sort_by(f64::total_cmp);
@@ -181,7 +246,11 @@ enum Phase {
 }
 
 /// Blocks of frames, alternating so that load changes hit both alike.
-const SCHEDULE: [Phase; 12] = [
+const SCHEDULE: [Phase; 16] = [
+    Phase::Bare,
+    Phase::Follow,
+    Phase::Bare,
+    Phase::All,
     Phase::Bare,
     Phase::Follow,
     Phase::Bare,
@@ -195,16 +264,32 @@ const SCHEDULE: [Phase; 12] = [
     Phase::Bare,
     Phase::All,
 ];
+
+/// CPU time of the whole process, every thread (the renderer's included), in ms.
+fn process_cpu_ms() -> f64 {
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut ru: libc::rusage = unsafe { std::mem::zeroed() };
+    let rc = unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut ru) };
+    if rc != 0 {
+        return f64::NAN;
+    }
+    let ms = |t: libc::timeval| t.tv_sec as f64 * 1e3 + t.tv_usec as f64 / 1e3;
+    ms(ru.ru_utime) + ms(ru.ru_stime)
+}
 /// Frames per block, and how many at the start of a block are not timed.
 const BLOCK_FRAMES: usize = 40;
 const SETTLE_FRAMES: usize = 5;
 
-/// Frame-to-frame times of the real window (ms) per phase.
+/// Frame-to-frame times of the real window (ms) per phase, and the process's CPU time
+/// per frame of each block (ms).
 #[derive(Default)]
 struct WindowTimes {
     bare_ms: Vec<f64>,
     follow_ms: Vec<f64>,
     all_ms: Vec<f64>,
+    bare_cpu_ms: Vec<f64>,
+    follow_cpu_ms: Vec<f64>,
+    all_cpu_ms: Vec<f64>,
     rss_mb: f64,
 }
 
@@ -212,10 +297,15 @@ struct WindowBench {
     app: AdaptuneApp,
     frame: usize,
     last: Option<Instant>,
+    block_cpu_start_ms: f64,
     times: std::sync::Arc<std::sync::Mutex<WindowTimes>>,
 }
 
 impl eframe::App for WindowBench {
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        eframe::App::clear_color(&self.app, visuals)
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let now = Instant::now();
         let block = self.frame / BLOCK_FRAMES;
@@ -236,6 +326,18 @@ impl eframe::App for WindowBench {
                 Phase::All => t.all_ms.push(ms),
             }
             t.rss_mb = resident_mb().unwrap_or(0.0);
+            if in_block == BLOCK_FRAMES - 1 {
+                let per_frame = (process_cpu_ms() - self.block_cpu_start_ms)
+                    / (BLOCK_FRAMES - 1 - SETTLE_FRAMES) as f64;
+                match phase {
+                    Phase::Bare => t.bare_cpu_ms.push(per_frame),
+                    Phase::Follow => t.follow_cpu_ms.push(per_frame),
+                    Phase::All => t.all_cpu_ms.push(per_frame),
+                }
+            }
+        }
+        if in_block == SETTLE_FRAMES {
+            self.block_cpu_start_ms = process_cpu_ms();
         }
         self.last = Some(now);
         if in_block == 0 {
@@ -280,6 +382,7 @@ pub fn bench_gui_window() -> anyhow::Result<()> {
                 app,
                 frame: 0,
                 last: None,
+                block_cpu_start_ms: 0.0,
                 times: shared,
             }))
         }),
@@ -296,14 +399,21 @@ pub fn bench_gui_window() -> anyhow::Result<()> {
          (blocks of app and bare frames alternating in one window):",
         size.x, size.y
     );
-    println!("  bare window: median {b50:.1} ms, p95 {b95:.1} ms");
+    let (bc, _) = stats(&t.bare_cpu_ms);
+    let (fc, _) = stats(&t.follow_cpu_ms);
+    let (ac, _) = stats(&t.all_cpu_ms);
+    println!("  bare window: median {b50:.1} ms, p95 {b95:.1} ms; CPU {bc:.1} ms per frame");
     println!(
-        "  follow mode, 20 s window: median {f50:.1} ms, p95 {f95:.1} ms ({:.2}x the bare window)",
-        f50 / b50
+        "  follow mode, 20 s window: median {f50:.1} ms, p95 {f95:.1} ms ({:.2}x the bare window); \
+         CPU {fc:.1} ms per frame ({:.2}x)",
+        f50 / b50,
+        fc / bc
     );
     println!(
-        "  zoomed out to all 10 min: median {a50:.1} ms, p95 {a95:.1} ms ({:.2}x the bare window)",
-        a50 / b50
+        "  zoomed out to all 10 min: median {a50:.1} ms, p95 {a95:.1} ms ({:.2}x the bare window); \
+         CPU {ac:.1} ms per frame ({:.2}x)",
+        a50 / b50,
+        ac / bc
     );
     println!("resident memory with the window open: {:.0} MB", t.rss_mb);
     Ok(())
@@ -337,15 +447,20 @@ pub fn bench_gui() -> anyhow::Result<()> {
         "  zoomed out to all 10 min: median {a50:.2} ms, p95 {a95:.2} ms, max {amax:.2} ms ({all_points} points drawn)"
     );
     println!("  bare window: median {b50:.2} ms");
-    println!("area the renderer shades per frame (triangles inside their clip, x the window):");
+    println!(
+        "what the renderer shades per frame, x the window: triangle area inside its clip, \
+         and 4x4 blocks touched (llvmpipe shades whole blocks):"
+    );
+    let window_blocks = window_px / f64::from(BLOCK_PX * BLOCK_PX);
     for (what, od) in [
         ("follow mode", follow_od),
         ("all 10 min", all_od),
         ("bare window", bare_od),
     ] {
         println!(
-            "  {what}: {:.2}x ({} triangles)",
+            "  {what}: area {:.2}x, blocks {:.2}x ({} triangles)",
             od.shaded_px / window_px,
+            od.blocks / window_blocks,
             od.triangles
         );
     }

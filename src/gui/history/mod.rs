@@ -1,16 +1,20 @@
 //! Plot history: fixed-capacity ring buffers of every plotted series (preallocated, no
-//! NaN ever stored), on one monotonic session timeline, with per-pixel-column min/max
-//! decimation so a 10-minute window draws as fast as a 10-second one.
+//! NaN ever stored), on one monotonic session timeline, with min, max and sum aggregates
+//! per chunk of samples, so that per-pixel-column decimation (`decimate.rs`) draws a
+//! 10-minute window as fast as a 10-second one.
 //!
 //! Owns only plot data. Epochs (resets) are kept apart: each epoch continues the session
 //! timeline where the last one ended, and lines are drawn per epoch segment, so a reset
 //! never draws a line back to the start.
 
+mod decimate;
+
+pub use decimate::{BandPoint, Decimated};
+
 use crate::sample::Sample;
-use egui_plot::PlotPoint;
 use std::collections::VecDeque;
 
-/// Samples aggregated per min/max chunk.
+/// Samples aggregated per min/max/sum chunk.
 pub const CHUNK: usize = 64;
 /// Ring capacity in samples: 10.24 minutes at 1 kHz (a multiple of [`CHUNK`]).
 pub const CAPACITY_SAMPLES: usize = 9600 * CHUNK;
@@ -89,12 +93,23 @@ pub struct EpochMark {
     pub offset_s: f64,
 }
 
+/// One stored sample, as [`History::rows`] gives it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HistoryRow {
+    pub epoch: u32,
+    pub t_epoch_s: f64,
+    pub t_session_s: f64,
+    /// Indexed by [`Series`].
+    pub values: [f32; SERIES_COUNT],
+}
+
 /// The ring buffers. Logical index 0 is the oldest stored sample.
 pub struct History {
     t_s: Vec<f64>,
     values: Vec<Vec<f32>>,
     chunk_min: Vec<Vec<f32>>,
     chunk_max: Vec<Vec<f32>>,
+    chunk_sum: Vec<Vec<f64>>,
     /// Physical index of the next write.
     head: usize,
     len: usize,
@@ -123,6 +138,7 @@ impl History {
             values: (0..SERIES_COUNT).map(|_| vec![0.0; cap]).collect(),
             chunk_min: (0..SERIES_COUNT).map(|_| vec![0.0; chunks]).collect(),
             chunk_max: (0..SERIES_COUNT).map(|_| vec![0.0; chunks]).collect(),
+            chunk_sum: (0..SERIES_COUNT).map(|_| vec![0.0; chunks]).collect(),
             head: 0,
             len: 0,
             seq: 0,
@@ -187,6 +203,45 @@ impl History {
         self.t_s[self.phys(i)]
     }
 
+    /// Every stored sample with session time in `[t0_s, t1_s]` (of `epoch` only, if
+    /// given), oldest first: its epoch, its time within the epoch and on the session
+    /// timeline (s), and every series' value (display units, see [`Series`]).
+    pub fn rows(
+        &self,
+        (t0_s, t1_s): (f64, f64),
+        epoch: Option<u32>,
+    ) -> impl Iterator<Item = HistoryRow> + '_ {
+        let oldest_seq = self.seq - self.len as u64;
+        let marks: Vec<EpochMark> = self.epochs.iter().copied().collect();
+        self.segments()
+            .into_iter()
+            .filter_map(move |(a, b)| {
+                let first_seq = oldest_seq + a as u64;
+                let mark = *marks.iter().rev().find(|m| m.first_seq <= first_seq)?;
+                if epoch.is_some_and(|e| e != mark.epoch) {
+                    return None;
+                }
+                let i0 = self.lower_bound(a, b, t0_s);
+                let i1 = self.lower_bound(i0, b, t1_s + 1e-12);
+                Some((mark, i0, i1))
+            })
+            .flat_map(move |(mark, i0, i1)| {
+                (i0..i1).map(move |i| {
+                    let p = self.phys(i);
+                    let mut values = [0.0f32; SERIES_COUNT];
+                    for (k, v) in values.iter_mut().enumerate() {
+                        *v = self.values[k][p];
+                    }
+                    HistoryRow {
+                        epoch: mark.epoch,
+                        t_epoch_s: self.t_s[p] - mark.offset_s,
+                        t_session_s: self.t_s[p],
+                        values,
+                    }
+                })
+            })
+    }
+
     /// The value of `series` at logical index `i`.
     pub fn value(&self, series: Series, i: usize) -> f32 {
         self.values[series as usize][self.phys(i)]
@@ -223,9 +278,11 @@ impl History {
             if fresh_chunk {
                 self.chunk_min[k][c] = v;
                 self.chunk_max[k][c] = v;
+                self.chunk_sum[k][c] = f64::from(v);
             } else {
                 self.chunk_min[k][c] = self.chunk_min[k][c].min(v);
                 self.chunk_max[k][c] = self.chunk_max[k][c].max(v);
+                self.chunk_sum[k][c] += f64::from(v);
             }
         }
         self.head = (p + 1) % cap;
@@ -239,122 +296,14 @@ impl History {
         }
         true
     }
-
-    /// The first logical index in `[lo, hi)` whose time is `>= t`.
-    fn lower_bound(&self, mut lo: usize, mut hi: usize, t: f64) -> usize {
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if self.t_at(mid) < t {
-                lo = mid + 1;
-            } else {
-                hi = mid;
-            }
-        }
-        lo
-    }
-
-    /// The logical index ranges of each epoch segment, oldest first.
-    fn segments(&self) -> Vec<(usize, usize)> {
-        let oldest_seq = self.seq - self.len as u64;
-        let mut out = Vec::with_capacity(self.epochs.len());
-        for (j, m) in self.epochs.iter().enumerate() {
-            let start = m.first_seq.max(oldest_seq) - oldest_seq;
-            let end = self
-                .epochs
-                .get(j + 1)
-                .map_or(self.len as u64, |n| n.first_seq - oldest_seq);
-            if end > start {
-                out.push((start as usize, end as usize));
-            }
-        }
-        out
-    }
-
-    /// Min and max of `series` over logical `[a, b)`, using chunk aggregates where whole
-    /// chunks lie inside.
-    fn min_max(&self, k: usize, a: usize, b: usize) -> (f32, f32) {
-        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
-        let mut i = a;
-        while i < b {
-            let p = self.phys(i);
-            if p.is_multiple_of(CHUNK) && i + CHUNK <= b {
-                let c = p / CHUNK;
-                lo = lo.min(self.chunk_min[k][c]);
-                hi = hi.max(self.chunk_max[k][c]);
-                i += CHUNK;
-            } else {
-                let v = self.values[k][p];
-                lo = lo.min(v);
-                hi = hi.max(v);
-                i += 1;
-            }
-        }
-        (lo, hi)
-    }
-
-    /// Fills `out` with one line per epoch segment of `series` over `[x0_s, x1_s]`, at most
-    /// about two points per pixel column (min and max of the column), each segment's
-    /// points appended to `out` and its range recorded in `ranges`.
-    pub fn decimate(
-        &self,
-        series: Series,
-        x0_s: f64,
-        x1_s: f64,
-        columns: usize,
-        out: &mut Vec<PlotPoint>,
-        ranges: &mut Vec<(usize, usize)>,
-    ) {
-        out.clear();
-        ranges.clear();
-        if self.is_empty() || x1_s <= x0_s {
-            return;
-        }
-        let k = series as usize;
-        let columns = columns.max(1);
-        let col_w = (x1_s - x0_s) / columns as f64;
-        for (a, b) in self.segments() {
-            // One sample beyond each edge, so lines run to the plot's border.
-            let i0 = self.lower_bound(a, b, x0_s).saturating_sub(1).max(a);
-            let i1 = (self.lower_bound(a, b, x1_s) + 1).min(b);
-            if i1 <= i0 {
-                continue;
-            }
-            let start = out.len();
-            if i1 - i0 <= 4 * columns {
-                for i in i0..i1 {
-                    let p = self.phys(i);
-                    out.push(PlotPoint::new(self.t_s[p], f64::from(self.values[k][p])));
-                }
-            } else {
-                let mut i = i0;
-                while i < i1 {
-                    let t = self.t_at(i);
-                    let col = ((t - x0_s) / col_w).floor();
-                    let col_end = x0_s + (col + 1.0) * col_w;
-                    let j = self.lower_bound(i + 1, i1, col_end).max(i + 1);
-                    let (lo, hi) = self.min_max(k, i, j);
-                    let (t_a, t_b) = (t, self.t_at(j - 1));
-                    let prev = out.last().map(|p: &PlotPoint| p.y as f32);
-                    let min_first = prev.is_none_or(|y| (y - lo).abs() <= (y - hi).abs());
-                    let (first, second) = if min_first { (lo, hi) } else { (hi, lo) };
-                    out.push(PlotPoint::new(t_a, f64::from(first)));
-                    if j - i > 1 {
-                        out.push(PlotPoint::new(t_b, f64::from(second)));
-                    }
-                    i = j;
-                }
-            }
-            ranges.push((start, out.len()));
-        }
-    }
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::model::VecN;
 
-    fn sample(k: u64, dt: f64, y: f64) -> Sample<2> {
+    pub(in crate::gui::history) fn sample(k: u64, dt: f64, y: f64) -> Sample<2> {
         let z = VecN::<2>::zeros();
         Sample {
             k,
@@ -402,13 +351,16 @@ mod tests {
             };
             h.push(0, 1e-3, &sample(k, 1e-3, y));
         }
-        let (mut out, mut ranges) = (Vec::new(), Vec::new());
-        h.decimate(Series::Q1Deg, 0.0, 100.0, 500, &mut out, &mut ranges);
-        // Two points per column; a sample on a column boundary may split one column.
-        assert!(out.len() <= 2 * 500 + 50, "{} points", out.len());
-        let max = out.iter().map(|p| p.y).fold(f64::MIN, f64::max);
+        let mut out = Decimated::default();
+        h.decimate_band(Series::Q1Deg, (0.0, 100.0), 500, 0.0, &mut out);
+        // One column each; a sample on a column boundary may split one column.
+        assert!(out.band.len() <= 500 + 25, "{} columns", out.band.len());
+        let max = out.band.iter().map(|b| b.hi).fold(f32::MIN, f32::max);
         assert!((max - 1000.0).abs() < 1e-3, "the spike survives: {max}");
-        assert!(out.windows(2).all(|w| w[0].x <= w[1].x), "time ordered");
+        assert!(
+            out.band.windows(2).all(|w| w[0].t_s <= w[1].t_s),
+            "time ordered"
+        );
     }
 
     #[test]
@@ -422,9 +374,9 @@ mod tests {
         }
         let t1 = h.session_time_s(1, 0.0).expect("epoch 1 known");
         assert!((t1 - 0.1).abs() < 1e-12, "{t1}");
-        let (mut out, mut ranges) = (Vec::new(), Vec::new());
-        h.decimate(Series::Q1Deg, 0.0, 1.0, 100, &mut out, &mut ranges);
-        assert_eq!(ranges.len(), 2);
-        assert_eq!(out.len(), 150);
+        let mut out = Decimated::default();
+        h.decimate_band(Series::Q1Deg, (0.0, 1.0), 100, 0.0, &mut out);
+        assert_eq!(out.segments.len(), 2);
+        assert_eq!(out.band.len(), 150);
     }
 }
