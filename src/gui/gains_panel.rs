@@ -41,9 +41,9 @@ pub fn displayable(text: &str) -> String {
 
 /// Widths of the columns of a gain row, so that fields, units, `def` buttons and dots
 /// line up whatever the symbol and unit (points).
-const SYMBOL_W: f32 = 58.0;
-const FIELD_W: f32 = 64.0;
-const UNIT_W: f32 = 66.0;
+const SYMBOL_W: f32 = 54.0;
+const FIELD_W: f32 = 60.0;
+const UNIT_W: f32 = 60.0;
 const DEF_W: f32 = 30.0;
 
 /// Lays out `add` in exactly `width` points (wider content still shows).
@@ -222,6 +222,8 @@ impl GainsPanel {
         let pending = session.is_pending(id);
         let (lo, hi) = slider_range(id);
         ui.horizontal(|ui| {
+            // Tight gaps, so a row fits the panel at 1280 px.
+            ui.spacing_mut().item_spacing.x = 4.0;
             let label = if spec.unit.is_empty() {
                 id.symbol()
             } else {
@@ -234,9 +236,9 @@ impl GainsPanel {
                 .logarithmic(spec.log_scale)
                 .clamping(SliderClamping::Edits);
             // The rail takes what the fixed columns leave, within reason.
-            let gaps = 5.0 * ui.spacing().item_spacing.x + 12.0;
+            let gaps = 5.0 * ui.spacing().item_spacing.x + 14.0;
             let rail = (ui.available_width() - SYMBOL_W - FIELD_W - UNIT_W - DEF_W - gaps)
-                .clamp(60.0, 180.0);
+                .clamp(50.0, 180.0);
             let resp = fixed_width(ui, rail + SYMBOL_W, |ui| {
                 ui.spacing_mut().slider_width = rail;
                 ui.add(slider)

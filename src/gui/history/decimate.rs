@@ -102,19 +102,35 @@ impl History {
     }
 
     /// The sum of `series` over logical `[a, b)`, from chunk sums where whole chunks lie
-    /// inside.
+    /// inside: the range is at most two contiguous physical pieces (the ring wraps once),
+    /// each summed as head samples, whole chunks, tail samples.
     fn sum(&self, k: usize, a: usize, b: usize) -> f64 {
+        if b <= a {
+            return 0.0;
+        }
+        let cap = self.capacity();
+        let start = self.phys(a);
+        let n = b - a;
+        let first = (start, (start + n).min(cap));
+        let second = (0, (start + n).saturating_sub(cap));
+        let values = &self.values[k];
+        let sum_samples = |p0: usize, p1: usize| -> f64 {
+            values[p0..p1].iter().map(|&v| f64::from(v)).sum::<f64>()
+        };
         let mut total = 0.0;
-        let mut i = a;
-        while i < b {
-            let p = self.phys(i);
-            if p.is_multiple_of(CHUNK) && i + CHUNK <= b {
-                total += self.chunk_sum[k][p / CHUNK];
-                i += CHUNK;
-            } else {
-                total += f64::from(self.values[k][p]);
-                i += 1;
+        for (p0, p1) in [first, second] {
+            if p1 <= p0 {
+                continue;
             }
+            // A whole chunk inside the range holds only live samples: the chunk being
+            // overwritten straddles the head, which is never inside a logical range.
+            let c0 = p0.next_multiple_of(CHUNK).min(p1);
+            let c1 = (p1 / CHUNK * CHUNK).max(c0);
+            total += sum_samples(p0, c0);
+            total += self.chunk_sum[k][c0 / CHUNK..c1 / CHUNK]
+                .iter()
+                .sum::<f64>();
+            total += sum_samples(c1, p1);
         }
         total
     }
@@ -131,14 +147,15 @@ impl History {
     }
 
     /// Fills `out` with `series` over `[x0_s, x1_s]` as an envelope (min and max per
-    /// pixel column) and a moving mean over `mean_window_s`, centred on each column (or a
-    /// column wide, if that is wider). Zoomed in to at most two samples per column, the
-    /// envelope is the samples themselves and the mean is taken around each of them.
+    /// column, `columns` of them) and a moving mean over `mean_window_s`, taken
+    /// `mean_per_column` times per column, each centred on its point (over a mean column's
+    /// width, if that is wider). Zoomed in to at most two samples per column, the envelope
+    /// is the samples themselves and the mean is taken around each of them.
     pub fn decimate_band(
         &self,
         series: Series,
         (x0_s, x1_s): (f64, f64),
-        columns: usize,
+        (columns, mean_per_column): (usize, usize),
         mean_window_s: f64,
         out: &mut Decimated,
     ) {
@@ -172,8 +189,17 @@ impl History {
                         .push(self.mean_around(k, (a, b), t, 0.5 * window_s));
                 }
             } else {
-                let half_s = 0.5 * window_s.max(col_w);
-                out.mean_window_s = window_s.max(col_w);
+                let mean_cols = columns * mean_per_column.max(1);
+                let mean_w = (x1_s - x0_s) / mean_cols as f64;
+                let half_s = 0.5 * window_s.max(mean_w);
+                out.mean_window_s = window_s.max(mean_w);
+                let (t_first, t_last) = (self.t_at(i0), self.t_at(i1 - 1));
+                let c0 = ((t_first - x0_s) / mean_w).floor().max(0.0) as usize;
+                let c1 = (((t_last - x0_s) / mean_w).ceil().max(0.0) as usize).min(mean_cols);
+                for c in c0..c1 {
+                    let t = (x0_s + (c as f64 + 0.5) * mean_w).clamp(t_first, t_last);
+                    out.mean.push(self.mean_around(k, (a, b), t, half_s));
+                }
                 let mut i = i0;
                 // Columns by index, so a sample on a column's edge never makes a column
                 // of its own.
@@ -194,7 +220,6 @@ impl History {
                     let (lo, hi) = self.min_max(k, i, j);
                     let t = 0.5 * (self.t_at(i) + self.t_at(j - 1));
                     out.band.push(BandPoint { t_s: t, lo, hi });
-                    out.mean.push(self.mean_around(k, (a, b), t, half_s));
                     i = j;
                 }
             }
@@ -222,10 +247,15 @@ mod tests {
         let mut h = History::new(100_000);
         chattering(&mut h, 100_000, 5.0);
         let mut out = Decimated::default();
-        h.decimate_band(Series::Q1Deg, (10.0, 30.0), 400, 0.1, &mut out);
+        h.decimate_band(Series::Q1Deg, (10.0, 30.0), (400, 1), 0.1, &mut out);
         assert!(!out.raw);
         assert!(out.band.len() <= 402, "{} columns", out.band.len());
-        assert_eq!(out.band.len(), out.mean.len());
+        assert!(
+            out.band.len().abs_diff(out.mean.len()) <= 2,
+            "{} {}",
+            out.band.len(),
+            out.mean.len()
+        );
         for (b, m) in out.band.iter().zip(&out.mean) {
             assert!(
                 (b.lo - 4.0).abs() < 1e-3 && (b.hi - 6.0).abs() < 1e-3,
@@ -241,7 +271,7 @@ mod tests {
         let mut h = History::new(100_000);
         chattering(&mut h, 100_000, 0.0);
         let mut out = Decimated::default();
-        h.decimate_band(Series::Q1Deg, (0.0, 100.0), 100, 0.1, &mut out);
+        h.decimate_band(Series::Q1Deg, (0.0, 100.0), (100, 1), 0.1, &mut out);
         assert!(
             (out.mean_window_s - 1.0).abs() < 1e-9,
             "{}",
@@ -254,7 +284,7 @@ mod tests {
         let mut h = History::new(10_000);
         chattering(&mut h, 10_000, 2.0);
         let mut out = Decimated::default();
-        h.decimate_band(Series::Q1Deg, (5.0, 5.1), 400, 0.02, &mut out);
+        h.decimate_band(Series::Q1Deg, (5.0, 5.1), (400, 1), 0.02, &mut out);
         assert!(out.raw);
         assert!(out.band.iter().all(|b| b.lo == b.hi));
         assert!(
@@ -271,12 +301,36 @@ mod tests {
             h.push(0, 1e-3, &sample(k, 1e-3, k as f64 * 0.01));
         }
         let mut out = Decimated::default();
-        h.decimate_band(Series::Q1Deg, (0.0, 20.0), 94, 0.0, &mut out);
+        h.decimate_band(Series::Q1Deg, (0.0, 20.0), (94, 1), 0.0, &mut out);
         let ys: Vec<f64> = out.mean.iter().map(|p| p.y).collect();
         let ts: Vec<f64> = out.mean.iter().map(|p| p.x).collect();
         assert!(ys.windows(2).all(|w| w[1] > w[0]), "{ys:?} at {ts:?}");
         for (t, y) in ts.iter().zip(&ys) {
             assert!((y - t * 10.0).abs() < 0.2, "{y} at {t}");
+        }
+    }
+
+    #[test]
+    fn sums_from_chunks_match_sums_of_samples_across_the_wrap() {
+        let mut h = History::new(640);
+        for k in 0..1000u64 {
+            h.push(0, 1e-3, &sample(k, 1e-3, (k % 97) as f64));
+        }
+        let k = Series::Q1Deg as usize;
+        for (a, b) in [
+            (0, 640),
+            (3, 600),
+            (100, 101),
+            (359, 361),
+            (0, 1),
+            (250, 639),
+        ] {
+            let brute: f64 = (a..b).map(|i| f64::from(h.value(Series::Q1Deg, i))).sum();
+            let fast = h.sum(k, a, b);
+            assert!(
+                (fast - brute).abs() < 1e-6 * brute.abs().max(1.0),
+                "[{a}, {b}): {fast} vs {brute}"
+            );
         }
     }
 }

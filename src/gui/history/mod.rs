@@ -352,7 +352,7 @@ pub(super) mod tests {
             h.push(0, 1e-3, &sample(k, 1e-3, y));
         }
         let mut out = Decimated::default();
-        h.decimate_band(Series::Q1Deg, (0.0, 100.0), 500, 0.0, &mut out);
+        h.decimate_band(Series::Q1Deg, (0.0, 100.0), (500, 1), 0.0, &mut out);
         // One column each; a sample on a column boundary may split one column.
         assert!(out.band.len() <= 500 + 25, "{} columns", out.band.len());
         let max = out.band.iter().map(|b| b.hi).fold(f32::MIN, f32::max);
@@ -375,7 +375,7 @@ pub(super) mod tests {
         let t1 = h.session_time_s(1, 0.0).expect("epoch 1 known");
         assert!((t1 - 0.1).abs() < 1e-12, "{t1}");
         let mut out = Decimated::default();
-        h.decimate_band(Series::Q1Deg, (0.0, 1.0), 100, 0.0, &mut out);
+        h.decimate_band(Series::Q1Deg, (0.0, 1.0), (100, 1), 0.0, &mut out);
         assert_eq!(out.segments.len(), 2);
         assert_eq!(out.band.len(), 150);
     }

@@ -224,10 +224,16 @@ impl PlotsPanel {
                 } else {
                     0.0
                 };
+                // Means every pixel over a chattering band, every other one for lines.
+                let per = if t.style == Style::Band {
+                    BAND_COLUMN_PX as usize
+                } else {
+                    BAND_COLUMN_PX as usize / 2
+                };
                 history.decimate_band(
                     t.series,
                     (q0, q1),
-                    columns(BAND_COLUMN_PX),
+                    (columns(BAND_COLUMN_PX), per),
                     window_s,
                     &mut self.bands[k],
                 );
@@ -258,7 +264,8 @@ impl PlotsPanel {
         // history does not fill the view), so columns keep their width in pixels.
         let plot_px = (col_w - 40.0) * ui.pixels_per_point() * ((q1 - q0) / span).max(0.0) as f32;
         self.decimate(history, (q0, q1), plot_px);
-        let markers = markers::collect(session, q0, q1);
+        // Up to the view's right edge: a fault at the newest sample is still marked.
+        let markers = markers::collect(session, q0, x1 + 0.02 * span);
         let rows = PLOTS.len().div_ceil(2);
         let row_h =
             ((ui.available_height() - rows as f32 * (HEADER_H + gap.y)) / rows as f32).max(60.0);
