@@ -242,3 +242,23 @@ fn after_a_drag_the_status_bar_shows_the_final_value() {
     );
     assert!(h.query_all_by_label_contains("Kr2 5 → 11").next().is_none());
 }
+
+#[test]
+fn a_simulation_behind_the_wall_clock_says_so_in_the_toolbar_and_keeps_running() {
+    let mut h = harness(app(false));
+    settle(&mut h);
+    assert!(
+        h.query_by_label_contains("slower than real time").is_none(),
+        "at its rate, nothing is said"
+    );
+    // The loop statistics of a machine that keeps up with 93 % of the 1 kHz.
+    h.state_mut().session.loop_stats.rate_hz = 930.0;
+    h.run_steps(1);
+    let _ = h.get_by_label("slower than real time: 93%");
+    assert_eq!(h.state().session.state, RunState::Running, "and no fault");
+    assert_eq!(
+        adaptune::gui::run_panel::slower_than_real_time(true, RunState::Running, 930.0, 1000.0),
+        None,
+        "the CAN arm does not slip: it faults on an overrun storm instead"
+    );
+}

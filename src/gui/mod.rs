@@ -158,6 +158,8 @@ impl AdaptuneApp {
         egui::Panel::top("toolbar").frame(frame).show(ui, |ui| {
             ui.horizontal(|ui| {
                 self.run.toolbar(ui, &mut self.session);
+                let can_arm = self.plant.link != plant_panel::CanLink::Off;
+                run_panel::RunPanel::pace(ui, &self.session, can_arm);
                 ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
                     if ui
                         .button(" ? ")

@@ -120,6 +120,22 @@ impl RunPanel {
         });
     }
 
+    /// On the simulated arm, when the machine cannot keep up: "slower than real time:
+    /// 93%". The simulation then slips behind the wall clock instead of faulting (a missed
+    /// deadline carries no risk there); the CAN arm faults on an overrun storm instead.
+    pub fn pace(ui: &mut egui::Ui, session: &Session, can_arm: bool) {
+        let (actual, target) = (session.loop_stats.rate_hz, session.scenario.rate_hz);
+        if let Some(text) = slower_than_real_time(can_arm, session.state, actual, target) {
+            ui.label(RichText::new(text).color(super::gains_panel::PENDING_AMBER))
+                .on_hover_text(
+                    "This machine is not keeping up with the controller rate. The simulated \
+                     arm's time slips behind the wall clock; no deadline is missed in \
+                     simulated time, so the run does not fault. (The CAN arm faults on an \
+                     overrun storm.)",
+                );
+        }
+    }
+
     /// Algorithm and end-of-run settings (the plant selector is in `plant_panel`).
     pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
         ui.horizontal(|ui| {
@@ -163,4 +179,17 @@ impl RunPanel {
             }
         });
     }
+}
+
+/// The toolbar's words for a simulation running behind the wall clock, when it is more
+/// than 2 % behind: "slower than real time: 93%".
+pub fn slower_than_real_time(
+    can_arm: bool,
+    state: RunState,
+    actual_hz: f64,
+    target_hz: f64,
+) -> Option<String> {
+    let share = actual_hz / target_hz;
+    (!can_arm && state == RunState::Running && actual_hz > 0.0 && share < 0.98)
+        .then(|| format!("slower than real time: {:.0}%", 100.0 * share))
 }
