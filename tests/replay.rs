@@ -392,3 +392,103 @@ fn replay_and_compare_refuse_bad_input_naming_it() {
         assert!(!err.contains("panicked"), "{err}");
     }
 }
+
+mod gui_support;
+
+/// Frames until the replay view has nothing running.
+fn settle_view(h: &mut egui_kittest::Harness<'static, adaptune::gui::AdaptuneApp>) {
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    loop {
+        h.run_steps(1);
+        if !h.state().replay.busy() {
+            h.run_steps(1);
+            return;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the replay view never finished"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+#[test]
+fn the_gui_replay_view_reruns_on_a_change_and_sends_the_gains_as_one_entry() {
+    use egui_kittest::kittest::Queryable as _;
+    let d = dir("gui-view");
+    let (rrd, _) = record_run(&d, &bench_scenario(10.0));
+    let mut h = gui_support::harness(gui_support::app(true));
+    h.get_by_label("Replay…").click();
+    h.run_steps(3);
+    let _ = h.get_by_label(adaptune::gui::replay_view::REPLAY_TITLE);
+
+    // A file that is not there: the error names it, and nothing is loaded.
+    h.state_mut().replay.path = d.join("missing.rrd").display().to_string();
+    h.state_mut().replay.load();
+    settle_view(&mut h);
+    let (text, is_error) = h.state().replay.message.clone().expect("told");
+    assert!(is_error && text.contains("missing.rrd"), "{text}");
+    assert!(h.state().replay.loaded.is_none());
+
+    h.state_mut().replay.path = rrd.display().to_string();
+    h.get_by_label("Open").click();
+    settle_view(&mut h);
+    {
+        let l = h.state().replay.loaded.as_ref().expect("loaded");
+        assert_eq!(l.rec.samples.len(), 10_000);
+        let r = l.result.as_ref().expect("replayed").as_ref().expect("ok");
+        for i in 0..2 {
+            let (a, b) = (l.recorded_metrics.iae_mass_kg[i], r.metrics.iae_mass_kg[i]);
+            assert!(
+                (a - b).abs() <= 1e-9,
+                "as recorded, E_IAE(M{}) {a} vs {b}",
+                i + 1
+            );
+        }
+    }
+    let _ = h.get_by_label_contains("replayed as recorded in");
+
+    // ω1 = 4 (the sweep issue's hand-found improvement): a new replay, other estimates.
+    let omega1 = GainId::from(Gain::Omega1);
+    let refused = h
+        .state_mut()
+        .replay
+        .loaded
+        .as_mut()
+        .expect("loaded")
+        .set_gain(GainId::from(Gain::Kr2), 9.0);
+    assert!(refused.expect_err("refused").contains("tracking gain"));
+    h.state_mut()
+        .replay
+        .loaded
+        .as_mut()
+        .expect("loaded")
+        .set_gain(omega1, 4.0)
+        .expect("an estimator gain");
+    assert!(h.state().replay.busy(), "the change starts a replay");
+    settle_view(&mut h);
+    {
+        let l = h.state().replay.loaded.as_ref().expect("loaded");
+        assert_eq!(l.options().overrides, vec![(omega1, 4.0)]);
+        let r = l.result.as_ref().expect("replayed").as_ref().expect("ok");
+        let (a, b) = (l.recorded_metrics.iae_mass_kg[1], r.metrics.iae_mass_kg[1]);
+        assert!((a - b).abs() > 1e-3, "ω1 = 4 changes E_IAE(M2): {a} vs {b}");
+    }
+    let _ = h.get_by_label("recorded 40");
+
+    // Use these gains: one SetGains, one gain-history entry with ω1 40 → 4.
+    let entries = h.state().session.gain_log.len();
+    h.get_by_label("Use these gains").click();
+    h.run_steps(1);
+    h.state_mut()
+        .session
+        .sync(gui_support::SYNC)
+        .expect("backend answers");
+    h.run_steps(1);
+    let s = &h.state().session;
+    assert_eq!(s.gain_log.len(), entries + 1, "one history entry");
+    let last = s.gain_log.back().expect("entry");
+    assert_eq!(last.changes.len(), 1, "{:?}", last.changes);
+    assert_eq!((last.changes[0].id, last.changes[0].new), (omega1, 4.0));
+    assert_eq!(s.scenario.gains.omega1, 4.0, "in force in the live run");
+}

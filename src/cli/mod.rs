@@ -9,7 +9,7 @@ pub mod interrupt;
 mod progress;
 pub mod replay;
 mod run;
-mod side_by_side;
+pub mod side_by_side;
 mod table;
 mod virtual_drive;
 

@@ -23,6 +23,7 @@ pub mod plots;
 pub mod presets;
 pub mod record_panel;
 pub mod repaint;
+pub mod replay_view;
 pub mod run_panel;
 pub mod scenario_panel;
 pub mod session;
@@ -85,6 +86,7 @@ pub struct AdaptuneApp {
     pub export: export::ExportPanel,
     pub status: status_bar::StatusBar,
     pub help: help::Help,
+    pub replay: replay_view::ReplayView,
     pub window: window::WindowState,
     pub panels: PanelsShown,
     pub panel_rects: PanelRects,
@@ -110,6 +112,7 @@ impl AdaptuneApp {
             export: Default::default(),
             status: Default::default(),
             help: Default::default(),
+            replay: Default::default(),
             window: Default::default(),
             panels: Default::default(),
             panel_rects: Default::default(),
@@ -208,6 +211,15 @@ impl AdaptuneApp {
                 let rect = self.plots.plots_rect;
                 self.plots.ui(ui, &self.session, |ui, session| {
                     ui.menu_button("Export", |ui| self.export.menu(ui, session, view, rect));
+                    if ui
+                        .button("Replay…")
+                        .on_hover_text(
+                            "Open a recording and see what other estimator gains would have done on it",
+                        )
+                        .clicked()
+                    {
+                        self.replay.open = true;
+                    }
                     if let Some((text, is_error)) = &self.export.message {
                         let text = egui::RichText::new(style::displayable(text)).small();
                         if *is_error {
@@ -220,6 +232,8 @@ impl AdaptuneApp {
             });
         self.panel_rects.central = Some(central.response.rect);
         self.help.show(&ctx);
+        let can_arm = self.plant.link != plant_panel::CanLink::Off;
+        self.replay.show(&ctx, &mut self.session, can_arm);
         if blocks > 0 && self.session.state == RunState::Running {
             // Data flow: the next frame one interval on (the backend's callback asks the
             // same); with no data, only input and events repaint.
