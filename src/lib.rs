@@ -11,7 +11,8 @@
 //! - [`backend`]: the live control thread around the engine;
 //! - [`metrics`]: the paper's performance index and the extra bench figures;
 //! - [`record`]: Rerun recording and CSV;
-//! - [`cli`]: the headless `adaptune run` command;
+//! - [`sweep`]: gain sweeps (grid, Latin hypercube, ranking, Pareto front) on the engine;
+//! - [`cli`]: the headless `adaptune run` and `adaptune sweep` commands;
 //! - [`gui`]: the desktop window (the default command).
 
 pub mod backend;
@@ -27,3 +28,4 @@ pub mod plant;
 pub mod record;
 pub mod sample;
 pub mod scenario;
+pub mod sweep;

@@ -1,7 +1,7 @@
 //! The adaptune binary: the GUI by default, `adaptune run ...` headless; errors become exit
 //! codes here.
 
-use adaptune::cli::{Cli, Command, run_command, virtual_drive_command};
+use adaptune::cli::{Cli, Command, run_command, sweep_command, virtual_drive_command};
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -10,6 +10,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Some(Command::Run(args)) => run_command(&args),
         Some(Command::VirtualDrive(args)) => virtual_drive_command(&args),
+        Some(Command::Sweep(args)) => sweep_command(&args),
         None => adaptune::gui::run_window().map_err(|e| anyhow::anyhow!("the GUI: {e}")),
     };
     match result {

@@ -1,4 +1,5 @@
-//! The command line: argument definitions and the headless `adaptune run` command.
+//! The command line: argument definitions, the headless `adaptune run` command and
+//! `adaptune sweep`.
 //!
 //! Owns argument parsing, the printed tables, `--csv` and `--json` output and progress on
 //! stderr. `main.rs` only dispatches; errors propagate here as `anyhow` for exit codes.
@@ -7,12 +8,15 @@ mod can_run;
 pub mod interrupt;
 mod progress;
 mod run;
+mod sweep;
+mod sweep_report;
 mod table;
 mod virtual_drive;
 
 pub use run::{
     RunOutcome, run_command, run_on_plant, run_scenario, run_scenario_recorded, scenario_for,
 };
+pub use sweep::{SweepAlgo, SweepArgs, parse_seeds, plan_for, sweep_command};
 pub use table::format_report;
 pub use virtual_drive::{VirtualDriveArgs, virtual_drive_command};
 
@@ -34,6 +38,9 @@ pub enum Command {
     /// Run virtual EPOS drives with the simulated arm on a SocketCAN interface (vcan0), to
     /// rehearse the CAN plant without hardware.
     VirtualDrive(VirtualDriveArgs),
+    /// Vary gains over a grid or a Latin hypercube, run every point headless on all cores,
+    /// and rank the points (CSV, best preset, Pareto front); --shard/--merge for clusters.
+    Sweep(SweepArgs),
 }
 
 /// Which algorithms `run` simulates.

@@ -1,48 +1,110 @@
-//! A one-line progress indicator on stderr, shown only when stderr is a terminal.
+//! Progress on stderr (indicatif): a run's bar over simulated time, and a sweep's over its
+//! runs with rate and ETA. Bars draw only when stderr is a terminal; a sweep whose stderr
+//! is a file (a cluster job's log) gets a plain line every 10% instead.
 
-use std::io::{IsTerminal, Write};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
+/// A run's progress over its simulated time.
 pub struct Progress {
-    label: String,
-    total_s: f64,
-    enabled: bool,
-    last_percent: Option<u32>,
+    bar: ProgressBar,
+    total_ms: u64,
+}
+
+fn target() -> ProgressDrawTarget {
+    if std::io::stderr().is_terminal() {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    }
+}
+
+fn style(template: &str) -> ProgressStyle {
+    ProgressStyle::with_template(template)
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("#>-")
 }
 
 impl Progress {
     pub fn new(label: &str, total_s: f64) -> Self {
-        Self {
-            label: label.to_string(),
-            total_s,
-            enabled: std::io::stderr().is_terminal(),
-            last_percent: None,
-        }
+        let total_ms = (total_s.max(0.0) * 1000.0).round() as u64;
+        let bar = ProgressBar::with_draw_target(Some(total_ms), target());
+        bar.set_style(style(
+            "{prefix:>9} [{bar:24}] {percent:>3}%  {msg} s  elapsed {elapsed}, ETA {eta}",
+        ));
+        bar.set_prefix(label.to_string());
+        bar.set_message(format!("0.0 / {total_s:.1}"));
+        Self { bar, total_ms }
     }
 
-    /// Redraws when the whole percentage changes.
+    /// Moves the bar to simulated time `t_s` (cheap; indicatif limits the redraws).
     pub fn update(&mut self, t_s: f64) {
-        if !self.enabled || self.total_s <= 0.0 {
-            return;
-        }
-        let percent = ((t_s / self.total_s) * 100.0).clamp(0.0, 100.0) as u32;
-        if self.last_percent == Some(percent) {
-            return;
-        }
-        self.last_percent = Some(percent);
-        let filled = (percent / 5) as usize;
-        let bar: String = "#".repeat(filled) + &" ".repeat(20 - filled);
-        let mut err = std::io::stderr();
-        let _ = write!(
-            err,
-            "\r{:>9} [{bar}] {percent:>3}%  {t_s:>7.1} / {:.1} s",
-            self.label, self.total_s
-        );
-        let _ = err.flush();
+        let ms = ((t_s.max(0.0) * 1000.0) as u64).min(self.total_ms);
+        self.bar.set_position(ms);
+        self.bar.set_message(format!(
+            "{:.1} / {:.1}",
+            ms as f64 / 1000.0,
+            self.total_ms as f64 / 1000.0
+        ));
     }
 
     pub fn finish(&mut self) {
-        if self.enabled && self.last_percent.is_some() {
-            let _ = write!(std::io::stderr(), "\r{}\r", " ".repeat(60));
+        self.bar.finish_and_clear();
+    }
+}
+
+/// A sweep's progress over its runs: a bar with the rate and ETA on a terminal, a line
+/// every 10% otherwise. Shared by the worker threads.
+pub struct SweepProgress {
+    bar: ProgressBar,
+    total: u64,
+    done: AtomicU64,
+    started: Instant,
+    /// The last 10% step printed, when stderr is not a terminal.
+    lines: Option<Mutex<u64>>,
+}
+
+impl SweepProgress {
+    pub fn new(total: usize) -> Self {
+        let total = total as u64;
+        let terminal = std::io::stderr().is_terminal();
+        let bar = ProgressBar::with_draw_target(Some(total), target());
+        bar.set_style(style(
+            "sweep [{bar:30}] {pos}/{len} runs  {per_sec}  elapsed {elapsed}, ETA {eta}",
+        ));
+        bar.enable_steady_tick(Duration::from_millis(250));
+        Self {
+            bar,
+            total,
+            done: AtomicU64::new(0),
+            started: Instant::now(),
+            lines: (!terminal).then(|| Mutex::new(0)),
         }
+    }
+
+    /// One more run finished.
+    pub fn inc(&self) {
+        self.bar.inc(1);
+        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        let Some(lines) = &self.lines else { return };
+        let step = done * 10 / self.total.max(1);
+        let Ok(mut last) = lines.lock() else { return };
+        if step > *last {
+            *last = step;
+            let elapsed = self.started.elapsed().as_secs_f64();
+            let eta = elapsed / done as f64 * (self.total - done.min(self.total)) as f64;
+            eprintln!(
+                "sweep: {}% ({done}/{} runs), {elapsed:.1} s, ETA {eta:.0} s",
+                done * 100 / self.total.max(1),
+                self.total
+            );
+        }
+    }
+
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
     }
 }

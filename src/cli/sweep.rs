@@ -1,0 +1,459 @@
+//! `adaptune sweep`: vary gains over a grid or a Latin hypercube, run every point headless
+//! with the one engine on all cores, rank the points by an objective, flag the Pareto
+//! front of mass E_IAE against chattering, and write the rows (CSV), the best point (a
+//! preset) and a summary; `--shard`/`--merge` split one sweep over many machines.
+
+use super::interrupt::Interrupt;
+use super::progress::SweepProgress;
+use super::sweep_report::{print_summary, summary_json};
+use crate::config::{ConfigError, load_scenario_file, scenario_to_toml};
+use crate::control::Algorithm;
+use crate::scenario::Scenario;
+use crate::sweep::csv::{read_csv, to_csv};
+use crate::sweep::{
+    Objective, PointSummary, Row, RunOptions, Shard, SweepPlan, Vary, grid, latin_hypercube,
+    point_scenario, rank, run_baseline, run_sweep,
+};
+use anyhow::{Context, bail};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The most seeds one sweep takes.
+pub const MAX_SEEDS: usize = 10_000;
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct SweepArgs {
+    /// The scenario to sweep: table3, table4, table5 or a scenario/preset .toml file
+    /// (with --merge: optional, for the baseline and --best-preset).
+    #[arg(long, visible_alias = "preset", required_unless_present = "merge")]
+    pub scenario: Option<String>,
+    /// A gain and its values: NAME=4,10,40, NAME=1..80:8 (linear, ends included) or
+    /// NAME=1..80:8:log. NAME is a gain's key (kr1, kappa_s, gamma1; gamma sets γ1 and γ2).
+    /// Repeat for more axes; the points are the Cartesian product.
+    #[arg(
+        long = "vary",
+        value_name = "NAME=VALUES",
+        required_unless_present = "merge"
+    )]
+    pub vary: Vec<String>,
+    /// Draw this many Latin-hypercube points inside the ranges instead of the grid.
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// The seed of the Latin hypercube's draw.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub sample_seed: u64,
+    /// Disturbance seeds to repeat every point with: 1,2,3 or 1..8 (default: the
+    /// scenario's own). Each seed is a row; the ranking uses the mean over seeds.
+    #[arg(long, value_name = "LIST")]
+    pub seeds: Option<String>,
+    /// Override the run length (s).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Override the controller rate (Hz).
+    #[arg(long)]
+    pub rate_hz: Option<f64>,
+    /// The adaptation law; defaults to the scenario's own.
+    #[arg(long, value_enum)]
+    pub algo: Option<SweepAlgo>,
+    /// What to minimise: a weighted sum of metric columns.
+    #[arg(long, default_value = crate::sweep::DEFAULT_OBJECTIVE)]
+    pub objective: String,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Run only every N-th point, starting at K (0 <= K < N), for a cluster job array.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Write one row per point and seed here.
+    #[arg(long, value_name = "PATH")]
+    pub csv: Option<PathBuf>,
+    /// Print the ranked rows and the front as JSON on stdout instead of the summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the best point as a preset (`adaptune run --scenario PATH` and the GUI load it).
+    #[arg(long, value_name = "PATH")]
+    pub best_preset: Option<PathBuf>,
+    /// Combine the CSVs of a sharded sweep and rank them as one sweep.
+    #[arg(long, value_name = "CSV", num_args = 1.., conflicts_with_all = ["vary", "samples", "shard", "seeds"])]
+    pub merge: Vec<PathBuf>,
+}
+
+/// The law a sweep runs (one at a time).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SweepAlgo {
+    Novel,
+    Gradient,
+    Ls,
+}
+
+impl From<SweepAlgo> for Algorithm {
+    fn from(a: SweepAlgo) -> Self {
+        match a {
+            SweepAlgo::Novel => Algorithm::Novel,
+            SweepAlgo::Gradient => Algorithm::Gradient,
+            SweepAlgo::Ls => Algorithm::Ls,
+        }
+    }
+}
+
+/// Parses `--seeds`: numbers and inclusive ranges, comma separated (`1,2,5..8`).
+pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
+    let bad = |item: &str| {
+        format!("--seeds {text}: `{item}` is neither a seed nor a range A..B (e.g. 1,2,3 or 1..8)")
+    };
+    let mut seeds = Vec::new();
+    for item in text.split(',').map(str::trim) {
+        let (lo, hi) = match item.split_once("..") {
+            Some((a, b)) => (a.trim(), b.trim()),
+            None => (item, item),
+        };
+        let lo: u64 = lo.parse().map_err(|_| bad(item))?;
+        let hi: u64 = hi.parse().map_err(|_| bad(item))?;
+        if hi < lo || hi - lo >= MAX_SEEDS as u64 {
+            return Err(bad(item));
+        }
+        for s in lo..=hi {
+            if seeds.contains(&s) {
+                return Err(format!("--seeds {text}: seed {s} is given twice"));
+            }
+            seeds.push(s);
+        }
+    }
+    if seeds.len() > MAX_SEEDS {
+        return Err(format!("--seeds {text}: at most {MAX_SEEDS} seeds"));
+    }
+    Ok(seeds)
+}
+
+/// The scenario with the command line's overrides, validated.
+fn load_base(args: &SweepArgs, name: &str) -> Result<Scenario<2>, ConfigError> {
+    let (mut file, origin) = load_scenario_file(name)?;
+    if let Some(d) = args.duration {
+        file.duration_s = d;
+    }
+    if let Some(r) = args.rate_hz {
+        file.rate_hz = r;
+    }
+    if let Some(a) = args.algo {
+        file.algorithm = a.into();
+    }
+    file.validate(&origin)
+}
+
+/// The plan of the sweep the arguments describe (this shard's points).
+pub fn plan_for(args: &SweepArgs) -> anyhow::Result<SweepPlan> {
+    let name = args
+        .scenario
+        .as_deref()
+        .context("--scenario is required (table3, table4, table5 or a .toml file)")?;
+    let axes = args
+        .vary
+        .iter()
+        .map(|v| Vary::parse(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (i, a) in axes.iter().enumerate() {
+        for b in &axes[..i] {
+            if let Some(id) = a.targets.iter().find(|id| b.targets.contains(id)) {
+                bail!(
+                    "--vary {} and --vary {} both set {}; vary each gain entry once",
+                    b.name,
+                    a.name,
+                    id.key()
+                );
+            }
+        }
+    }
+    let base = load_base(args, name)?;
+    let points = match args.samples {
+        Some(0) => bail!("--samples 0: draw at least 1 point"),
+        Some(n) if n > crate::sweep::points::MAX_POINTS => bail!(
+            "--samples {n}: at most {} points",
+            crate::sweep::points::MAX_POINTS
+        ),
+        Some(n) => latin_hypercube(&axes, n, args.sample_seed),
+        None => grid(&axes)?,
+    };
+    let shard = match &args.shard {
+        Some(s) => Shard::parse(s).map_err(anyhow::Error::msg)?,
+        None => Shard::ALL,
+    };
+    let points = points
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| shard.holds(*i))
+        .map(|(_, p)| p)
+        .collect();
+    let seeds = match &args.seeds {
+        Some(text) => parse_seeds(text).map_err(anyhow::Error::msg)?,
+        None => vec![base.seed],
+    };
+    Ok(SweepPlan {
+        base,
+        axes,
+        points,
+        seeds,
+    })
+}
+
+/// The whole `adaptune sweep` command.
+pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
+    let objective = Objective::parse(&args.objective)?;
+    if args.jobs == Some(0) {
+        bail!("--jobs 0: give at least 1 worker thread (default: all cores)");
+    }
+    if !args.merge.is_empty() {
+        return merge_command(args, &objective);
+    }
+    let plan = plan_for(args)?;
+    check_writable(args)?;
+    let interrupt = Interrupt::install().context("cannot install the Ctrl-C handler")?;
+    let cancel = interrupt.flag();
+    let total = plan.runs();
+    eprintln!(
+        "sweep: {} points × {} seed{} = {total} runs of {} s at {} Hz ({}), objective {objective}",
+        plan.points.len(),
+        plan.seeds.len(),
+        if plan.seeds.len() == 1 { "" } else { "s" },
+        crate::numfmt::num(plan.base.duration_s),
+        crate::numfmt::num(plan.base.rate_hz),
+        plan.base.algorithm,
+    );
+    let progress = SweepProgress::new(total);
+    let options = RunOptions {
+        jobs: args.jobs,
+        nice: None,
+    };
+    let run =
+        run_sweep(&plan, options, &cancel, &|_| progress.inc()).map_err(anyhow::Error::msg)?;
+    progress.finish();
+    let baseline = if interrupt.requested() {
+        Vec::new()
+    } else {
+        run_baseline(&plan, &cancel)
+    };
+    let mut rows = run.rows;
+    let points = rank(&mut rows, &objective);
+    let mut baseline = baseline;
+    let base_point = rank(&mut baseline, &objective).into_iter().next();
+    let names = plan.names();
+    finish(
+        args,
+        &objective,
+        &names,
+        &rows,
+        &points,
+        base_point.as_ref(),
+        Some(&plan.base),
+        Some(&plan.axes),
+    )?;
+    if interrupt.requested() {
+        let kept = match &args.csv {
+            Some(p) => format!("the {} that finished are in {}", rows.len(), p.display()),
+            None => format!("{} finished (no --csv to keep them)", rows.len()),
+        };
+        bail!(
+            "stopped by {}: {} of {total} runs are missing; {kept}",
+            interrupt.cause(),
+            run.missing
+        );
+    }
+    eprintln!(
+        "ran {} runs in {:.2} s on {} threads ({:.1} runs/s)",
+        rows.len(),
+        run.elapsed_s,
+        run.threads,
+        rows.len() as f64 / run.elapsed_s.max(1e-9)
+    );
+    Ok(())
+}
+
+/// Refuses up front a --csv or --best-preset path that cannot be written, so no sweep is
+/// run for nothing.
+fn check_writable(args: &SweepArgs) -> anyhow::Result<()> {
+    for (flag, path) in [("--csv", &args.csv), ("--best-preset", &args.best_preset)] {
+        if let Some(path) = path {
+            let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+            if let Some(dir) = dir
+                && !dir.is_dir()
+            {
+                bail!(
+                    "{flag} {}: the directory {} does not exist",
+                    path.display(),
+                    dir.display()
+                );
+            }
+            if path.is_dir() {
+                bail!("{flag} {}: is a directory", path.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Writes the CSV and the best preset, then prints the summary or the JSON.
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    args: &SweepArgs,
+    objective: &Objective,
+    names: &[String],
+    rows: &[Row],
+    points: &[PointSummary],
+    baseline: Option<&PointSummary>,
+    base: Option<&Scenario<2>>,
+    axes: Option<&[Vary]>,
+) -> anyhow::Result<()> {
+    if let Some(path) = &args.csv {
+        std::fs::write(path, to_csv(names, rows))
+            .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
+        eprintln!("wrote {} ({} rows)", path.display(), rows.len());
+    }
+    if let Some(path) = &args.best_preset {
+        let (Some(base), Some(axes)) = (base, axes) else {
+            bail!("--best-preset with --merge needs --scenario FILE: the scenario the shards ran");
+        };
+        write_best_preset(path, base, axes, names, points, objective)?;
+    }
+    let text = if args.json {
+        summary_json(names, objective, rows, points, baseline) + "\n"
+    } else {
+        print_summary(names, objective, points, baseline)
+    };
+    write_stdout(&text)
+}
+
+/// Prints to stdout; a reader that went away (`| head`) is not an error.
+fn write_stdout(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(anyhow::anyhow!("cannot write to stdout: {e}"))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// Writes the best ok point's gains into the scenario as a preset, and checks it loads.
+fn write_best_preset(
+    path: &Path,
+    base: &Scenario<2>,
+    axes: &[Vary],
+    names: &[String],
+    points: &[PointSummary],
+    objective: &Objective,
+) -> anyhow::Result<()> {
+    let Some(best) = points.first().filter(|p| p.objective.is_some()) else {
+        bail!(
+            "--best-preset {}: no point ran ok, so there is no best point to write",
+            path.display()
+        );
+    };
+    let mut s = point_scenario(base, axes, &best.values, base.seed)
+        .map_err(|e| anyhow::anyhow!("the best point's gains: {e}"))?;
+    let setting: Vec<String> = names
+        .iter()
+        .zip(&best.values)
+        .map(|(n, v)| format!("{n} = {v}"))
+        .collect();
+    s.name = format!("{}, best of sweep ({})", base.name, setting.join(", "));
+    let header = format!(
+        "# Written by adaptune sweep: the best of {} points by {objective} (mean {} over {} seed(s)).\n# adaptune run --scenario {} runs it with seed {}.\n",
+        points.len(),
+        best.objective.unwrap_or(f64::NAN),
+        best.runs,
+        path.display(),
+        s.seed
+    );
+    let text = format!("{header}{}", scenario_to_toml(&s));
+    crate::config::scenario_from_str(&text, &path.display().to_string())
+        .context("the best preset does not read back (a bug: please report it)")?;
+    std::fs::write(path, text)
+        .with_context(|| format!("cannot write the preset {}", path.display()))?;
+    eprintln!("wrote {} (rank 1: {})", path.display(), setting.join(", "));
+    Ok(())
+}
+
+/// `--merge A.csv B.csv …`: the shards' rows ranked as one sweep.
+fn merge_command(args: &SweepArgs, objective: &Objective) -> anyhow::Result<()> {
+    let mut names: Option<(Vec<String>, PathBuf)> = None;
+    let mut rows: Vec<Row> = Vec::new();
+    let mut seen: HashMap<(Vec<u64>, u64), PathBuf> = HashMap::new();
+    for path in &args.merge {
+        let csv = read_csv(path)?;
+        match &names {
+            None => names = Some((csv.names.clone(), path.clone())),
+            Some((n, first)) if *n != csv.names => bail!(
+                "{} varies {} but {} varies {}: merge the shards of one sweep",
+                path.display(),
+                csv.names.join(", "),
+                first.display(),
+                n.join(", ")
+            ),
+            Some(_) => {}
+        }
+        for row in csv.rows {
+            let key = (row.values.iter().map(|x| x.to_bits()).collect(), row.seed);
+            if let Some(other) = seen.insert(key, path.clone()) {
+                bail!(
+                    "{} and {} both hold the point {:?} with seed {}: give each shard once",
+                    other.display(),
+                    path.display(),
+                    row.values,
+                    row.seed
+                );
+            }
+            rows.push(row);
+        }
+    }
+    let (names, _) = names.context("--merge needs at least one CSV")?;
+    let points = rank(&mut rows, objective);
+    let (base, axes, baseline) = match &args.scenario {
+        Some(name) => {
+            let base = load_base(args, name)?;
+            let axes = names
+                .iter()
+                .map(|n| {
+                    crate::sweep::vary::targets_of(n)
+                        .map(|targets| Vary {
+                            name: n.clone(),
+                            targets,
+                            values: crate::sweep::Values::List(Vec::new()),
+                        })
+                        .with_context(|| format!("the CSVs vary `{n}`, which is not a gain"))
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            let seeds: Vec<u64> = {
+                let mut s: Vec<u64> = rows.iter().map(|r| r.seed).collect();
+                s.sort_unstable();
+                s.dedup();
+                s
+            };
+            let plan = SweepPlan {
+                base: base.clone(),
+                axes: axes.clone(),
+                points: Vec::new(),
+                seeds,
+            };
+            let mut b = run_baseline(&plan, &Interrupt::never().flag());
+            let bp = rank(&mut b, objective).into_iter().next();
+            (Some(base), Some(axes), bp)
+        }
+        None => (None, None, None),
+    };
+    eprintln!(
+        "merged {} rows ({} points) from {} files",
+        rows.len(),
+        points.len(),
+        args.merge.len()
+    );
+    finish(
+        args,
+        objective,
+        &names,
+        &rows,
+        &points,
+        baseline.as_ref(),
+        base.as_ref(),
+        axes.as_deref(),
+    )
+}

@@ -1,0 +1,25 @@
+//! Gain sweeps: search the gain table for better trade-offs without touching the arm.
+//!
+//! Owns the sweep's axes (`--vary NAME=VALUES`, [`vary`]), its points (grid, Latin
+//! hypercube, shards: [`points`]), the objective ([`objective`]), ranking and the Pareto
+//! front ([`rank`]), the CSV and its reader for `--merge` ([`csv`]), and the runner that
+//! runs each point as one headless run of the one engine on a rayon pool ([`run`]). The
+//! command line is `cli::sweep`; the GUI's panel is `gui::sweep_panel`. Everything but
+//! [`run`] is pure.
+
+pub mod csv;
+pub mod objective;
+pub mod points;
+pub mod rank;
+pub mod row;
+pub mod run;
+pub mod vary;
+
+pub use objective::{DEFAULT_OBJECTIVE, Objective, ObjectiveError};
+pub use points::{Point, Shard, grid, latin_hypercube};
+pub use rank::{PointSummary, pareto_front, rank};
+pub use row::{METRICS, Row, Status};
+pub use run::{
+    RunOptions, SweepPlan, SweepRun, point_scenario, run_baseline, run_point, run_sweep,
+};
+pub use vary::{Values, Vary, VaryError};
