@@ -47,6 +47,8 @@ pub struct GainLogEntry {
     pub gains_after: Gains<2>,
     /// Made by dragging a slider (later steps of the same drag are folded in).
     pub dragged: bool,
+    /// Where the change came from when not a slider or field, e.g. "from sweep".
+    pub source: Option<String>,
 }
 
 impl GainLogEntry {
@@ -55,11 +57,18 @@ impl GainLogEntry {
         if self.changes.is_empty() {
             return self.warnings.join("; ");
         }
-        self.changes
-            .iter()
-            .map(|c| format!("{} {} -> {}", c.id.symbol(), fmt_num(c.old), fmt_num(c.new)))
-            .collect::<Vec<_>>()
-            .join(", ")
+        let source = self
+            .source
+            .as_ref()
+            .map(|s| format!("{s}: "))
+            .unwrap_or_default();
+        source
+            + &self
+                .changes
+                .iter()
+                .map(|c| format!("{} {} -> {}", c.id.symbol(), fmt_num(c.old), fmt_num(c.new)))
+                .collect::<Vec<_>>()
+                .join(", ")
     }
 }
 
@@ -114,6 +123,8 @@ pub struct Session {
     /// While a slider is dragged (and shortly after), changes of the same gains merge into
     /// one gain-log entry: the wall time until which they still merge.
     merge_until_s: Option<f64>,
+    /// Gains sent with a source label ("from sweep"), until the backend answers them.
+    pending_source: Option<(Vec<(GainId, f64)>, String)>,
 }
 
 impl Session {
@@ -177,6 +188,7 @@ impl Session {
             event_log: VecDeque::new(),
             next_ping: 1,
             merge_until_s: None,
+            pending_source: None,
         })
     }
 
@@ -226,6 +238,33 @@ impl Session {
         }
         if !self.command(Command::SetGains(changes), "set gains") {
             self.desired = self.confirmed;
+        }
+    }
+
+    /// [`Self::request_gains`] as one change whose gain-history entry names `source`
+    /// (e.g. "from sweep").
+    pub fn request_gains_from(&mut self, changes: Vec<(GainId, f64)>, source: &str) {
+        if changes.is_empty() {
+            return;
+        }
+        self.pending_source = Some((changes.clone(), source.to_string()));
+        self.request_gains(changes);
+        if self.desired == self.confirmed {
+            // Not sent (the queue was full): nothing will answer it.
+            self.pending_source = None;
+        }
+    }
+
+    /// The source of the labelled request these applied changes answer, if they do.
+    fn take_source(&mut self, changes: &[GainChange]) -> Option<String> {
+        let (sent, _) = self.pending_source.as_ref()?;
+        let answers = changes
+            .iter()
+            .all(|c| sent.iter().any(|&(id, v)| id == c.id && v == c.new));
+        if answers {
+            self.pending_source.take().map(|(_, source)| source)
+        } else {
+            None
         }
     }
 
@@ -429,11 +468,13 @@ impl Session {
                 }
                 self.scenario.gains = self.confirmed;
                 self.last_rejection = None;
-                if self.merge_into_last(*epoch, changes) {
+                let source = self.take_source(changes);
+                if source.is_none() && self.merge_into_last(*epoch, changes) {
                     return;
                 }
                 let now = self.wall_s();
-                let dragged = self.merge_until_s.is_some_and(|until| now <= until);
+                let dragged =
+                    source.is_none() && self.merge_until_s.is_some_and(|until| now <= until);
                 let entry = GainLogEntry {
                     dragged,
                     wall_s: self.wall_s(),
@@ -443,6 +484,7 @@ impl Session {
                     changes: changes.clone(),
                     warnings: warnings.clone(),
                     gains_after: self.confirmed,
+                    source,
                 };
                 let text = format!("applied at k = {k}: {}", entry.summary());
                 self.gain_log.push_back(entry);
@@ -453,6 +495,7 @@ impl Session {
             }
             Event::GainsRejected { id, reason } => {
                 let id = Some(*id);
+                self.pending_source = None;
                 self.desired = self.confirmed;
                 if self.pending_scenario.take().is_some() {
                     self.last_error = Some(format!("scenario refused: {reason}"));
