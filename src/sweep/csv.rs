@@ -76,8 +76,11 @@ pub struct SweepCsv {
     pub rows: Vec<Row>,
 }
 
+/// A record's first line and its cells.
+type Record = (usize, Vec<String>);
+
 /// Splits CSV text into records of cells (RFC 4180 quoting), with each record's line.
-fn records(text: &str) -> Result<Vec<(usize, Vec<String>)>, (usize, String)> {
+fn records(text: &str) -> Result<Vec<Record>, (usize, String)> {
     let mut out = Vec::new();
     let mut cells = Vec::new();
     let mut cell = String::new();
