@@ -628,3 +628,184 @@ fn ctrl_c_stops_the_sweep_writes_the_finished_rows_and_says_how_many_are_missing
     assert!(missing > 0, "the sweep was stopped before its end: {text}");
     assert_eq!(rows + missing, total, "{text}");
 }
+
+mod gui {
+    use super::gui_support::{SYNC, app, harness, table2};
+    use adaptune::backend::{Command, EndAction, Pacing};
+    use adaptune::gui::Session;
+    use adaptune::gui::sweep_panel::{
+        APPLY_LABEL, AxisSetup, CANCEL_LABEL, CONFIRM_LABEL, RUN_LABEL, SWEEP_BUTTON, SWEEP_SOURCE,
+        SweepPanel,
+    };
+    use adaptune::gui::{AdaptuneApp, sweep_result::SweepResult};
+    use adaptune::sweep::Status;
+    use egui_kittest::Harness;
+    use egui_kittest::kittest::Queryable as _;
+    use std::time::Duration;
+
+    /// How long a test waits for a small sweep (4 points of 3 s on a loaded machine).
+    const SWEEP_WAIT: Duration = Duration::from_secs(120);
+
+    fn axis(name: &str, lo: f64, hi: f64) -> AxisSetup {
+        AxisSetup {
+            name: name.into(),
+            lo,
+            hi,
+            count: 2,
+            log: false,
+        }
+    }
+
+    /// The panel set to a 2 × 2 sweep of ω1 × Kr1, 3 s per point.
+    fn small(panel: &mut SweepPanel) {
+        panel.axes = [axis("omega1", 4.0, 40.0), axis("kr1", 2.0, 10.0)];
+        panel.two_gains = true;
+        panel.duration_s = 3.0;
+    }
+
+    fn the_result(panel: &SweepPanel) -> &SweepResult {
+        panel.result.as_ref().expect("the sweep has a result")
+    }
+
+    /// The best point whose gains differ from the live ones.
+    fn pick_other_than_live(result: &SweepResult) -> usize {
+        result
+            .points
+            .iter()
+            .position(|p| p.values != result.live_values)
+            .expect("a point other than the live gains")
+    }
+
+    #[test]
+    fn a_2x2_sweep_shows_the_heat_map_and_apply_makes_one_history_entry_from_sweep() {
+        let mut app: AdaptuneApp = app(false);
+        small(&mut app.sweep);
+        let mut h = harness(app);
+        h.run_steps(2);
+        h.get_by_label(SWEEP_BUTTON).click();
+        h.run_steps(2);
+        h.get_by_label(RUN_LABEL).click();
+        h.run_steps(2);
+        assert!(h.state().sweep.job.is_some(), "Run started a job");
+        h.get_by_label(CANCEL_LABEL);
+        assert!(h.state_mut().sweep.wait(SWEEP_WAIT), "the sweep ends");
+        h.run_steps(3);
+        let result = the_result(&h.state().sweep);
+        assert_eq!(result.points.len(), 4, "2 × 2 points");
+        assert!(result.points.iter().all(|p| p.status == Status::Ok));
+        assert!(result.baseline.is_some(), "the live gains ran too");
+        h.get_by_label_contains("heat map: objective");
+        h.get_by_label_contains("Pareto front");
+        let i = pick_other_than_live(the_result(&h.state().sweep));
+        let (rank_text, expected) = {
+            let s = &h.state();
+            let r = the_result(&s.sweep);
+            let p = &r.points[i];
+            (
+                format!("#{}  {}", p.rank, r.setting(&p.values)),
+                r.changes_from(p, &s.session.confirmed),
+            )
+        };
+        assert!(
+            !expected.is_empty(),
+            "the point differs from the live gains"
+        );
+        h.get_by_label_contains(&rank_text).click();
+        h.run_steps(2);
+        assert_eq!(h.state().sweep.selected, Some(i));
+        let before = h.state().session.gain_log.len();
+        h.get_by_label(APPLY_LABEL).click();
+        h.run_steps(2);
+        h.state_mut().session.sync(SYNC).expect("backend answers");
+        h.run_steps(1);
+        let session = &h.state().session;
+        assert_eq!(
+            session.gain_log.len(),
+            before + 1,
+            "one GainsApplied, one entry: {:?}",
+            session
+                .gain_log
+                .iter()
+                .map(|e| e.summary())
+                .collect::<Vec<_>>()
+        );
+        let entry = session.gain_log.back().expect("entry");
+        assert_eq!(entry.source.as_deref(), Some(SWEEP_SOURCE));
+        assert!(
+            entry.summary().starts_with("from sweep: "),
+            "{}",
+            entry.summary()
+        );
+        let applied: Vec<_> = entry.changes.iter().map(|c| (c.id, c.new)).collect();
+        assert_eq!(
+            applied, expected,
+            "exactly the point's gains, in one change"
+        );
+        for (id, v) in expected {
+            assert_eq!(session.confirmed.get(id), Some(v), "{} confirmed", id.key());
+        }
+    }
+
+    /// The panel alone around a session, as the window shows it on the CAN arm.
+    struct CanWindow {
+        session: Session,
+        panel: SweepPanel,
+    }
+
+    #[test]
+    fn on_the_can_arm_apply_asks_for_confirmation_first() {
+        let mut session =
+            Session::spawn(table2(), Pacing::Stepped, EndAction::Continue, None).expect("spawn");
+        session.command(Command::Start, "start");
+        session.step_backend(100).expect("steps");
+        let mut panel = SweepPanel::default();
+        panel.open = true;
+        small(&mut panel);
+        panel.start(&session, None).expect("starts");
+        assert!(panel.wait(SWEEP_WAIT), "the sweep ends");
+        panel.selected = Some(pick_other_than_live(the_result(&panel)));
+        let mut h = Harness::builder()
+            .with_size([1400.0, 1800.0])
+            .build_ui_state(
+                |ui, w: &mut CanWindow| w.panel.window(ui.ctx(), &mut w.session, true),
+                CanWindow { session, panel },
+            );
+        h.run_steps(2);
+        let before = h.state().session.gain_log.len();
+        h.get_by_label(APPLY_LABEL).click();
+        h.run_steps(2);
+        h.state_mut().session.sync(SYNC).expect("backend answers");
+        assert_eq!(
+            h.state().session.gain_log.len(),
+            before,
+            "nothing is sent to the arm before the confirmation"
+        );
+        h.get_by_label_contains("Send these gains to the real arm?");
+        h.get_by_label(CONFIRM_LABEL).click();
+        h.run_steps(2);
+        h.state_mut().session.sync(SYNC).expect("backend answers");
+        h.run_steps(1);
+        let log = &h.state().session.gain_log;
+        assert_eq!(log.len(), before + 1, "sent once confirmed");
+        assert_eq!(
+            log.back().and_then(|e| e.source.as_deref()),
+            Some(SWEEP_SOURCE)
+        );
+    }
+
+    #[test]
+    fn cancel_stops_the_sweep_and_keeps_what_finished() {
+        let session =
+            Session::spawn(table2(), Pacing::Stepped, EndAction::Continue, None).expect("spawn");
+        let mut panel = SweepPanel::default();
+        panel.axes = [axis("omega1", 1.0, 80.0), axis("kr1", 1.0, 20.0)];
+        panel.axes[0].count = 30;
+        panel.axes[1].count = 30;
+        panel.start(&session, None).expect("starts");
+        panel.job.as_ref().expect("a job").cancel();
+        assert!(panel.wait(SWEEP_WAIT), "a cancelled sweep ends");
+        let r = the_result(&panel);
+        assert!(r.missing > 0, "900 runs cannot all have finished");
+        assert_eq!(r.points.len() + r.missing, 900);
+    }
+}

@@ -17,6 +17,10 @@ pub mod run_panel;
 pub mod scenario_panel;
 pub mod session;
 pub mod status_bar;
+pub mod sweep_job;
+pub mod sweep_panel;
+pub mod sweep_plots;
+pub mod sweep_result;
 
 pub use session::Session;
 
@@ -41,6 +45,7 @@ pub struct AdaptuneApp {
     pub gain_history: gain_history::GainHistoryPanel,
     pub record: record_panel::RecordPanel,
     pub status: status_bar::StatusBar,
+    pub sweep: sweep_panel::SweepPanel,
 }
 
 impl AdaptuneApp {
@@ -57,6 +62,7 @@ impl AdaptuneApp {
             gain_history: Default::default(),
             record: Default::default(),
             status: Default::default(),
+            sweep: Default::default(),
         }
     }
 
@@ -67,7 +73,14 @@ impl AdaptuneApp {
         if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
             self.session.estop();
         }
-        egui::Panel::top("toolbar").show(ui, |ui| self.run.toolbar(ui, &mut self.session));
+        egui::Panel::top("toolbar").show(ui, |ui| {
+            ui.horizontal(|ui| {
+                self.run.toolbar(ui, &mut self.session);
+                ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                    self.sweep.toggle_button(ui)
+                });
+            });
+        });
         egui::Panel::bottom("status").show(ui, |ui| self.status.ui(ui, &self.session));
         egui::Panel::left("controls")
             .resizable(true)
@@ -113,6 +126,8 @@ impl AdaptuneApp {
                     });
             });
         egui::CentralPanel::default().show(ui, |ui| self.plots.ui(ui, &self.session));
+        let on_can = sweep_panel::on_can_arm(&self.plant);
+        self.sweep.window(ui.ctx(), &mut self.session, on_can);
         if self.session.state != crate::backend::RunState::Running {
             // No telemetry, so no repaint from the backend: keep draining its events.
             ui.ctx().request_repaint_after(IDLE_POLL_INTERVAL);
