@@ -222,6 +222,7 @@ pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
     let options = RunOptions {
         jobs: args.jobs,
         nice: None,
+        idle: false,
     };
     let run =
         run_sweep(&plan, options, &cancel, &|_| progress.inc()).map_err(anyhow::Error::msg)?;

@@ -1,19 +1,27 @@
 //! A sweep running behind the window: a named thread ("adaptune-sweep") drives a rayon
-//! pool whose workers run below the control thread's priority (nice 19 on Linux), so the
-//! 1 kHz loop and the GUI keep their cores. The window polls [`SweepJob::progress`] and
+//! pool whose workers run below the control thread's priority (on Linux nice 19 in the
+//! idle scheduling class, `SCHED_IDLE`), so the 1 kHz loop and the GUI keep their cores. The window polls [`SweepJob::progress`] and
 //! [`SweepJob::try_result`] each frame and never waits; Cancel stops the pool between
 //! and inside runs, and what finished comes back.
 
-use crate::sweep::{Row, RunOptions, SweepPlan, SweepRun, run_baseline, run_sweep};
+use crate::sweep::{
+    Row, RunOptions, SweepPlan, SweepRun, idle_this_thread, nice_this_thread, run_baseline,
+    run_sweep,
+};
 use crossbeam_channel::{Receiver, RecvTimeoutError, bounded};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-/// The nice value of the sweep's threads: the lowest priority, so the control thread
-/// (nice 0) and the window always come first.
-pub const SWEEP_NICE: i32 = 19;
+/// How the window runs a sweep: on all cores, at the lowest priority (nice 19, in the
+/// idle scheduling class), so the control thread (nice 0) and the window always come
+/// first.
+pub const BACKGROUND: RunOptions = RunOptions {
+    jobs: None,
+    nice: Some(19),
+    idle: true,
+};
 
 /// What a finished (or cancelled) job hands back.
 #[derive(Debug, Clone)]
@@ -40,12 +48,11 @@ impl SweepJob {
     /// passes its context's repaint request).
     pub fn start(
         plan: SweepPlan,
-        jobs: Option<usize>,
-        nice: Option<i32>,
+        options: RunOptions,
         repaint: Option<Arc<dyn Fn() + Send + Sync>>,
     ) -> Result<SweepJob, String> {
         let total = plan.runs();
-        let threads = jobs.unwrap_or_else(|| {
+        let threads = options.jobs.unwrap_or_else(|| {
             std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
         });
         let done = Arc::new(AtomicUsize::new(0));
@@ -55,6 +62,13 @@ impl SweepJob {
         let thread = std::thread::Builder::new()
             .name("adaptune-sweep".into())
             .spawn(move || {
+                // This thread runs the baseline itself: below the control thread too.
+                if let Some(n) = options.nice {
+                    nice_this_thread(n);
+                }
+                if options.idle {
+                    idle_this_thread();
+                }
                 let on_row = |_: &Row| {
                     done2.fetch_add(1, Ordering::Relaxed);
                     if let Some(r) = &repaint {
@@ -63,7 +77,7 @@ impl SweepJob {
                 };
                 let options = RunOptions {
                     jobs: Some(threads),
-                    nice,
+                    ..options
                 };
                 let outcome = run_sweep(&plan, options, &cancel2, &on_row).map(|run| {
                     let baseline = run_baseline(&plan, &cancel2);

@@ -10,7 +10,7 @@
 
 use super::plant_panel::{CanLink, PlantPanel};
 use super::session::Session;
-use super::sweep_job::{SWEEP_NICE, SweepJob};
+use super::sweep_job::{BACKGROUND, SweepJob};
 use super::sweep_plots::{heat_map, line_plot, pareto_scatter};
 use super::sweep_result::{Shown, SweepResult};
 use crate::config::DURATION_RANGE_S;
@@ -309,7 +309,7 @@ impl SweepPanel {
             rate_hz: plan.base.rate_hz,
             duration_s: plan.base.duration_s,
         };
-        self.job = Some(SweepJob::start(plan, None, Some(SWEEP_NICE), repaint)?);
+        self.job = Some(SweepJob::start(plan, BACKGROUND, repaint)?);
         self.setup = Some(setup);
         self.error = None;
         self.applied = None;

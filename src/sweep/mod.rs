@@ -20,6 +20,7 @@ pub use points::{Point, Shard, grid, latin_hypercube};
 pub use rank::{PointSummary, pareto_front, rank};
 pub use row::{METRICS, Row, Status};
 pub use run::{
-    RunOptions, SweepPlan, SweepRun, point_scenario, run_baseline, run_point, run_sweep,
+    RunOptions, SweepPlan, SweepRun, idle_this_thread, nice_this_thread, point_scenario,
+    run_baseline, run_point, run_sweep,
 };
 pub use vary::{Values, Vary, VaryError};

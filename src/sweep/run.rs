@@ -58,6 +58,9 @@ pub struct RunOptions {
     pub jobs: Option<usize>,
     /// The workers' nice value (Linux), e.g. 10 to stay below the control thread.
     pub nice: Option<i32>,
+    /// Put the workers in the idle scheduling class (Linux `SCHED_IDLE`): they run only
+    /// when no normal thread wants the core, so a waking control thread preempts them.
+    pub idle: bool,
 }
 
 /// What a sweep did.
@@ -168,7 +171,7 @@ pub fn run_baseline(plan: &SweepPlan, cancel: &AtomicBool) -> Vec<Row> {
 }
 
 /// Lowers the calling thread's priority (Linux: its own nice value).
-fn nice_this_thread(nice: i32) {
+pub fn nice_this_thread(nice: i32) {
     #[cfg(target_os = "linux")]
     // SAFETY: setpriority on this thread's own id only changes its scheduling weight.
     unsafe {
@@ -177,6 +180,18 @@ fn nice_this_thread(nice: i32) {
     }
     #[cfg(not(target_os = "linux"))]
     let _ = nice;
+}
+
+/// Moves the calling thread into the idle scheduling class (Linux `SCHED_IDLE`); a
+/// lowering, which needs no privilege. Elsewhere a no-op (the nice value still applies).
+pub fn idle_this_thread() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: sched_setscheduler on this thread's own id with a valid, zeroed parameter
+    // only changes its scheduling class.
+    unsafe {
+        let param = libc::sched_param { sched_priority: 0 };
+        libc::sched_setscheduler(libc::gettid(), libc::SCHED_IDLE, &param);
+    }
 }
 
 /// Runs every point of the plan with every seed on a pool of `options.jobs` threads;
@@ -191,12 +206,15 @@ pub fn run_sweep(
 ) -> Result<SweepRun, String> {
     use rayon::prelude::*;
     let started = Instant::now();
-    let nice = options.nice;
+    let (nice, idle) = (options.nice, options.idle);
     let mut builder = rayon::ThreadPoolBuilder::new()
         .thread_name(|i| format!("adaptune-sweep-{i}"))
         .start_handler(move |_| {
             if let Some(n) = nice {
                 nice_this_thread(n);
+            }
+            if idle {
+                idle_this_thread();
             }
         });
     if let Some(jobs) = options.jobs {
