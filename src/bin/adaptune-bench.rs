@@ -21,6 +21,8 @@
 //!   minutes, and the resident memory once that history is stored.
 //! - `gui-window`: the same in a real window (needs a display, e.g. Xvfb), repainting
 //!   continuously, timing frame to frame including the renderer (Mesa llvmpipe here).
+//! - `sweep`: a 64-point sweep of the bench preset (60 s at 1 kHz per point) on 1 thread
+//!   and on all cores (points/s, scaling), and the whole `adaptune sweep` process.
 
 #[path = "bench/loop_timing.rs"]
 mod loop_timing;
@@ -190,6 +192,8 @@ mod can_bench;
 mod gui_bench;
 #[path = "bench/record_bench.rs"]
 mod record_bench;
+#[path = "bench/sweep_bench.rs"]
+mod sweep_bench;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -202,9 +206,10 @@ fn main() -> anyhow::Result<()> {
         "gui" => gui_bench::bench_gui(),
         "gui-window" => gui_bench::bench_gui_window(),
         "process" => bench_process(&args[1..]),
+        "sweep" => sweep_bench::bench_sweep(),
         other => {
             anyhow::bail!(
-                "unknown benchmark '{other}'; the benchmarks are: core, process, loop, can, record, gui, gui-window"
+                "unknown benchmark '{other}'; the benchmarks are: core, process, loop, can, record, gui, gui-window, sweep"
             )
         }
     }

@@ -26,22 +26,24 @@ fn timed_run(
 }
 
 /// Per-second loop statistics of a real-time run, first (partial) window left out.
-struct RealTimeFigures {
-    windows: Vec<LoopStats>,
-    overruns_total: u64,
+pub(crate) struct RealTimeFigures {
+    pub(crate) windows: Vec<LoopStats>,
+    pub(crate) overruns_total: u64,
     recorded: u64,
     dropped: u64,
 }
 
 /// Real time at 1 kHz for `seconds`, optionally recorded.
-fn real_time_stats(
+pub(crate) fn real_time_stats(
     seconds: f64,
     path: Option<&std::path::Path>,
+    tuning: adaptune::backend::ThreadTuning,
 ) -> anyhow::Result<RealTimeFigures> {
     let mut scenario = load_scenario("table4")?;
     scenario.rate_hz = 1000.0;
     scenario.duration_s = seconds + 10.0;
-    let config = BackendConfig::new(scenario.clone());
+    let mut config = BackendConfig::new(scenario.clone());
+    config.thread_tuning = tuning;
     let plant = SimPlant::from_scenario(&scenario);
     let plant_text = plant.describe();
     let mut backend = Backend::spawn(config, plant)?;
@@ -148,7 +150,7 @@ pub fn bench_record() -> anyhow::Result<()> {
             ("recorder off", None),
             ("recorder on ", Some(file.as_path())),
         ] {
-            let f = real_time_stats(seconds, path)?;
+            let f = real_time_stats(seconds, path, Default::default())?;
             let col = |g: fn(&LoopStats) -> f64| f.windows.iter().map(g).collect::<Vec<f64>>();
             let worst = |v: Vec<f64>| v.into_iter().fold(0.0, f64::max);
             println!(
