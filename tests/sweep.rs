@@ -730,7 +730,11 @@ mod gui {
                 .collect::<Vec<_>>()
         );
         let entry = session.gain_log.back().expect("entry");
-        assert_eq!(entry.source.as_deref(), Some(SWEEP_SOURCE));
+        assert_eq!(
+            entry.source.as_deref(),
+            Some(SWEEP_SOURCE),
+            "the entry is labelled"
+        );
         assert!(
             entry.summary().starts_with("from sweep: "),
             "{}",
@@ -744,6 +748,13 @@ mod gui {
         for (id, v) in expected {
             assert_eq!(session.confirmed.get(id), Some(v), "{} confirmed", id.key());
         }
+        let r = the_result(&h.state().sweep);
+        let (col, row) = r.cell_of(&r.points[i]).expect("a grid point");
+        assert_eq!(
+            r.live_cell(&r.values_in(&session.confirmed)),
+            Some((col as f64 + 0.5, row as f64 + 0.5)),
+            "the heat map's live-gains mark moves onto the applied point"
+        );
     }
 
     /// The panel alone around a session, as the window shows it on the CAN arm.

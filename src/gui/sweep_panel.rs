@@ -561,10 +561,12 @@ impl SweepPanel {
                     ui.selectable_value(&mut self.shown, Shown::Metric(i), *m);
                 }
             });
+        // The gains in force now (after an Apply, the applied point).
+        let live = result.values_in(&session.confirmed);
         let clicked = if result.grid.len() == 2 {
-            heat_map(ui, result, self.shown, self.selected)
+            heat_map(ui, result, self.shown, self.selected, &live)
         } else {
-            line_plot(ui, result, self.shown, self.selected)
+            line_plot(ui, result, self.shown, self.selected, &live)
         };
         let scatter = pareto_scatter(ui, result, self.selected);
         if let Some(i) = clicked.or(scatter) {
@@ -575,7 +577,7 @@ impl SweepPanel {
         if let Some(b) = &result.baseline {
             ui.label(
                 RichText::new(format!(
-                    "live gains ({}): objective {}",
+                    "gains at the start ({}): objective {}",
                     result.setting(&b.values),
                     b.objective.map(num).unwrap_or_else(|| "—".into())
                 ))

@@ -9,7 +9,8 @@ use crate::numfmt::num;
 use crate::sweep::{PointSummary, Status, pareto_front};
 use eframe::egui::{self, Color32, RichText};
 use egui_plot::{
-    GridInput, GridMark, Heatmap, Line, MarkerShape, Plot, PlotPoint, PlotPoints, Points, VLine,
+    GridInput, GridMark, Heatmap, Line, MarkerShape, Plot, PlotPoint, PlotPoints, Points, Polygon,
+    VLine,
 };
 
 /// The viridis colour map's stops (dark = low = better).
@@ -65,10 +66,11 @@ fn opt(v: Option<f64>) -> String {
     v.map(num).unwrap_or_else(|| "—".into())
 }
 
-/// Grid marks at the cell centres 0.5, 1.5, … (the heat map's gain values).
+/// Grid marks at the cell centres 0.5, 1.5, … (the heat map's gain values): every cell
+/// up to 12 cells, else about 10 marks.
 fn cell_marks(n: usize) -> impl Fn(GridInput) -> Vec<GridMark> {
-    move |input: GridInput| {
-        let step = (input.base_step_size * 40.0).ceil().max(1.0) as usize;
+    move |_: GridInput| {
+        let step = if n <= 12 { 1 } else { n.div_ceil(10) };
         (0..n)
             .step_by(step)
             .map(|i| GridMark {
@@ -85,6 +87,7 @@ pub fn heat_map(
     result: &SweepResult,
     shown: Shown,
     selected: Option<usize>,
+    live_values: &[f64],
 ) -> Option<usize> {
     let (nx, ny) = (result.grid[0].len(), result.grid[1].len());
     let mut values = Vec::with_capacity(nx * ny);
@@ -125,7 +128,7 @@ pub fn heat_map(
                 |v| if v.is_finite() { num(v) } else { "—".into() },
             ))
             .name("heat map");
-        let live = result.live_cell();
+        let live = result.live_cell(live_values);
         let sel = selected.and_then(|i| result.cell_of(&result.points[i]));
         let response = Plot::new("sweep-heat-map")
             .width(size.x)
@@ -152,12 +155,12 @@ pub fn heat_map(
                     );
                 }
                 if let Some((c, r)) = sel {
-                    plot.points(
-                        Points::new("selected", vec![[c as f64 + 0.5, r as f64 + 0.5]])
-                            .shape(MarkerShape::Square)
-                            .filled(false)
-                            .radius(10.0)
-                            .color(SELECTED),
+                    let (x, y) = (c as f64, r as f64);
+                    let corners = vec![[x, y], [x + 1.0, y], [x + 1.0, y + 1.0], [x, y + 1.0]];
+                    plot.polygon(
+                        Polygon::new("selected", PlotPoints::from(corners))
+                            .stroke(egui::Stroke::new(3.0, SELECTED))
+                            .fill_color(Color32::TRANSPARENT),
                     );
                 }
                 plot.pointer_coordinate()
@@ -178,11 +181,11 @@ pub fn heat_map(
         }
         colour_bar(ui, lo, hi, size.y);
     });
-    if result.live_cell().is_none() {
+    if result.live_cell(live_values).is_none() {
         ui.label(
             RichText::new(format!(
                 "the live gains ({}) are outside the swept ranges",
-                result.setting(&result.live_values)
+                result.setting(live_values)
             ))
             .weak(),
         );
@@ -205,7 +208,7 @@ fn colour_bar(ui: &mut egui::Ui, lo: f64, hi: f64, height: f32) {
     let (rect, _) = ui.allocate_exact_size(egui::vec2(80.0, height), egui::Sense::hover());
     let bar = egui::Rect::from_min_size(
         rect.min + egui::vec2(4.0, 10.0),
-        egui::vec2(16.0, height - 20.0),
+        egui::vec2(16.0, height - 40.0),
     );
     let painter = ui.painter_at(rect);
     let steps = 48;
@@ -259,6 +262,7 @@ pub fn line_plot(
     result: &SweepResult,
     shown: Shown,
     selected: Option<usize>,
+    live_values: &[f64],
 ) -> Option<usize> {
     ui.label(
         RichText::new(format!(
@@ -278,6 +282,7 @@ pub fn line_plot(
     let log = result.log[0];
     let response = Plot::new("sweep-line")
         .height(300.0)
+        .allow_scroll(false)
         .x_axis_label(result.names[0].clone())
         .x_axis_formatter(move |m, _| num(if log { 10f64.powf(m.value) } else { m.value }))
         .show_x(false)
@@ -289,7 +294,7 @@ pub fn line_plot(
                 PlotPoints::from(xy.clone()),
             ));
             plot.points(Points::new("points", xy).radius(3.0));
-            if let Some(&v) = result.live_values.first() {
+            if let Some(&v) = live_values.first().filter(|v| v.is_finite()) {
                 plot.vline(VLine::new("live gain", axis_x(result, v)).color(LIVE));
             }
             if let Some(i) = selected
@@ -336,7 +341,7 @@ fn pick(
 }
 
 /// The scatter of summed mass E_IAE against summed chattering (log), the Pareto front as
-/// a line, the live gains and the selection marked. Returns the clicked point.
+/// a line, the gains the sweep started from and the selection marked. Returns the clicked point.
 pub fn pareto_scatter(
     ui: &mut egui::Ui,
     result: &SweepResult,
@@ -361,6 +366,7 @@ pub fn pareto_scatter(
         .collect();
     let response = Plot::new("sweep-pareto")
         .height(260.0)
+        .allow_scroll(false)
         .x_axis_label("Σ E_IAE(M) (kg)")
         .y_axis_label("Σ chattering (N·m/s)")
         .y_axis_formatter(|m, _| num(10f64.powf(m.value)))
@@ -377,7 +383,7 @@ pub fn pareto_scatter(
             plot.points(Points::new("front", front.clone()).radius(4.5).color(FRONT));
             if let Some((x, y)) = result.baseline.as_ref().and_then(xy) {
                 plot.points(
-                    Points::new("live gains", vec![[x, y]])
+                    Points::new("gains at the start", vec![[x, y]])
                         .shape(MarkerShape::Cross)
                         .radius(8.0)
                         .color(LIVE),

@@ -118,11 +118,25 @@ impl SweepResult {
         Some((find(0)?, find(1)?))
     }
 
-    /// Where the live gains sit on the heat map (cell coordinates), if inside the ranges.
-    pub fn live_cell(&self) -> Option<(f64, f64)> {
+    /// The axes' values in a gain set (the first entry for `gamma`), NaN where absent.
+    pub fn values_in(&self, gains: &Gains<2>) -> Vec<f64> {
+        self.axes
+            .iter()
+            .map(|a| {
+                a.targets
+                    .first()
+                    .and_then(|&id| gains.get(id))
+                    .unwrap_or(f64::NAN)
+            })
+            .collect()
+    }
+
+    /// Where the axes' `values` (the live gains) sit on the heat map (cell coordinates),
+    /// if inside the ranges.
+    pub fn live_cell(&self, values: &[f64]) -> Option<(f64, f64)> {
         let at = |axis: usize| -> Option<f64> {
             let g = &self.grid[axis];
-            let v = *self.live_values.get(axis)?;
+            let v = *values.get(axis)?;
             let (lo, hi) = (*g.first()?, *g.last()?);
             let f = |x: f64| if self.log[axis] { x.ln() } else { x };
             if g.len() < 2 || !(lo..=hi).contains(&v) {
