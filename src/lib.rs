@@ -12,7 +12,9 @@
 //! - [`metrics`]: the paper's performance index and the extra bench figures;
 //! - [`record`]: Rerun recording and CSV;
 //! - [`sweep`]: gain sweeps (grid, Latin hypercube, ranking, Pareto front) on the engine;
-//! - [`cli`]: the headless `adaptune run` and `adaptune sweep` commands;
+//! - [`recorded`]: sessions read back from `.rrd` or CSV, for replay and compare;
+//! - [`replay`]: the estimator re-run open loop on a recorded session;
+//! - [`cli`]: the headless `adaptune run`, `sweep`, `replay` and `compare` commands;
 //! - [`gui`]: the desktop window (the default command).
 
 pub mod backend;
@@ -26,6 +28,8 @@ pub mod model;
 pub mod numfmt;
 pub mod plant;
 pub mod record;
+pub mod recorded;
+pub mod replay;
 pub mod sample;
 pub mod scenario;
 pub mod sweep;

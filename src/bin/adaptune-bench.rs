@@ -7,12 +7,16 @@
 //! - `process [--bin PATH]`: whole `adaptune run` processes, timed from spawn to exit:
 //!   Table 3 gradient at 1 kHz and Table 4 novel at 10 kHz (PATH: another build to
 //!   compare, e.g. an older one).
+//! - `replay [--file PATH]`: reading a recorded session back and replaying its estimator
+//!   with another ω1, timed apart (by default a 10-minute 1 kHz recording it makes).
 //! - `loop [--seconds S] [--spin-us U] [--busy]`: the real-time loop at 1 kHz on the sim
-//!   plant: wake-up error at p50/p99/p99.9/max, overruns, and the control thread's CPU
-//!   share; `--busy` adds a second process spinning on a core.
-//! - `can`: the CAN cycle latency, SYNC sent → last RPDO sent, over the in-memory bus
-//!   (controller, CanPlant and two virtual EPOS drives on the simulated arm), with the
-//!   drives answering synchronously and on their own thread; plus the bus-load figure.
+//!   plant: wake-up error at p50/p99/p99.9/max, the sample count against the wall time,
+//!   overruns, the control thread's CPU share, and how long a shutdown of a running loop
+//!   takes; `--busy` adds a second process spinning on a core.
+//! - `can`: the SYNC rate of a backend idling in real time on the CAN plant; the CAN cycle
+//!   latency, SYNC sent → last RPDO sent, over the in-memory bus (controller, CanPlant and
+//!   two virtual EPOS drives on the simulated arm), with the drives answering
+//!   synchronously and on their own thread; plus the bus-load figure.
 //! - `record`: the Rerun recorder: throughput as fast as possible (simulated seconds
 //!   recorded per wall second), `.rrd` size per minute at 1 kHz, and the control thread's
 //!   loop statistics in real time with the recorder on and off.
@@ -192,6 +196,8 @@ mod can_bench;
 mod gui_bench;
 #[path = "bench/record_bench.rs"]
 mod record_bench;
+#[path = "bench/replay_bench.rs"]
+mod replay_bench;
 #[path = "bench/sweep_bench.rs"]
 mod sweep_bench;
 
@@ -207,9 +213,10 @@ fn main() -> anyhow::Result<()> {
         "gui-window" => gui_bench::bench_gui_window(),
         "process" => bench_process(&args[1..]),
         "sweep" => sweep_bench::bench_sweep(),
+        "replay" => replay_bench::bench_replay(&args[1..]),
         other => {
             anyhow::bail!(
-                "unknown benchmark '{other}'; the benchmarks are: core, process, loop, can, record, gui, gui-window, sweep"
+                "unknown benchmark '{other}'; the benchmarks are: core, process, replay, loop, can, record, gui, gui-window, sweep"
             )
         }
     }

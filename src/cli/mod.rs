@@ -5,9 +5,12 @@
 //! stderr. `main.rs` only dispatches; errors propagate here as `anyhow` for exit codes.
 
 mod can_run;
+pub mod compare;
 pub mod interrupt;
 mod progress;
+pub mod replay;
 mod run;
+mod side_by_side;
 mod sweep;
 mod sweep_report;
 mod table;
@@ -41,6 +44,12 @@ pub enum Command {
     /// Vary gains over a grid or a Latin hypercube, run every point headless on all cores,
     /// and rank the points (CSV, best preset, Pareto front); --shard/--merge for clusters.
     Sweep(SweepArgs),
+    /// Re-run the estimator on a recorded session (.rrd or .csv) with other estimator
+    /// gains or another law, and print it against the recording.
+    Replay(replay::ReplayArgs),
+    /// Two sessions' metrics side by side (.rrd or .csv), with the gains and settings
+    /// that differ.
+    Compare(compare::CompareArgs),
 }
 
 /// Which algorithms `run` simulates.

@@ -10,6 +10,7 @@
 
 use super::plant_panel::{CanLink, PlantPanel};
 use super::session::Session;
+use super::style::ARROW;
 use super::sweep_job::{BACKGROUND, SweepJob};
 use super::sweep_plots::{heat_map, line_plot, pareto_scatter};
 use super::sweep_result::{Shown, SweepResult};
@@ -641,7 +642,7 @@ fn describe(changes: &[(GainId, f64)], session: &Session) -> String {
         .iter()
         .map(|&(id, v)| {
             let old = session.confirmed.get(id).unwrap_or(f64::NAN);
-            format!("{} {} -> {}", id.symbol(), num(old), num(v))
+            format!("{} {} {ARROW} {}", id.symbol(), num(old), num(v))
         })
         .collect::<Vec<_>>()
         .join(", ")

@@ -3,7 +3,9 @@
 use super::RecordError;
 use super::live::LiveStatus;
 use super::tee::MemoryCapture;
+use crate::backend::{Clock, SystemClock};
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Duration;
 
 /// What to record to and how often.
@@ -30,6 +32,9 @@ pub struct RecordOptions {
     pub file_flush_interval: Duration,
     /// Arm poses per second of run time.
     pub pose_rate_hz: f64,
+    /// The window of the moving means logged beside the chattering series (`…/mean`,
+    /// centred, s); the GUI passes its own "mean over" setting. 0 logs no means.
+    pub mean_window_s: f64,
     /// Finalize (footer, fsync) when the run stops, faults or ends; otherwise only sync
     /// then, and finalize when the recorder is stopped or the backend shuts down.
     pub finalize_on_run_end: bool,
@@ -40,6 +45,9 @@ pub struct RecordOptions {
     /// Ask the backend not to drop samples for the recorder (honoured outside real time:
     /// an as-fast-as-possible run then waits for the recorder).
     pub lossless: bool,
+    /// The clock the batch and flush intervals are measured on: the system clock, or a
+    /// `ManualClock` in tests (injected, as the backend's pacing clock is).
+    pub clock: Arc<dyn Clock>,
 }
 
 impl Default for RecordOptions {
@@ -53,10 +61,12 @@ impl Default for RecordOptions {
             max_batch_samples: 8192,
             file_flush_interval: Duration::from_millis(250),
             pose_rate_hz: 50.0,
+            mean_window_s: 0.1,
             finalize_on_run_end: true,
             probe_timeout: super::live::PROBE_TIMEOUT,
             telemetry_capacity_blocks: 512,
             lossless: true,
+            clock: Arc::new(SystemClock::default()),
         }
     }
 }
@@ -81,6 +91,12 @@ impl RecordOptions {
         self.memory = Some(memory);
         self
     }
+
+    /// Measures the batch and flush intervals on `clock`.
+    pub fn with_clock(mut self, clock: Arc<dyn Clock>) -> Self {
+        self.clock = clock;
+        self
+    }
 }
 
 /// Where the recorder is in its life.
@@ -102,6 +118,8 @@ pub struct RecorderStatus {
     pub file_bytes: u64,
     /// Samples sent to the recording (each becomes a row of every per-sample series).
     pub samples_written: u64,
+    /// Samples taken from the backend: those sent plus those waiting for the next batch.
+    pub samples_received: u64,
     /// Batches sent (`send_columns` rounds).
     pub batches_sent: u64,
     /// Samples the backend dropped because the recorder fell behind.
