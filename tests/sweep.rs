@@ -761,6 +761,7 @@ mod gui {
     struct CanWindow {
         session: Session,
         panel: SweepPanel,
+        styled: bool,
     }
 
     #[test]
@@ -778,8 +779,19 @@ mod gui {
         let mut h = Harness::builder()
             .with_size([1400.0, 1800.0])
             .build_ui_state(
-                |ui, w: &mut CanWindow| w.panel.window(ui.ctx(), &mut w.session, true),
-                CanWindow { session, panel },
+                |ui, w: &mut CanWindow| {
+                    if !w.styled {
+                        // The window's fonts (the → of the change text), as the app installs them.
+                        adaptune::gui::style::install(ui.ctx());
+                        w.styled = true;
+                    }
+                    w.panel.window(ui.ctx(), &mut w.session, true)
+                },
+                CanWindow {
+                    session,
+                    panel,
+                    styled: false,
+                },
             );
         h.run_steps(2);
         let before = h.state().session.gain_log.len();
