@@ -11,9 +11,10 @@
 //! - [`backend`]: the live control thread around the engine;
 //! - [`metrics`]: the paper's performance index and the extra bench figures;
 //! - [`record`]: Rerun recording and CSV;
+//! - [`sweep`]: gain sweeps (grid, Latin hypercube, ranking, Pareto front) on the engine;
 //! - [`recorded`]: sessions read back from `.rrd` or CSV, for replay and compare;
 //! - [`replay`]: the estimator re-run open loop on a recorded session;
-//! - [`cli`]: the headless `adaptune run` command;
+//! - [`cli`]: the headless `adaptune run`, `sweep`, `replay` and `compare` commands;
 //! - [`gui`]: the desktop window (the default command).
 
 pub mod backend;
@@ -31,3 +32,4 @@ pub mod recorded;
 pub mod replay;
 pub mod sample;
 pub mod scenario;
+pub mod sweep;

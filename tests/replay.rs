@@ -488,6 +488,7 @@ fn the_gui_replay_view_reruns_on_a_change_and_sends_the_gains_as_one_entry() {
     let s = &h.state().session;
     assert_eq!(s.gain_log.len(), entries + 1, "one history entry");
     let last = s.gain_log.back().expect("entry");
+    assert_eq!(last.source.as_deref(), Some("from replay"));
     assert_eq!(last.changes.len(), 1, "{:?}", last.changes);
     assert_eq!((last.changes[0].id, last.changes[0].new), (omega1, 4.0));
     assert_eq!(s.scenario.gains.omega1, 4.0, "in force in the live run");

@@ -1,4 +1,5 @@
-//! The command line: argument definitions and the headless `adaptune run` command.
+//! The command line: argument definitions, the headless `adaptune run` command and
+//! `adaptune sweep`.
 //!
 //! Owns argument parsing, the printed tables, `--csv` and `--json` output and progress on
 //! stderr. `main.rs` only dispatches; errors propagate here as `anyhow` for exit codes.
@@ -10,12 +11,15 @@ mod progress;
 pub mod replay;
 mod run;
 pub mod side_by_side;
+mod sweep;
+mod sweep_report;
 mod table;
 mod virtual_drive;
 
 pub use run::{
     RunOutcome, run_command, run_on_plant, run_scenario, run_scenario_recorded, scenario_for,
 };
+pub use sweep::{SweepAlgo, SweepArgs, parse_seeds, plan_for, sweep_command};
 pub use table::format_report;
 pub use virtual_drive::{VirtualDriveArgs, virtual_drive_command};
 
@@ -37,6 +41,9 @@ pub enum Command {
     /// Run virtual EPOS drives with the simulated arm on a SocketCAN interface (vcan0), to
     /// rehearse the CAN plant without hardware.
     VirtualDrive(VirtualDriveArgs),
+    /// Vary gains over a grid or a Latin hypercube, run every point headless on all cores,
+    /// and rank the points (CSV, best preset, Pareto front); --shard/--merge for clusters.
+    Sweep(SweepArgs),
     /// Re-run the estimator on a recorded session (.rrd or .csv) with other estimator
     /// gains or another law, and print it against the recording.
     Replay(replay::ReplayArgs),

@@ -29,6 +29,10 @@ pub mod scenario_panel;
 pub mod session;
 pub mod status_bar;
 pub mod style;
+pub mod sweep_job;
+pub mod sweep_panel;
+pub mod sweep_plots;
+pub mod sweep_result;
 pub mod window;
 
 pub use session::Session;
@@ -85,6 +89,7 @@ pub struct AdaptuneApp {
     pub record: record_panel::RecordPanel,
     pub export: export::ExportPanel,
     pub status: status_bar::StatusBar,
+    pub sweep: sweep_panel::SweepPanel,
     pub help: help::Help,
     pub replay: replay_view::ReplayView,
     pub window: window::WindowState,
@@ -111,6 +116,7 @@ impl AdaptuneApp {
             record: Default::default(),
             export: Default::default(),
             status: Default::default(),
+            sweep: Default::default(),
             help: Default::default(),
             replay: Default::default(),
             window: Default::default(),
@@ -177,6 +183,7 @@ impl AdaptuneApp {
                         );
                     ui.toggle_value(&mut self.panels.controls, "Controls")
                         .on_hover_text("Show or fold the left panel (plant, gains, scenario)");
+                    self.sweep.toggle_button(ui);
                 });
             });
         });
@@ -234,6 +241,8 @@ impl AdaptuneApp {
         self.help.show(&ctx);
         let can_arm = self.plant.link != plant_panel::CanLink::Off;
         self.replay.show(&ctx, &mut self.session, can_arm);
+        let on_can = sweep_panel::on_can_arm(&self.plant);
+        self.sweep.window(&ctx, &mut self.session, on_can);
         if blocks > 0 && self.session.state == RunState::Running {
             // Data flow: the next frame one interval on (the backend's callback asks the
             // same); with no data, only input and events repaint.

@@ -351,7 +351,7 @@ impl ReplayView {
         }
         self.confirm = false;
         let n = changes.len();
-        session.request_gains(changes);
+        session.request_gains_from(changes, "from replay");
         self.message = Some((format!("sent {n} gain(s) to the live run"), false));
     }
 
