@@ -21,6 +21,8 @@ pub struct MetricsAccumulator<const N: usize> {
     /// Time of the first sample of the current in-band stretch, per parameter.
     in_band_since: [Option<f64>; N],
     max_cond_w_after: Option<f64>,
+    cond_w_infinite_from: Option<f64>,
+    cond_w_infinite_samples: u64,
     peak_tau: VecN<N>,
     total_variation: VecN<N>,
     previous_tau: Option<VecN<N>>,
@@ -39,7 +41,13 @@ pub struct Metrics {
     /// Time each estimate entered and then stayed within 2% of the truth (s); `None` if it
     /// was outside at the end.
     pub time_to_2pct_s: Vec<Option<f64>>,
+    /// The largest finite cond(W) after 5 s.
     pub max_cond_w_after_5s: Option<f64>,
+    /// When cond(W) was first ∞ (W not positive definite, e.g. decayed to nothing during
+    /// a long rest at the hanging pose), if ever (s).
+    pub cond_w_infinite_from_s: Option<f64>,
+    /// How many samples had cond(W) = ∞.
+    pub cond_w_infinite_samples: u64,
     pub peak_tau_nm: Vec<f64>,
     /// Mean absolute torque change per second (total variation per second), per joint.
     pub chattering_nm_per_s: Vec<f64>,
@@ -57,6 +65,8 @@ impl<const N: usize> MetricsAccumulator<N> {
             iae_q: VecN::<N>::zeros(),
             in_band_since: [None; N],
             max_cond_w_after: None,
+            cond_w_infinite_from: None,
+            cond_w_infinite_samples: 0,
             peak_tau: VecN::<N>::zeros(),
             total_variation: VecN::<N>::zeros(),
             previous_tau: None,
@@ -78,9 +88,14 @@ impl<const N: usize> MetricsAccumulator<N> {
                 _ => {}
             }
         }
-        if s.t_s >= COND_W_AFTER_S {
-            let m = self.max_cond_w_after.get_or_insert(s.cond_w);
-            *m = m.max(s.cond_w);
+        if s.cond_w.is_finite() {
+            if s.t_s >= COND_W_AFTER_S {
+                let m = self.max_cond_w_after.get_or_insert(s.cond_w);
+                *m = m.max(s.cond_w);
+            }
+        } else {
+            self.cond_w_infinite_from.get_or_insert(s.t_s);
+            self.cond_w_infinite_samples += 1;
         }
         self.peak_tau = self.peak_tau.zip_map(&s.tau_nm, |p, t| p.max(t.abs()));
         if let Some(prev) = self.previous_tau {
@@ -111,6 +126,8 @@ impl<const N: usize> MetricsAccumulator<N> {
             iae_q_rad: per_time(&self.iae_q),
             time_to_2pct_s: self.in_band_since.to_vec(),
             max_cond_w_after_5s: self.max_cond_w_after,
+            cond_w_infinite_from_s: self.cond_w_infinite_from,
+            cond_w_infinite_samples: self.cond_w_infinite_samples,
             peak_tau_nm: self.peak_tau.iter().copied().collect(),
             chattering_nm_per_s: per_time(&self.total_variation),
             final_theta_hat_kg: self.last_theta.iter().copied().collect(),

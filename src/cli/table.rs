@@ -1,6 +1,6 @@
 //! The printed report of a headless run: E_IAE beside the paper's values, then the extras.
 
-use super::RunOutcome;
+use super::{RunEnd, RunOutcome};
 use crate::control::Algorithm;
 use crate::scenario::{Scenario, paper};
 use std::fmt::Write;
@@ -85,6 +85,32 @@ pub fn format_report<const N: usize>(s: &Scenario<N>, outcomes: &[RunOutcome]) -
         for w in &out.warnings {
             let _ = writeln!(o, "warning ({}): {w}", out.algorithm);
         }
+        if let Some(t) = out.metrics.cond_w_infinite_from_s {
+            let _ = writeln!(
+                o,
+                "warning ({}): cond(W) = ∞ from t = {} s ({} samples): W is not positive definite (λmin(W) ≤ 0 or decayed to nothing), so the estimates are not being excited",
+                out.algorithm,
+                crate::numfmt::num(t),
+                out.metrics.cond_w_infinite_samples
+            );
+        }
+        match &out.end {
+            RunEnd::Complete => {}
+            RunEnd::Interrupted { cause } => {
+                let _ = writeln!(
+                    o,
+                    "stopped ({}): by {cause} at t = {} s; the figures cover 0 to {} s",
+                    out.algorithm,
+                    crate::numfmt::num(out.metrics.duration_s),
+                    crate::numfmt::num(out.metrics.duration_s)
+                );
+            }
+            RunEnd::Fault { .. } => {
+                if let Some(text) = out.fault_text() {
+                    let _ = writeln!(o, "FAULT ({}): {text}", out.algorithm);
+                }
+            }
+        }
     }
     let _ = writeln!(o);
 
@@ -111,7 +137,12 @@ pub fn format_report<const N: usize>(s: &Scenario<N>, outcomes: &[RunOutcome]) -
             } else {
                 m.iae_q_rad[row - N]
             };
-            let _ = write!(o, "{:>12}", num(v));
+            let cell = if out.fault().is_some() {
+                "fault".to_string()
+            } else {
+                num(v)
+            };
+            let _ = write!(o, "{cell:>12}");
             if let Some(t) = table {
                 let paper_row = paper::ROWS.iter().position(|r| *r == label);
                 let pv = paper_row.map(|r| num(t.values[r][algo_column(out.algorithm)]));
@@ -131,7 +162,12 @@ pub fn format_report<const N: usize>(s: &Scenario<N>, outcomes: &[RunOutcome]) -
     let mut line = |label: String, cell: &dyn Fn(&RunOutcome) -> String| {
         let _ = write!(o, "{label:<30}");
         for out in outcomes {
-            let _ = write!(o, "{:>12}", cell(out));
+            let text = if out.fault().is_some() {
+                "fault".to_string()
+            } else {
+                cell(out)
+            };
+            let _ = write!(o, "{text:>12}");
         }
         let _ = writeln!(o);
     };
@@ -147,7 +183,14 @@ pub fn format_report<const N: usize>(s: &Scenario<N>, outcomes: &[RunOutcome]) -
         });
     }
     line("max cond(W) after 5 s".into(), &|r| {
-        r.metrics.max_cond_w_after_5s.map_or("-".into(), num)
+        let m = &r.metrics;
+        if m.cond_w_infinite_from_s
+            .is_some_and(|t| t >= crate::metrics::COND_W_AFTER_S)
+        {
+            "∞".into()
+        } else {
+            m.max_cond_w_after_5s.map_or("-".into(), num)
+        }
     });
     for i in 0..N {
         line(format!("peak |τ{}| (N·m)", i + 1), &|r| {
