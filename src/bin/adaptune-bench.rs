@@ -19,6 +19,9 @@
 //! - `gui`: the whole GUI frame (every panel, egui layout and tessellation, without the
 //!   GPU) with 10 minutes of 1 kHz history, in follow mode and zoomed out to all 10
 //!   minutes, and the resident memory once that history is stored.
+//! - `stability`: one gain at a time swept with the direct engine on the bench preset,
+//!   with the discrete-stability figure of each value and whether the run stayed stable
+//!   (where the bounds of `control/stability.rs` come from).
 //! - `gui-window`: the same in a real window (needs a display, e.g. Xvfb), repainting
 //!   continuously, timing frame to frame including the renderer (Mesa llvmpipe here).
 
@@ -190,6 +193,8 @@ mod can_bench;
 mod gui_bench;
 #[path = "bench/record_bench.rs"]
 mod record_bench;
+#[path = "bench/stability.rs"]
+mod stability;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -202,9 +207,10 @@ fn main() -> anyhow::Result<()> {
         "gui" => gui_bench::bench_gui(),
         "gui-window" => gui_bench::bench_gui_window(),
         "process" => bench_process(&args[1..]),
+        "stability" => stability::bench_stability(),
         other => {
             anyhow::bail!(
-                "unknown benchmark '{other}'; the benchmarks are: core, process, loop, can, record, gui, gui-window"
+                "unknown benchmark '{other}'; the benchmarks are: core, process, loop, can, record, gui, gui-window, stability"
             )
         }
     }

@@ -126,6 +126,10 @@ pub struct LimitsFile {
     pub q_min_deg: Option<Vec<f64>>,
     pub q_max_deg: Option<Vec<f64>>,
     pub qdot_max_deg_s: Option<Vec<f64>>,
+    /// The plausible range of the mass estimates, |m̂ᵢ| ≤ this (kg); beyond it the run
+    /// faults as diverged. Default: 10 × `arm.masses_kg`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta_hat_kg: Option<Vec<f64>>,
 }
 
 impl ScenarioFile {
@@ -166,6 +170,7 @@ impl ScenarioFile {
                         .map(|x| x.to_degrees())
                         .collect(),
                 ),
+                theta_hat_kg: Some(s.limits.theta_hat_max_kg.to_vec()),
             },
             can: None,
         }

@@ -5,6 +5,7 @@ use super::file::{LimitsFile, ScenarioFile};
 use super::gains_file::GainFileError;
 use crate::control::GainError;
 use crate::model::{ArmGeometry, ArmModel, VecN, bert2};
+use crate::numfmt::num;
 use crate::scenario::{DisturbanceSpec, FieldError, InitialState, Limits, Scenario};
 
 /// Allowed controller rates (Hz).
@@ -47,7 +48,12 @@ impl Ctx<'_> {
         } else {
             Err(self.invalid(
                 field,
-                format!("{v} is out of range; allowed range ({lo}, {hi}] {unit}"),
+                format!(
+                    "{} is out of range; allowed range ({}, {}] {unit}",
+                    num(v),
+                    num(lo),
+                    num(hi)
+                ),
             ))
         }
     }
@@ -78,10 +84,15 @@ impl Ctx<'_> {
 fn limits_from_file<const N: usize>(
     ctx: &Ctx,
     preset: &str,
+    masses_kg: &VecN<N>,
     f: &LimitsFile,
 ) -> Result<Limits<N>, ConfigError> {
     let mut l = Limits::<N>::preset(preset)
         .ok_or_else(|| ctx.invalid("arm.preset", format!("no limits for preset '{preset}'")))?;
+    l.theta_hat_max_kg = Limits::default_theta_hat_max_kg(masses_kg);
+    if let Some(v) = &f.theta_hat_kg {
+        l.theta_hat_max_kg = ctx.array("limits.theta_hat_kg", v)?;
+    }
     let deg = |a: [f64; N]| a.map(f64::to_radians);
     if let Some(v) = &f.tau_max_nm {
         l.tau_max_nm = ctx.array("limits.tau_max_nm", v)?;
@@ -132,6 +143,17 @@ impl ScenarioFile {
             DURATION_RANGE_S.1,
             "s",
         )?;
+        if duration_s * rate_hz < 1.0 - 1e-9 {
+            return Err(ctx.invalid(
+                "duration_s",
+                format!(
+                    "{} s is shorter than one sample at {} Hz (dt = {} s); a run needs at least one",
+                    num(duration_s),
+                    num(rate_hz),
+                    num(1.0 / rate_hz)
+                ),
+            ));
+        }
         if let Some(t) = self.paper_table
             && !(3..=5).contains(&t)
         {
@@ -170,7 +192,10 @@ impl ScenarioFile {
                 if !(0.0..=1e4).contains(&p) {
                     return Err(ctx.invalid(
                         "disturbance.power",
-                        format!("{p} is out of range; allowed range [0, 10000] (N·m)²·s"),
+                        format!(
+                            "{} is out of range; allowed range [0, 10000] (N·m)²·s",
+                            num(p)
+                        ),
                     ));
                 }
                 p
@@ -203,7 +228,34 @@ impl ScenarioFile {
                 None => VecN::<N>::zeros(),
             },
         };
-        let limits = limits_from_file::<N>(&ctx, &self.arm.preset, &self.limits)?;
+        let limits = limits_from_file::<N>(&ctx, &self.arm.preset, &arm.masses_kg, &self.limits)?;
+        for i in 0..N {
+            let (m, bound) = (arm.masses_kg[i], limits.theta_hat_max_kg[i]);
+            if m >= bound {
+                return Err(ctx.invalid(
+                    format!("limits.theta_hat_kg[{i}]"),
+                    format!(
+                        "{} kg does not cover the arm's mass m{} = {} kg; the estimates must be able to reach it (the default is 10·m{})",
+                        num(bound),
+                        i + 1,
+                        num(m),
+                        i + 1
+                    ),
+                ));
+            }
+            let start = initial.theta_hat_kg[i];
+            if start.abs() > bound {
+                return Err(ctx.invalid(
+                    format!("initial.theta_hat_kg[{i}]"),
+                    format!(
+                        "m̂{}(0) = {} kg is beyond the plausible range ±{} kg (limits.theta_hat_kg[{i}])",
+                        i + 1,
+                        num(start),
+                        num(bound)
+                    ),
+                ));
+            }
+        }
         Ok(Scenario {
             limits,
             name: self.name.clone(),

@@ -119,7 +119,7 @@ gain_table! {
         from 0.0 ..= 1e3, default 10.0, slider 0.0 ..= 100.0 Lin, Tracking, [Novel Gradient Ls];
     /// Kr2: linear tracking gain on r (N·m·s/rad).
     Kr2 kr2: Scalar, "Kr2", "N·m·s/rad",
-        from 0.0 ..= 1e4, default 5.0, slider 0.0 ..= 100.0 Lin, Tracking, [Novel Gradient Ls];
+        from 0.0 ..= 1e4, default 5.0, slider 0.1 ..= 1000.0 Log, Tracking, [Novel Gradient Ls];
     /// Λ = diag(λ): sliding-surface gains, per joint (1/s).
     Lambda lambda: PerJoint, "λ", "1/s",
         above 0.0 ..= 1e3, default 0.5, slider 1e-2 ..= 1e3 Log, Tracking, [Novel Gradient Ls];

@@ -7,6 +7,12 @@ use crate::numfmt::num;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
+/// The largest dt/κ accepted. The filters' forward-Euler step x += (u − x)·dt/κ has its
+/// pole at 1 − dt/κ: it is unstable at dt/κ = 2, and alternates in sign (rings every
+/// sample) above 1. Requiring dt/κ ≤ 1, i.e. κ ≥ dt, keeps a factor of 2 from the
+/// stability limit and a pole in [0, 1) (see `adaptune-bench stability` for the sweep).
+pub const MAX_DT_OVER_KAPPA: f64 = 1.0;
+
 /// Which adaptation law runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -266,8 +272,9 @@ pub struct GainWarning {
 }
 
 impl fmt::Display for GainWarning {
+    /// The message, which names the gain itself ("κ = 0.5 s is not below …").
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.id, self.message)
+        f.write_str(&self.message)
     }
 }
 
@@ -307,22 +314,29 @@ impl<const N: usize> Gains<N> {
             .collect()
     }
 
-    /// Checks every gain against its range and against the controller rate's forward-Euler
-    /// stability, and returns the paper's advice that these gains go against.
-    pub fn validate(&self, rate_hz: f64) -> Result<Vec<GainWarning>, GainError> {
+    /// Checks every gain against its range only (not against the rate).
+    pub fn check_ranges(&self) -> Result<(), GainError> {
         for (id, value) in self.entries() {
             check_value(id, value)?;
         }
+        Ok(())
+    }
+
+    /// Checks every gain against its range and against the controller rate's forward-Euler
+    /// stability, and returns the paper's advice that these gains go against.
+    pub fn validate(&self, rate_hz: f64) -> Result<Vec<GainWarning>, GainError> {
+        self.check_ranges()?;
         let dt_secs = 1.0 / rate_hz;
-        if self.kappa_s < dt_secs / 2.0 {
+        if dt_secs / self.kappa_s > MAX_DT_OVER_KAPPA {
             return Err(GainError::RateLimit {
                 id: Gain::Kappa.into(),
                 value: self.kappa_s,
                 rate_hz,
                 direction: "small",
                 reason: format!(
-                    "the filter's Euler step is unstable below dt/2 = {} s; raise κ or the rate",
-                    num(dt_secs / 2.0)
+                    "the filters' Euler step needs dt/κ ≤ {} (it is unstable at 2), so κ ≥ {} s; raise κ or the rate",
+                    num(MAX_DT_OVER_KAPPA),
+                    num(dt_secs / MAX_DT_OVER_KAPPA)
                 ),
             });
         }

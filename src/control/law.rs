@@ -1,7 +1,7 @@
 //! The controller state and its per-sample step (SPEC §2–5, stepped as in SPEC §7).
 
 use super::gains::{Algorithm, GainError, GainWarning, Gains};
-use super::linalg::{symmetric_extreme_eigenvalues, unit_or_zero};
+use super::linalg::{condition_number, symmetric_extreme_eigenvalues, unit_or_zero};
 use crate::model::{ArmGeometry, MatN, VecN};
 
 /// Measured joint state at one sample.
@@ -51,6 +51,27 @@ impl<const N: usize> ControllerState<N> {
         }
     }
 
+    /// The first entry of the filters, W, N or P whose magnitude is beyond `bound` (or is
+    /// not finite), as (which state, its entry, the value). Θ̂ is bounded separately, by
+    /// the scenario's `limits.theta_hat_kg`.
+    pub fn first_beyond(&self, bound: f64) -> Option<(&'static str, usize, f64)> {
+        let states: [(&'static str, &[f64]); 7] = [
+            ("the φm1 filter", self.phi_m1_f.as_slice()),
+            ("the φm2 filter", self.phi_m2_f.as_slice()),
+            ("the φvg filter", self.phi_vg_f.as_slice()),
+            ("the τ filter", self.tau_f.as_slice()),
+            ("W", self.w.as_slice()),
+            ("N", self.n.as_slice()),
+            ("LS P", self.p.as_slice()),
+        ];
+        states.into_iter().find_map(|(name, values)| {
+            values
+                .iter()
+                .position(|v| v.is_nan() || v.abs() > bound)
+                .map(|i| (name, i, values[i]))
+        })
+    }
+
     fn is_finite(&self) -> bool {
         let all = |s: &[f64]| s.iter().all(|v| v.is_finite());
         all(self.theta_hat.as_slice())
@@ -77,7 +98,8 @@ pub struct StepOutput<const N: usize> {
     pub big_r: VecN<N>,
     /// WΘ̂ − N, the measured parameter error.
     pub w_err: VecN<N>,
-    /// cond(W) = λmax/λmin (W is symmetric positive definite).
+    /// cond(W) = λmax/λmin; +∞ when W is not positive definite to working precision
+    /// (λmin ≤ 0 or subnormal), which is a monitoring figure, not a fault.
     pub cond_w: f64,
     /// λmin(W).
     pub lambda_min_w: f64,
@@ -88,6 +110,21 @@ pub struct StepOutput<const N: usize> {
     pub tau_f: VecN<N>,
     /// The filtered-identity residual φf Θ̂ − τf.
     pub residual: VecN<N>,
+}
+
+/// Every entry of the filter states, W, N and P stays within this magnitude; beyond it the
+/// state has diverged and the period faults ([`ControllerState::first_beyond`]). It is
+/// a thousand times the largest initial value the gain table allows (P0 ≤ 1e6); in the
+/// 8-hour soak and the paper's scenarios no entry passed 1e4.
+pub const STATE_BOUND: f64 = 1e9;
+
+/// The LS forgetting rate with bounded-gain forgetting (Slotine & Li, *Applied Nonlinear
+/// Control*, ch. 8): β·(1 − λmax(P)/P0), never below 0. P then never grows past its
+/// start P0·I, so a long rest with β > 0 (no excitation, Ṗ = βP) cannot overflow it;
+/// with excitation, where P ≪ P0, it is the plain forgetting factor β.
+pub fn bounded_gain_forgetting<const N: usize>(beta: f64, p0: f64, p: &MatN<N>) -> f64 {
+    let (_, lambda_max) = symmetric_extreme_eigenvalues(p);
+    beta * (1.0 - lambda_max / p0).max(0.0)
 }
 
 /// A non-finite number met in a step; the state was left as it was.
@@ -132,6 +169,29 @@ impl<const N: usize> Controller<N> {
             pending: None,
         };
         Ok((ctrl, warnings))
+    }
+
+    /// A controller whose gains are checked against their ranges only, not against the
+    /// rate: for stability sweeps that look past the rate limits (`adaptune-bench
+    /// stability`). Runs use [`Self::new`].
+    pub fn new_unchecked_rate(
+        geometry: ArmGeometry<N>,
+        gains: Gains<N>,
+        algorithm: Algorithm,
+        rate_hz: f64,
+        theta_hat0: VecN<N>,
+    ) -> Result<Self, GainError> {
+        gains.check_ranges()?;
+        Ok(Self {
+            geometry,
+            gains,
+            algorithm,
+            rate_hz,
+            dt_secs: 1.0 / rate_hz,
+            theta_hat0,
+            state: ControllerState::initial(theta_hat0, &gains),
+            pending: None,
+        })
     }
 
     pub fn gains(&self) -> &Gains<N> {
@@ -238,18 +298,18 @@ impl<const N: usize> Controller<N> {
             Algorithm::Gradient => (gamma.component_mul(&phi_t_r), MatN::<N>::zeros()),
             Algorithm::Ls => {
                 let p_phi_t = s.p * reg.phi.transpose();
-                (p_phi_t * r, s.p * g.ls_beta - p_phi_t * reg.phi * s.p)
+                (
+                    p_phi_t * r,
+                    s.p * bounded_gain_forgetting(g.ls_beta, g.ls_p0, &s.p)
+                        - p_phi_t * reg.phi * s.p,
+                )
             }
         };
         let w_dot = (phi_f.transpose() * phi_f - s.w) * g.k_ff;
         let n_dot = (phi_f.transpose() * tau_f - s.n) * g.k_ff;
 
         let (lambda_min_w, lambda_max_w) = symmetric_extreme_eigenvalues(&s.w);
-        let cond_w = if lambda_min_w > 0.0 {
-            lambda_max_w / lambda_min_w
-        } else {
-            f64::INFINITY
-        };
+        let cond_w = condition_number(lambda_min_w, lambda_max_w);
         let out = StepOutput {
             tau_nm: tau,
             e_rad: e,
@@ -278,9 +338,6 @@ impl<const N: usize> Controller<N> {
         };
         if !finite(&out.tau_nm) {
             return Err(NonFinite { what: "torque" });
-        }
-        if !cond_w.is_finite() {
-            return Err(NonFinite { what: "cond(W)" });
         }
         if !next.is_finite() {
             return Err(NonFinite {

@@ -10,10 +10,14 @@ mod gain_table;
 mod gains;
 mod law;
 mod linalg;
+pub mod stability;
 
 pub use gains::{
-    Algorithm, GAINS, Gain, GainDef, GainError, GainId, GainWarning, Gains, Role, Scale, Shape,
-    check_value,
+    Algorithm, GAINS, Gain, GainDef, GainError, GainId, GainWarning, Gains, MAX_DT_OVER_KAPPA,
+    Role, Scale, Shape, check_value,
 };
-pub use law::{Controller, ControllerState, DemandPoint, Measurement, NonFinite, StepOutput};
-pub use linalg::{symmetric_extreme_eigenvalues, unit_or_zero};
+pub use law::{
+    Controller, ControllerState, DemandPoint, Measurement, NonFinite, STATE_BOUND, StepOutput,
+    bounded_gain_forgetting,
+};
+pub use linalg::{condition_number, symmetric_extreme_eigenvalues, unit_or_zero};

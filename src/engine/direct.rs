@@ -14,8 +14,15 @@ use std::ops::ControlFlow;
 pub enum DirectError {
     #[error(transparent)]
     Gains(#[from] GainError),
+    /// Not a `source`: the message already holds the plant's, so it is printed once.
     #[error("the simulated arm: {0}")]
-    Plant(#[from] PlantError),
+    Plant(PlantError),
+}
+
+impl From<PlantError> for DirectError {
+    fn from(e: PlantError) -> Self {
+        DirectError::Plant(e)
+    }
 }
 
 /// How a direct run ended.
@@ -74,8 +81,14 @@ pub fn run_direct<const N: usize>(
             Err(cause) => {
                 let plant = engine.plant_mut();
                 plant.halt();
-                // A simulated arm's deactivation cannot fail; the fault is the news.
-                plant.deactivate().ok();
+                // The simulated arm's deactivation cannot fail (it only sets its state);
+                // should it ever, the fault still is the news, with both in its cause.
+                let cause = match plant.deactivate() {
+                    Ok(()) => cause,
+                    Err(e) => {
+                        FaultCause::Plant(format!("{cause}; deactivating the arm failed: {e}"))
+                    }
+                };
                 outcome = Outcome::Fault { k, cause };
                 break;
             }

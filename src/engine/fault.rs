@@ -9,6 +9,9 @@ pub enum FaultCause {
     EStop,
     /// A non-finite number in the step (which quantity).
     NonFinite(String),
+    /// A controller state left its plausible range (the message names it, its value and
+    /// the time, e.g. "estimate diverged: m̂1 = 812 kg at t = 0.41 s …").
+    Diverged(String),
     /// A joint hit a range or velocity limit.
     LimitHit(String),
     /// The plant failed to read or write.
@@ -22,6 +25,7 @@ impl std::fmt::Display for FaultCause {
         match self {
             FaultCause::EStop => f.write_str("e-stop pressed"),
             FaultCause::NonFinite(what) => write!(f, "non-finite {what}"),
+            FaultCause::Diverged(what) => f.write_str(what),
             FaultCause::LimitHit(what) => write!(f, "limit hit: {what}"),
             FaultCause::Plant(what) => write!(f, "plant error: {what}"),
             FaultCause::OverrunStorm { overruns_in_last_s } => {

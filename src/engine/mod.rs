@@ -8,6 +8,10 @@
 //! torque ([`Controller::command`]), clamp once and write ([`Limited::apply`]), then the
 //! estimator with the torque the plant really got ([`Controller::adapt`]), and the record
 //! of it all as a [`Sample`]. No threads, clocks or channels here.
+//!
+//! Before the state is used, a period checks it has not diverged (the estimates within
+//! `limits.theta_hat_kg`, every other state within [`STATE_BOUND`]): a diverged state is a
+//! fault with zero torque, like a non-finite number, and never reaches an output.
 
 mod direct;
 mod fault;
@@ -15,7 +19,8 @@ mod fault;
 pub use direct::{DirectRun, Outcome, run_direct, sim_engine};
 pub use fault::FaultCause;
 
-use crate::control::Controller;
+use crate::control::{Controller, STATE_BOUND};
+use crate::numfmt::num;
 use crate::plant::{Limited, Plant, PlantError};
 use crate::sample::{Sample, flags};
 use crate::scenario::{Demand, DemandTrack};
@@ -93,10 +98,41 @@ impl<P: Plant<N>, const N: usize> Engine<P, N> {
         self.k = 0;
     }
 
+    /// Whether the controller state that this period would use has diverged: an estimate
+    /// beyond the scenario's plausible range (`limits.theta_hat_kg`), or any other state
+    /// beyond [`STATE_BOUND`]. Checked before the state is used, so no absurd value
+    /// reaches a torque, a sample, a CSV, a plot or a recording.
+    fn check_divergence(&self, t_s: f64) -> Result<(), FaultCause> {
+        let state = self.controller.state();
+        let bound = &self.plant.limits().theta_hat_max_kg;
+        for (i, (&m, &limit)) in state.theta_hat.iter().zip(bound).enumerate() {
+            if m.is_nan() || m.abs() > limit {
+                return Err(FaultCause::Diverged(format!(
+                    "estimate diverged: m̂{} = {} kg at t = {} s, beyond the plausible range ±{} kg (limits.theta_hat_kg)",
+                    i + 1,
+                    num(m),
+                    num(t_s),
+                    num(limit)
+                )));
+            }
+        }
+        if let Some((what, entry, value)) = state.first_beyond(STATE_BOUND) {
+            return Err(FaultCause::Diverged(format!(
+                "controller state diverged: {what} (entry {}) = {} at t = {} s, beyond the bound {}",
+                entry + 1,
+                num(value),
+                num(t_s),
+                num(STATE_BOUND)
+            )));
+        }
+        Ok(())
+    }
+
     /// One control period (SPEC §7 steps 1–6). On a fault nothing of the period is kept:
     /// the controller state and k are as they were, and the caller makes the plant safe.
     pub fn period(&mut self) -> Result<Sample<N>, FaultCause> {
         let t_s = self.time_s(self.k);
+        self.check_divergence(t_s)?;
         let meas = self.plant.read().map_err(FaultCause::from)?;
         let demand = self.demand.at_sample(self.k);
         let out = self

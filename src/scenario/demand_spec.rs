@@ -6,6 +6,7 @@
 
 use super::FieldError;
 use super::demand::{Demand, JointDemand, SineTerm, sr_demand, steps_demand};
+use crate::numfmt::num;
 use serde::{Deserialize, Serialize};
 
 fn default_step_period_s() -> f64 {
@@ -79,7 +80,12 @@ fn in_range(field: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<f64, Fi
     } else {
         Err(invalid(
             field,
-            format!("{v} is out of range; allowed range ({lo}, {hi}] {unit}"),
+            format!(
+                "{} is out of range; allowed range ({}, {}] {unit}",
+                num(v),
+                num(lo),
+                num(hi)
+            ),
         ))
     }
 }
@@ -156,7 +162,10 @@ impl DemandSpec {
                         if !(0.0..=1000.0).contains(&omega) {
                             return Err(invalid(
                                 field("omega_rad_s"),
-                                format!("{omega} is out of range; allowed range [0, 1000] rad/s"),
+                                format!(
+                                    "{} is out of range; allowed range [0, 1000] rad/s",
+                                    num(omega)
+                                ),
                             ));
                         }
                         terms.push(SineTerm {

@@ -13,9 +13,21 @@ pub struct Limits<const N: usize> {
     pub q_max_rad: [f64; N],
     /// |q̇| above this faults (rad/s).
     pub qdot_max_rad_s: [f64; N],
+    /// The plausible range of the mass estimates: |m̂ᵢ| beyond this is a divergence fault
+    /// with zero torque (kg). The file's `limits.theta_hat_kg`; by default
+    /// [`THETA_HAT_FACTOR`] times the arm's masses (BERT II: 23.5 and 30 kg).
+    pub theta_hat_max_kg: [f64; N],
 }
 
+/// The default plausible range of the mass estimates, as a multiple of the arm's masses:
+/// |m̂ᵢ| ≤ 10·mᵢ. A sound run stays well inside it (the estimates start at 0 and
+/// converge to mᵢ; at the Table 2 gains the largest seen in the sweeps and the 8-hour
+/// soak is under 1.5·mᵢ), while a diverging estimator passes it within seconds
+/// (`adaptune-bench stability`).
+pub const THETA_HAT_FACTOR: f64 = 10.0;
+
 use super::FieldError;
+use crate::numfmt::num;
 
 /// The BERT II preset's safety limits (project choices; SPEC gives none): τ within
 /// ±40 / ±30 N·m, shoulder −120°…200°, elbow −45°…160°, |q̇| ≤ 360 °/s.
@@ -27,18 +39,26 @@ pub const BERT2_LIMITS_DEG: ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) = (
 );
 
 impl<const N: usize> Limits<N> {
-    /// The limits of an arm preset by name (`bert2`), if it has `N` joints.
+    /// The limits of an arm preset by name (`bert2`), if it has `N` joints, with the
+    /// estimates' range for the preset's nominal masses (Table 1: 2.35, 3 kg).
     pub fn preset(name: &str) -> Option<Self> {
         let (tau, lo, hi, qd) = BERT2_LIMITS_DEG;
+        let nominal = crate::model::bert2().masses_kg;
         match name {
             "bert2" if N == 2 => Some(Limits {
                 tau_max_nm: std::array::from_fn(|i| tau[i]),
                 q_min_rad: std::array::from_fn(|i| lo[i].to_radians()),
                 q_max_rad: std::array::from_fn(|i| hi[i].to_radians()),
                 qdot_max_rad_s: std::array::from_fn(|i| qd[i].to_radians()),
+                theta_hat_max_kg: std::array::from_fn(|i| THETA_HAT_FACTOR * nominal[i]),
             }),
             _ => None,
         }
+    }
+
+    /// The default estimate range for an arm with these masses: [`THETA_HAT_FACTOR`]·mᵢ.
+    pub fn default_theta_hat_max_kg(masses_kg: &crate::model::VecN<N>) -> [f64; N] {
+        std::array::from_fn(|i| THETA_HAT_FACTOR * masses_kg[i])
     }
 
     /// Checks that every limit is finite, positive and that each joint range is non-empty.
@@ -47,13 +67,14 @@ impl<const N: usize> Limits<N> {
         for i in 0..N {
             let positive = [
                 ("tau_max_nm", self.tau_max_nm[i]),
-                ("qdot_max_deg_s", self.qdot_max_rad_s[i]),
+                ("qdot_max_deg_s", self.qdot_max_rad_s[i].to_degrees()),
+                ("theta_hat_kg", self.theta_hat_max_kg[i]),
             ];
             for (name, v) in positive {
                 if !(v.is_finite() && v > 0.0) {
                     return Err(FieldError {
                         field: format!("limits.{name}[{i}]"),
-                        message: format!("{v} must be a finite number above 0"),
+                        message: format!("{} must be a finite number above 0", num(v)),
                     });
                 }
             }
@@ -63,8 +84,8 @@ impl<const N: usize> Limits<N> {
                     field: format!("limits.q_min_deg[{i}]"),
                     message: format!(
                         "the range [{}, {}] deg must be finite with min below max",
-                        lo.to_degrees(),
-                        hi.to_degrees()
+                        num(lo.to_degrees()),
+                        num(hi.to_degrees())
                     ),
                 });
             }

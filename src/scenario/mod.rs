@@ -19,6 +19,7 @@ pub use demand_track::{ANCHOR_SAMPLES, DemandTrack};
 pub use disturbance::{BandLimitedNoise, DisturbanceSpec};
 pub use limits::{BERT2_LIMITS_DEG, Limits};
 
+use crate::control::stability::{self, StabilityContext};
 use crate::control::{Algorithm, Controller, GainError, GainWarning, Gains};
 use crate::model::{ArmModel, VecN};
 
@@ -84,15 +85,54 @@ impl<const N: usize> Scenario<N> {
     }
 
     /// The scenario's controller at its initial state: its gains (validated against its
-    /// rate), algorithm and Θ̂(0); returns the paper's warnings on the gains.
+    /// rate), algorithm and Θ̂(0); returns the paper's warnings on the gains and the
+    /// discrete-stability check's ([`Self::stability_warnings`]).
     pub fn controller(&self) -> Result<(Controller<N>, Vec<GainWarning>), GainError> {
-        Controller::new(
+        let (controller, mut warnings) = Controller::new(
             self.arm.geometry,
             self.gains,
             self.algorithm,
             self.rate_hz,
             self.initial.theta_hat_kg,
-        )
+        )?;
+        warnings.extend(self.stability_warnings(&self.gains, None));
+        Ok((controller, warnings))
+    }
+
+    /// What the discrete-stability check knows of this scenario: the arm's smallest
+    /// effective inertia over the joint range and the regressor's peak along the first
+    /// minute of the demand (600 points).
+    pub fn stability_context(&self) -> StabilityContext<N> {
+        let (inertia_min, inertia_joint) = stability::smallest_effective_inertia(
+            &self.arm,
+            &self.limits.q_min_rad,
+            &self.limits.q_max_rad,
+        );
+        let span_s = self.duration_s.min(60.0);
+        let points = (0..=600).map(|i| self.demand.at(span_s * i as f64 / 600.0));
+        let (phi_sq_max, phi_sq_mean) = stability::regressor_stats(&self.arm, points);
+        StabilityContext {
+            theta_hat_max_kg: self.limits.theta_hat_max_kg,
+            inertia_min,
+            inertia_joint,
+            phi_sq_max,
+            phi_sq_mean,
+            lambda_max_w: None,
+        }
+    }
+
+    /// The discrete-stability warnings for `gains` on this scenario (its rate, algorithm
+    /// and arm), with λmax(W) from a live run where known.
+    pub fn stability_warnings(
+        &self,
+        gains: &Gains<N>,
+        lambda_max_w: Option<f64>,
+    ) -> Vec<GainWarning> {
+        let ctx = StabilityContext {
+            lambda_max_w,
+            ..self.stability_context()
+        };
+        stability::check(gains, self.algorithm, self.rate_hz, &ctx)
     }
 
     /// The initial joint position: as given, or on the demand.
