@@ -18,11 +18,17 @@ use std::path::{Path, PathBuf};
 /// Why a scenario or preset could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
-    #[error("cannot read {path}: {source}")]
+    /// The OS error is part of the message (and not also a `source`, so it is printed
+    /// once).
+    #[error("cannot read {path}: {error}")]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
+    /// Not a regular file of at most [`MAX_SCENARIO_BYTES`] (a FIFO would hang, a device
+    /// like /dev/zero would read until memory runs out).
+    #[error("{path}: {reason}")]
+    NotAScenarioFile { path: PathBuf, reason: String },
     #[error("{origin}{line}: {field}: {message}", line = line.map(|l| format!(":{l}")).unwrap_or_default(), field = if path.is_empty() { "(top level)" } else { path.as_str() })]
     Parse {
         origin: String,
@@ -70,12 +76,97 @@ fn parse_error(text: &str, origin: &str, path: &str, e: toml::de::Error) -> Conf
     let line = e
         .span()
         .map(|span| text[..span.start.min(text.len())].matches('\n').count() + 1);
+    let mut path = path.to_string();
+    let mut message = e.message().trim().to_string();
+    // The parser reports a duplicate key at the top level with no path: name the section
+    // and the key from the text at its span.
+    if path.is_empty()
+        && message.starts_with("duplicate key")
+        && let Some(span) = e.span()
+    {
+        let key = text
+            .get(span.clone())
+            .unwrap_or("")
+            .trim()
+            .trim_matches('"')
+            .to_string();
+        let section = section_at(text, span.start);
+        path = match (&section, key.is_empty()) {
+            (Some(table), false) => format!("{table}.{key}"),
+            (None, false) => key.clone(),
+            (Some(table), true) => table.clone(),
+            (None, true) => String::new(),
+        };
+        let place = section.map_or("at the top level".to_string(), |t| format!("in [{t}]"));
+        message = format!("duplicate key `{key}` {place}; each key may appear only once");
+    }
     ConfigError::Parse {
         origin: origin.to_string(),
-        path: path.to_string(),
+        path,
         line,
-        message: e.message().trim().to_string(),
+        message,
     }
+}
+
+/// The `[table]` header in force at byte `at` of a TOML text, if any.
+fn section_at(text: &str, at: usize) -> Option<String> {
+    let before = text.get(..at.min(text.len()))?;
+    before.lines().rev().find_map(|line| {
+        let line = line.trim();
+        let inner = line
+            .strip_prefix("[[")
+            .and_then(|l| l.strip_suffix("]]"))
+            .or_else(|| line.strip_prefix('[').and_then(|l| l.split(']').next()))?;
+        Some(inner.trim().to_string())
+    })
+}
+
+/// The largest scenario or preset file read (1 MB; the shipped ones are about 2 KB).
+pub const MAX_SCENARIO_BYTES: u64 = 1_000_000;
+
+/// Reads a scenario file: it must be a regular file of at most [`MAX_SCENARIO_BYTES`].
+pub fn read_scenario_text(path: &Path) -> Result<String, ConfigError> {
+    use std::io::Read as _;
+    let io = |error| ConfigError::Io {
+        path: path.to_path_buf(),
+        error,
+    };
+    let not = |reason: String| ConfigError::NotAScenarioFile {
+        path: path.to_path_buf(),
+        reason,
+    };
+    // Look before opening: opening a FIFO blocks until a writer comes.
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if meta.is_dir() {
+        return Err(not("is a directory, not a scenario file".into()));
+    }
+    if !meta.is_file() {
+        return Err(not(
+            "is not a regular file (a device, FIFO or socket); give a .toml scenario file".into(),
+        ));
+    }
+    if meta.len() > MAX_SCENARIO_BYTES {
+        return Err(not(format!(
+            "is {} bytes; a scenario file is at most {MAX_SCENARIO_BYTES} bytes (1 MB)",
+            meta.len()
+        )));
+    }
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_SCENARIO_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_SCENARIO_BYTES {
+        return Err(not(format!(
+            "grew past {MAX_SCENARIO_BYTES} bytes while being read"
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        not(format!(
+            "is not UTF-8 text (invalid byte at offset {}); a scenario is a TOML text file",
+            e.utf8_error().valid_up_to()
+        ))
+    })
 }
 
 /// Parses and validates TOML text into a scenario for the 2-joint BERT II arm.
@@ -94,10 +185,7 @@ pub fn load_scenario_file(name_or_path: &str) -> Result<(ScenarioFile, String), 
     if path.extension().is_none() && !path.exists() {
         return Err(ConfigError::UnknownScenario(name_or_path.to_string()));
     }
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = read_scenario_text(path)?;
     let origin = path.display().to_string();
     Ok((parse_file(&text, &origin)?, origin))
 }

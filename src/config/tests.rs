@@ -50,7 +50,7 @@ fn out_of_range_values_name_field_and_range() {
             "(0, 10000]",
         ),
         ("[gains]\ngamma = [15.0]\n", "gains.gamma", "2 joints"),
-        ("rate_hz = 0.0\n", "rate_hz", "(0, 1000000]"),
+        ("rate_hz = 0.0\n", "rate_hz", "(0, 1e6]"),
         ("rate_hz = -5.0\n", "rate_hz", "out of range"),
         ("duration_s = inf\n", "duration_s", "not a finite"),
         (
