@@ -283,7 +283,7 @@ fn a_joint_beyond_its_limit_faults_naming_the_joint() {
         _ => None,
     });
     let fault = fault.expect("a limit fault");
-    assert!(fault.contains("joint 0 position"), "{fault}");
+    assert!(fault.contains("joint 1 position"), "{fault}");
 }
 
 #[test]

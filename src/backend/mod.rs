@@ -215,7 +215,13 @@ impl<const N: usize> BackendHandle<N> {
 
     /// Asks the thread to stop, waits up to `timeout` and joins it.
     pub fn shutdown_within(&mut self, timeout: Duration) -> Result<(), BackendError> {
-        let _ = self.commands.try_send(Command::Shutdown);
+        // A full command queue must not lose the shutdown: wait for room, within the bound.
+        // A gone thread (disconnected) has exited, which the exit channel reports below.
+        if let Err(crossbeam_channel::SendTimeoutError::Timeout(_)) =
+            self.commands.send_timeout(Command::Shutdown, timeout)
+        {
+            return Err(BackendError::Timeout(timeout));
+        }
         let exit = match self.exited.take() {
             Some(exit) => exit,
             None => match self.exit.recv_timeout(timeout) {
@@ -225,9 +231,12 @@ impl<const N: usize> BackendHandle<N> {
                 Err(RecvTimeoutError::Timeout) => return Err(BackendError::Timeout(timeout)),
             },
         };
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
-        }
+        // The thread catches its own panics and reports them on the exit channel; one that
+        // escaped (in the catch itself) shows here.
+        let exit = match self.thread.take().map(|t| t.join()) {
+            Some(Err(_)) if exit.is_none() => Some("the control thread panicked".to_string()),
+            _ => exit,
+        };
         self.exited = Some(exit.clone());
         match exit {
             None => Ok(()),
@@ -243,8 +252,11 @@ impl<const N: usize> BackendHandle<N> {
 
 impl<const N: usize> Drop for BackendHandle<N> {
     fn drop(&mut self) {
-        if self.thread.is_some() {
-            let _ = self.shutdown();
+        // Nobody is left to return the error to: say it, so it is not lost.
+        if self.thread.is_some()
+            && let Err(e) = self.shutdown()
+        {
+            eprintln!("the control thread did not shut down cleanly: {e}");
         }
     }
 }

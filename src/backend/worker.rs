@@ -109,13 +109,23 @@ pub(super) fn run_thread<P: Plant<N>, const N: usize>(
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic payload".into());
-            let _ = panic_events.try_send(Event::Crashed {
-                message: message.clone(),
-            });
+            // A full event queue loses only this copy: the exit channel below carries the
+            // message to `check_alive` and `shutdown` (the GUI's status bar shows it).
+            if panic_events
+                .try_send(Event::Crashed {
+                    message: message.clone(),
+                })
+                .is_err()
+            {
+                // Reported through the exit value.
+            }
             Some(message)
         }
     };
-    let _ = exit.send(exit_value);
+    // The receiver is gone only when the handle was dropped: nobody is left to tell.
+    if exit.send(exit_value).is_err() {
+        // The handle's own drop reported any problem it saw.
+    }
 }
 
 impl<P: Plant<N>, const N: usize> Worker<P, N> {
@@ -128,11 +138,16 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         let controller = match s.controller() {
             Ok((c, _)) => c,
             Err(e) => {
-                let _ = events.try_send(Event::Refused {
+                // The event queue is new and empty: these two fit unless its capacity is 1,
+                // when the refusal (the news) goes first.
+                let refused = Event::Refused {
                     command: "spawn".into(),
                     reason: e.to_string(),
-                });
-                let _ = events.try_send(Event::ShutdownAck);
+                };
+                if events.try_send(refused).is_ok() && events.try_send(Event::ShutdownAck).is_err()
+                {
+                    // The handle sees the thread end without an acknowledgement.
+                }
                 return None;
             }
         };

@@ -33,7 +33,8 @@ pub enum Lifecycle {
 pub enum PlantError {
     #[error("the plant is {0:?}; torque is only taken when it is active")]
     NotActive(Lifecycle),
-    #[error("joint {joint} {quantity} = {value:.4} {unit} is beyond its limit {limit:.4} {unit}")]
+    /// `joint` counts from 0 here; the message numbers joints from 1, like the CSV.
+    #[error("joint {} {quantity} = {} {unit} is beyond its limit {} {unit}", .joint + 1, crate::numfmt::num(*.value), crate::numfmt::num(*.limit))]
     LimitHit {
         joint: usize,
         quantity: &'static str,

@@ -151,10 +151,20 @@ impl<const N: usize> Plant<N> for CanPlant<N> {
         }
         for (i, joint) in self.settings.joints.iter().enumerate() {
             if let Err(e) = master::enable(&mut *self.bus, joint, &self.settings.bus) {
+                // Disable the drives already enabled; a failure there is part of the news.
+                let mut also = String::new();
                 for other in &self.settings.joints[..i] {
-                    let _ = master::disable(&mut *self.bus, other, &self.settings.bus);
+                    if let Err(d) = master::disable(&mut *self.bus, other, &self.settings.bus) {
+                        also.push_str(&format!(
+                            "; disabling node {} again failed too: {d}",
+                            other.node
+                        ));
+                    }
                 }
-                return Err(self.master_error(e));
+                return Err(match (self.master_error(e), also.is_empty()) {
+                    (err, true) => err,
+                    (err, false) => PlantError::Hardware(format!("{err}{also}")),
+                });
             }
         }
         for i in 0..N {

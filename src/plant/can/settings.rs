@@ -202,7 +202,15 @@ fn in_range(field: String, v: f64, lo: f64, hi: f64) -> Result<f64, SettingsErro
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
-        Err(err(field, v, format!("must be in [{lo}, {hi}]")))
+        Err(err(
+            field,
+            crate::numfmt::num(v),
+            format!(
+                "must be in [{}, {}]",
+                crate::numfmt::num(lo),
+                crate::numfmt::num(hi)
+            ),
+        ))
     }
 }
 

@@ -198,8 +198,12 @@ impl<const N: usize> BenchThread<N> {
 impl<const N: usize> Drop for BenchThread<N> {
     fn drop(&mut self) {
         self.stop.store(true, Ordering::Relaxed);
-        if let Some(h) = self.handle.take() {
-            let _ = h.join();
+        // Dropped without `stop`: nobody asked for the thread's result, and its bus error
+        // (if any) ended the bench already; a panic there is reported by the test harness.
+        if let Some(h) = self.handle.take()
+            && h.join().is_err()
+        {
+            eprintln!("the virtual bench thread panicked");
         }
     }
 }
