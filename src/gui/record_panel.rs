@@ -344,7 +344,10 @@ impl RecordPanel {
             Ok(child) => {
                 self.viewers.push(child);
                 self.message = Some(match &target {
-                    ViewerTarget::File(f) => (format!("opened {} in Rerun", f.display()), false),
+                    ViewerTarget::File(f) => (
+                        format!("opened {} in Rerun{}", f.display(), exposed_note()),
+                        false,
+                    ),
                     ViewerTarget::Listen => {
                         let (tx, rx) = bounded(1);
                         let url = self.url.trim().to_string();
@@ -354,7 +357,10 @@ impl RecordPanel {
                                 let _ = tx.send(wait_for_viewer(&url, VIEWER_START_TIMEOUT));
                             });
                         self.viewer_wait = Some(rx);
-                        ("started Rerun; waiting for it to listen".into(), false)
+                        (
+                            format!("started Rerun; waiting for it to listen{}", exposed_note()),
+                            false,
+                        )
                     }
                 });
             }
@@ -525,6 +531,17 @@ impl RecordPanel {
 impl Drop for RecordPanel {
     fn drop(&mut self) {
         self.shutdown();
+    }
+}
+
+/// Where the viewer listens, shown only when it was exposed to the network deliberately
+/// (`--rerun-bind`, `ADAPTUNE_RERUN_BIND`); loopback goes without saying.
+fn exposed_note() -> String {
+    match crate::record::viewer_bind() {
+        Ok(bind) if !bind.is_loopback() => {
+            format!("; it listens on {}", crate::record::listen_text(bind))
+        }
+        _ => String::new(),
     }
 }
 

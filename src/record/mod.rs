@@ -38,6 +38,7 @@ pub use session::{ADAPTUNE_VERSION, SessionInfo, arm_names, format_gain, gain_va
 pub use session_time::SessionTime;
 pub use tee::MemoryCapture;
 pub use viewer::{
-    RERUN_VERSION, ViewerError, ViewerTarget, find_rerun, install_hint, open_in_rerun,
-    viewer_command,
+    BIND_ENV, DEFAULT_VIEWER_BIND, RERUN_VERSION, VIEWER_PORT, ViewerError, ViewerTarget,
+    find_rerun, install_hint, listen_text, open_in_rerun, set_viewer_bind, viewer_bind,
+    viewer_command, viewer_command_bound,
 };
