@@ -1,12 +1,26 @@
 //! The adaptune binary: the GUI by default, `adaptune run ...` headless; errors become exit
 //! codes here.
 
-use adaptune::cli::{Cli, Command, run_command, virtual_drive_command};
+use adaptune::cli::{Cli, Command, Interrupted, run_command, virtual_drive_command};
 use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(bind) = cli.rerun_bind {
+        adaptune::record::set_viewer_bind(bind);
+    }
+    match adaptune::record::viewer_bind() {
+        Ok(bind) if !bind.is_loopback() && cli.command.is_none() => eprintln!(
+            "warning: the Rerun viewer that Open in Rerun starts will listen on {}",
+            adaptune::record::listen_text(bind)
+        ),
+        Ok(_) => {}
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
     let result = match cli.command {
         Some(Command::Run(args)) => run_command(&args),
         Some(Command::VirtualDrive(args)) => virtual_drive_command(&args),
@@ -14,6 +28,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // Stopped by Ctrl-C or SIGTERM: the command said what it wrote.
+        Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
+            ExitCode::from(e.downcast_ref::<Interrupted>().map_or(130, |i| i.exit_code))
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

@@ -5,13 +5,17 @@
 
 mod can_run;
 pub mod interrupt;
+mod outputs;
 mod progress;
 mod run;
+mod runner;
 mod table;
 mod virtual_drive;
 
-pub use run::{
-    RunOutcome, run_command, run_on_plant, run_scenario, run_scenario_recorded, scenario_for,
+pub use run::{Interrupted, run_command, scenario_for};
+pub use runner::{
+    RunEnd, RunOutcome, run_on_plant, run_scenario, run_scenario_recorded, run_scenario_until,
+    run_with_config, run_with_config_until,
 };
 pub use table::format_report;
 pub use virtual_drive::{VirtualDriveArgs, virtual_drive_command};
@@ -25,6 +29,11 @@ use std::path::PathBuf;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// The GUI: the address the Rerun viewer that "Open in Rerun" starts listens on.
+    /// Default 127.0.0.1 (this machine only); 0.0.0.0 exposes it to every network
+    /// interface, deliberately. Also settable as ADAPTUNE_RERUN_BIND.
+    #[arg(long, value_name = "IP")]
+    pub rerun_bind: Option<std::net::IpAddr>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -79,11 +88,15 @@ pub struct RunArgs {
     #[arg(long)]
     pub seed: Option<u64>,
     /// Override the controller rate (Hz).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub rate_hz: Option<f64>,
     /// Override the run length (s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
+    /// Run the simulated arm in real time at the controller rate, as the GUI does (to
+    /// rehearse a bench session or stream it live), instead of as fast as possible.
+    #[arg(long)]
+    pub real_time: bool,
     /// Write one CSV row per control sample here (with several algorithms, one file each,
     /// named PATH-<algo>.csv).
     #[arg(long)]

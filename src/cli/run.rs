@@ -1,255 +1,184 @@
-//! `adaptune run`: load a scenario, apply overrides, run each algorithm, report.
+//! `adaptune run`: load a scenario, check the flags and the outputs, run each algorithm
+//! (a fault stops only its own column), stop cleanly on Ctrl-C or SIGTERM, report, and
+//! say what was written.
 
+use super::interrupt::Interrupt;
+use super::outputs::{Kind, Plan};
 use super::progress::Progress;
+use super::runner::{RunEnd, RunOutcome, run_scenario_until, run_with_config_until};
 use super::{AlgoChoice, PlantChoice, RunArgs};
-use crate::backend::{
-    Backend, BackendConfig, Command, EndAction, Event, Pacing, SubscribeOptions, TelemetryBlock,
+use crate::backend::{BackendConfig, EndAction, Pacing};
+use crate::config::{
+    ConfigError, DURATION_RANGE_S, RATE_RANGE_HZ, ScenarioFile, load_scenario_file,
 };
-use crate::config::{ConfigError, load_scenario_file};
-use crate::control::{Algorithm, GainWarning};
-use crate::engine::{Outcome, run_direct};
-use crate::metrics::{Metrics, MetricsAccumulator};
-use crate::plant::{Plant, SimPlant};
-use crate::record::{
-    CsvWriter, LiveState, RecordError, RecordOptions, RecordSummary, RecorderHandle, SessionInfo,
-};
+use crate::control::Algorithm;
+use crate::numfmt::num;
+use crate::plant::SimPlant;
+use crate::record::{CsvWriter, RecordOptions};
 use crate::sample::Sample;
 use crate::scenario::Scenario;
 use anyhow::Context;
-use serde::Serialize;
 use std::fs::File;
 use std::io::BufWriter;
-use std::ops::ControlFlow;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-/// One algorithm's run of a scenario.
-#[derive(Debug, Clone, Serialize)]
-pub struct RunOutcome {
-    pub algorithm: Algorithm,
-    pub metrics: Metrics,
-    #[serde(serialize_with = "warnings_as_text")]
-    pub warnings: Vec<GainWarning>,
+/// A run stopped by Ctrl-C or SIGTERM after writing what it had; `main` exits with the
+/// signal's conventional code (130, 143).
+#[derive(Debug, thiserror::Error)]
+#[error("stopped by {cause}")]
+pub struct Interrupted {
+    pub cause: &'static str,
+    pub exit_code: u8,
 }
 
-fn warnings_as_text<S: serde::Serializer>(w: &[GainWarning], s: S) -> Result<S::Ok, S::Error> {
-    s.collect_seq(w.iter().map(|w| w.to_string()))
-}
+/// Above this much estimated wall time, a run prints a warning first.
+const LONG_RUN_WARNING_S: f64 = 3600.0;
 
-/// Runs a scenario to its end on the simulated arm with the direct engine (in this
-/// thread, as fast as possible), handing every sample to `sink`, and returns its metrics.
-/// The samples are bit for bit the backend's.
-pub fn run_scenario<const N: usize>(
-    scenario: &Scenario<N>,
-    mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
-) -> anyhow::Result<RunOutcome> {
-    let mut acc = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
-    let mut failed = None;
-    let run = run_direct(scenario, |sample| {
-        acc.push(sample);
-        match sink(sample) {
-            Ok(()) => ControlFlow::Continue(()),
-            Err(e) => {
-                failed = Some(e);
-                ControlFlow::Break(())
-            }
-        }
-    })?;
-    if let Some(e) = failed {
-        return Err(e);
+/// About how long one control period takes on this kind of machine (2 cores, loaded), as
+/// `adaptune-bench core` and `record` measured it: the direct engine alone; a CSV row
+/// adds about 1 µs; a Rerun recording (through the backend thread) about 3 µs.
+const PERIOD_SECS_DIRECT: f64 = 0.25e-6;
+const PERIOD_SECS_CSV: f64 = 1.0e-6;
+const PERIOD_SECS_RRD: f64 = 3.0e-6;
+
+/// The estimated wall time of one algorithm's run (s).
+fn estimated_wall_s(args: &RunArgs, s: &Scenario<2>) -> f64 {
+    if args.plant == PlantChoice::Can || args.real_time {
+        return s.duration_s;
     }
-    if let Outcome::Fault { k, cause } = run.outcome {
-        anyhow::bail!("{} run faulted at sample {k}: {cause}", scenario.algorithm);
+    let mut per = PERIOD_SECS_DIRECT;
+    if args.csv.is_some() {
+        per += PERIOD_SECS_CSV;
     }
-    Ok(RunOutcome {
-        algorithm: scenario.algorithm,
-        metrics: acc.finish(),
-        warnings: run.warnings,
-    })
+    if args.rrd.is_some() || args.rerun_connect.is_some() {
+        per += PERIOD_SECS_RRD;
+    }
+    s.sample_count() as f64 * per
 }
 
-/// [`run_scenario`], also recorded to Rerun when `record` is given (then through the
-/// backend thread, which the recorder listens to). The recording is finalized before this
-/// returns, whether the run ended, faulted or failed; its outcome is the second value (a
-/// failed recording does not fail the run).
-pub fn run_scenario_recorded<const N: usize>(
-    scenario: &Scenario<N>,
-    record: Option<RecordOptions>,
-    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
-) -> anyhow::Result<(RunOutcome, Option<Result<RecordSummary, RecordError>>)> {
-    match record {
-        None => run_scenario(scenario, sink).map(|outcome| (outcome, None)),
-        Some(record) => {
-            let plant = SimPlant::from_scenario(scenario);
-            run_on_plant(
-                scenario,
-                plant,
-                Pacing::AsFastAsPossible,
-                Some(record),
-                sink,
-            )
-        }
+fn duration_text(secs: f64) -> String {
+    if secs >= 3600.0 {
+        format!("{} h", num(secs / 3600.0))
+    } else if secs >= 60.0 {
+        format!("{} min", num(secs / 60.0))
+    } else {
+        format!("{} s", num(secs))
     }
 }
 
-/// Runs a scenario to its end on any plant through the backend thread, with the given
-/// pacing (real time for a real arm), recorded when `record` is given.
-pub fn run_on_plant<P: Plant<N> + 'static, const N: usize>(
-    scenario: &Scenario<N>,
-    plant: P,
-    pacing: Pacing,
-    record: Option<RecordOptions>,
-    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
-) -> anyhow::Result<(RunOutcome, Option<Result<RecordSummary, RecordError>>)> {
-    let config = BackendConfig::new(scenario.clone())
-        .with_pacing(pacing)
-        .with_end_action(EndAction::Stop);
-    run_with_config(config, plant, record, sink)
+/// Checks an override against the same range as the file's field, naming the flag.
+fn check_override(
+    flag: &str,
+    field: &str,
+    v: f64,
+    range: (f64, f64),
+    unit: &str,
+) -> anyhow::Result<()> {
+    if !v.is_finite() || v <= range.0 || v > range.1 {
+        anyhow::bail!(
+            "{flag} {}: out of range; {field} takes ({}, {}] {unit}",
+            num(v),
+            num(range.0),
+            num(range.1)
+        );
+    }
+    Ok(())
 }
 
-/// [`run_on_plant`] with a backend configuration of the caller's.
-pub fn run_with_config<P: Plant<N> + 'static, const N: usize>(
-    config: BackendConfig<N>,
-    plant: P,
-    record: Option<RecordOptions>,
-    mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
-) -> anyhow::Result<(RunOutcome, Option<Result<RecordSummary, RecordError>>)> {
-    let scenario = &config.scenario.clone();
-    // Validate first, so bad gains are reported as such rather than as a refused spawn.
-    let warnings = scenario.gains.validate(scenario.rate_hz)?;
-    let plant_text = plant.describe();
-    let mut backend = Backend::spawn(config, plant)?;
-    let mut recorder = match record {
-        Some(options) => {
-            let session = SessionInfo::from_scenario(scenario, &plant_text);
-            let handle = RecorderHandle::attach(&backend, scenario.arm.geometry, session, options)?;
-            report_live(&handle);
-            Some(handle)
-        }
-        None => None,
-    };
-    let telemetry = backend.subscribe(SubscribeOptions {
-        name: "headless".into(),
-        capacity_blocks: 64,
-        lossless: true,
-    })?;
-    backend.send(Command::Start)?;
-    let mut acc = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
-    let mut take = |block: &TelemetryBlock<N>| -> anyhow::Result<()> {
-        for sample in block.samples() {
-            acc.push(sample);
-            sink(sample)?;
-        }
-        Ok(())
-    };
-    let ended = loop {
-        crossbeam_channel::select! {
-            recv(telemetry) -> block => match block {
-                Ok(block) => take(&block)?,
-                Err(_) => break Err(anyhow::anyhow!("the backend closed the telemetry stream")),
-            },
-            recv(backend.events()) -> event => match event {
-                Ok(Event::RunComplete { .. }) => break Ok(()),
-                Ok(Event::Fault { k, cause }) => {
-                    break Err(anyhow::anyhow!("{} run faulted at sample {k}: {cause}", scenario.algorithm))
-                }
-                Ok(Event::Crashed { message }) => break Err(anyhow::anyhow!("the backend crashed: {message}")),
-                Ok(Event::Refused { command, reason }) => {
-                    break Err(anyhow::anyhow!("the backend refused {command}: {reason}"))
-                }
-                Ok(_) => {}
-                Err(_) => break Err(anyhow::anyhow!("the backend stopped unexpectedly")),
-            },
-        }
-    };
-    // Every block was sent before the terminal event: drain what is left.
-    while let Ok(block) = telemetry.try_recv() {
-        take(&block)?;
-    }
-    let shutdown = backend.shutdown();
-    // The backend is gone: the recorder has every sample and finalizes.
-    let recording = recorder.as_mut().map(RecorderHandle::stop);
-    if let Err(e) = ended {
-        return Err(match &recording {
-            Some(Ok(summary)) => match &summary.file {
-                Some(path) => e.context(format!(
-                    "the recording up to the end is in {}",
-                    path.display()
-                )),
-                None => e,
-            },
-            _ => e,
-        });
-    }
-    shutdown?;
-    Ok((
-        RunOutcome {
-            algorithm: scenario.algorithm,
-            metrics: acc.finish(),
-            warnings,
-        },
-        recording,
-    ))
+/// Loads the scenario named on the command line with its overrides applied (each checked
+/// and named by its flag).
+pub fn scenario_for(args: &RunArgs) -> anyhow::Result<Scenario<2>> {
+    let (file, origin) = load_scenario_file(&args.scenario)?;
+    scenario_from(args, file, &origin)
 }
 
-/// Says on stderr how the live stream went.
-fn report_live_end(live: &crate::record::LiveStatus) {
-    match &live.state {
-        LiveState::NoViewer { .. } => {}
-        _ if live.was_connected => eprintln!(
-            "streamed live to {} ({} messages dropped)",
-            live.url, live.messages_dropped
-        ),
-        LiveState::Disconnected { message } => eprintln!("live stream to {}: {message}", live.url),
-        _ => eprintln!("the viewer at {} never accepted the stream", live.url),
-    }
-}
-
-/// Says on stderr when the live viewer is missing (the run and the file go on).
-fn report_live(handle: &RecorderHandle) {
-    let status = handle.status();
-    if let Some(live) = &status.live
-        && let LiveState::NoViewer { message } = &live.state
-    {
-        let rest = if status.file.is_some() {
-            "recording to file continues"
-        } else {
-            "the run continues without a live view (start one with `rerun`)"
-        };
-        eprintln!("{message}; {rest}");
-    }
-}
-
-/// Loads the scenario named on the command line with its overrides applied.
-pub fn scenario_for(args: &RunArgs) -> Result<Scenario<2>, ConfigError> {
-    let (mut file, origin) = load_scenario_file(&args.scenario)?;
-    if let Some(seed) = args.seed {
-        file.seed = seed;
-    }
+fn scenario_from(
+    args: &RunArgs,
+    mut file: ScenarioFile,
+    origin: &str,
+) -> anyhow::Result<Scenario<2>> {
     if let Some(rate_hz) = args.rate_hz {
+        check_override("--rate-hz", "rate_hz", rate_hz, RATE_RANGE_HZ, "Hz")?;
         file.rate_hz = rate_hz;
     }
     if let Some(duration) = args.duration {
+        check_override("--duration", "duration_s", duration, DURATION_RANGE_S, "s")?;
         file.duration_s = duration;
     }
-    file.validate(&origin)
+    if let Some(seed) = args.seed {
+        file.seed = seed;
+    }
+    let scenario = file.validate(origin).map_err(|e| name_the_flag(args, e))?;
+    Ok(scenario)
 }
 
-/// The output file for one algorithm: `base` itself, or `<stem>-<algo>.<ext>` when several
-/// algorithms run.
-fn per_algorithm_path(base: &Path, algo: Algorithm, several: bool, ext: &str) -> PathBuf {
-    if !several {
-        return base.to_path_buf();
+/// A file error about a field an override set names the flag too.
+fn name_the_flag(args: &RunArgs, e: ConfigError) -> anyhow::Error {
+    let flag = match e.field() {
+        Some("duration_s") if args.duration.is_some() => Some("--duration"),
+        Some("rate_hz") if args.rate_hz.is_some() => Some("--rate-hz"),
+        _ => None,
+    };
+    match flag {
+        Some(flag) => anyhow::anyhow!("{flag}: {e}"),
+        None => e.into(),
     }
-    let stem = base
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    base.with_file_name(format!("{stem}-{algo}.{ext}"))
+}
+
+/// Flags that do nothing for the chosen plant are errors, not silently ignored.
+fn check_flags(
+    args: &RunArgs,
+    file: &ScenarioFile,
+    origin: &str,
+    several: bool,
+) -> anyhow::Result<()> {
+    if args.plant == PlantChoice::Sim {
+        if args.iface.is_some() {
+            anyhow::bail!(
+                "--iface applies only to the real arm (--plant can); the simulated arm has no CAN interface"
+            );
+        }
+        if args.overrun_storm_per_s.is_some() {
+            anyhow::bail!(
+                "--overrun-storm-per-s applies only to the real arm (--plant can); on the simulated arm a missed deadline is never a fault"
+            );
+        }
+        // A [can] section is part of the file: a bad one is an error even on the sim.
+        if let Some(can) = &file.can {
+            can.validate::<2>().map_err(|e| {
+                anyhow::anyhow!(
+                    "{origin}: {e} (the [can] section is checked on the simulated arm too; fix it or remove it)"
+                )
+            })?;
+        }
+    } else {
+        if several {
+            anyhow::bail!(
+                "--algo all runs one algorithm after another: on the real arm, run one at a time with --algo novel, gradient or ls"
+            );
+        }
+        if args.real_time {
+            anyhow::bail!(
+                "--real-time is how the real arm always runs; remove it with --plant can"
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The input files of the run (the scenario, unless it is a built-in one).
+fn inputs(args: &RunArgs) -> Vec<PathBuf> {
+    if crate::scenario::paper::builtin(&args.scenario).is_some() {
+        Vec::new()
+    } else {
+        vec![PathBuf::from(&args.scenario)]
+    }
 }
 
 /// The whole `adaptune run` command.
 pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
-    let scenario = scenario_for(args)?;
+    let (file, origin) = load_scenario_file(&args.scenario)?;
+    let scenario = scenario_from(args, file.clone(), &origin)?;
     let algorithms: Vec<Algorithm> = match args.algo {
         None => vec![scenario.algorithm],
         Some(AlgoChoice::Novel) => vec![Algorithm::Novel],
@@ -257,78 +186,62 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         Some(AlgoChoice::Ls) => vec![Algorithm::Ls],
         Some(AlgoChoice::All) => Algorithm::ALL.to_vec(),
     };
-    if args.plant == PlantChoice::Can && algorithms.len() > 1 {
-        anyhow::bail!(
-            "--algo all runs one algorithm after another: on the real arm, run one at a time with --algo novel, gradient or ls"
+    check_flags(args, &file, &origin, algorithms.len() > 1)?;
+    let wall = estimated_wall_s(args, &scenario) * algorithms.len() as f64;
+    if wall > LONG_RUN_WARNING_S {
+        eprintln!(
+            "warning: {} at {} Hz is {} control periods per algorithm; that is about {} of wall time{} (Ctrl-C stops it cleanly and keeps what was written)",
+            duration_text(scenario.duration_s),
+            num(scenario.rate_hz),
+            num(scenario.sample_count() as f64),
+            duration_text(wall),
+            if args.plant == PlantChoice::Can || args.real_time {
+                " in real time"
+            } else {
+                " on this kind of machine"
+            },
         );
     }
-    let mut outcomes = Vec::new();
-    let mut recording_errors = Vec::new();
-    for &algorithm in &algorithms {
-        let mut s = scenario.clone();
-        s.algorithm = algorithm;
-        let mut csv = match &args.csv {
-            Some(base) => {
-                let path = per_algorithm_path(base, algorithm, algorithms.len() > 1, "csv");
-                let file = File::create(&path)
-                    .with_context(|| format!("cannot create the CSV file {}", path.display()))?;
-                Some((CsvWriter::new(BufWriter::new(file), s.arm.masses_kg)?, path))
-            }
-            None => None,
-        };
-        let record = record_options(args, algorithm, algorithms.len() > 1);
-        let mut progress = Progress::new(algorithm.name(), s.duration_s);
-        let sink = |sample: &Sample<2>| {
-            if sample.k.is_multiple_of(1000) {
-                progress.update(sample.t_s);
-            }
-            if let Some((w, path)) = csv.as_mut() {
-                w.write(sample)
-                    .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
-            }
-            Ok(())
-        };
-        let outcome = match args.plant {
-            PlantChoice::Sim => run_scenario_recorded(&s, record, sink),
-            PlantChoice::Can => {
-                let plant = super::can_run::connect(args, &s)?;
-                let mut config = BackendConfig::new(s.clone()).with_end_action(EndAction::Stop);
-                if let Some(limit) = args.overrun_storm_per_s {
-                    config.overrun_storm_per_s = (limit > 0).then_some(limit);
-                }
-                run_with_config(config, plant, record, sink)
-            }
-        };
-        progress.finish();
-        let (outcome, recording) = outcome?;
-        match recording {
-            Some(Ok(summary)) => {
-                if let Some(live) = &summary.live {
-                    report_live_end(live);
-                }
-                if let Some(path) = &summary.file {
-                    eprintln!(
-                        "wrote {} ({} samples, {:.1} MB)",
-                        path.display(),
-                        summary.samples_written,
-                        summary.file_bytes as f64 / 1e6
-                    );
-                }
-            }
-            Some(Err(e)) => recording_errors.push(e),
-            None => {}
-        }
-        if let Some((w, path)) = csv {
-            w.finish()
-                .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
-            eprintln!("wrote {}", path.display());
-        }
-        outcomes.push(outcome);
+    let mut plan = Plan::new(
+        args.csv.as_deref(),
+        args.rrd.as_deref(),
+        &algorithms,
+        &args.scenario,
+        &inputs(args),
+    )?;
+    let interrupt = Interrupt::install().context("cannot install the Ctrl-C handler")?;
+    let result = run_all(args, &scenario, &algorithms, &mut plan, &interrupt);
+    for note in plan.remove_unwritten() {
+        eprintln!("{note}");
     }
+    let (outcomes, recording_errors) = result?;
     if args.json {
         println!("{}", super::table::report_json(&scenario, &outcomes));
     } else {
         print!("{}", super::format_report(&scenario, &outcomes));
+    }
+    if let Some(RunEnd::Interrupted { .. }) = outcomes.last().map(|o| &o.end) {
+        let cause = interrupt.cause();
+        let skipped: Vec<&str> = algorithms[outcomes.len()..]
+            .iter()
+            .map(|a| a.name())
+            .collect();
+        if !skipped.is_empty() {
+            eprintln!("not run: {}", skipped.join(", "));
+        }
+        return Err(Interrupted {
+            cause,
+            exit_code: if cause == "SIGTERM" { 143 } else { 130 },
+        }
+        .into());
+    }
+    let faults: Vec<String> = outcomes.iter().filter_map(RunOutcome::fault_text).collect();
+    if let Some(first) = faults.first() {
+        let more = faults.len() - 1;
+        if more > 0 {
+            anyhow::bail!("{first} (and {more} more faulted; see the table)");
+        }
+        anyhow::bail!("{first}");
     }
     match recording_errors.first() {
         None => Ok(()),
@@ -336,16 +249,132 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
     }
 }
 
+type Runs = (Vec<RunOutcome>, Vec<crate::record::RecordError>);
+
+/// Runs each algorithm in turn; a fault ends only its own run, a stop request ends all.
+fn run_all(
+    args: &RunArgs,
+    scenario: &Scenario<2>,
+    algorithms: &[Algorithm],
+    plan: &mut Plan,
+    interrupt: &Interrupt,
+) -> anyhow::Result<Runs> {
+    let mut outcomes = Vec::new();
+    let mut recording_errors = Vec::new();
+    for &algorithm in algorithms {
+        let mut s = scenario.clone();
+        s.algorithm = algorithm;
+        let mut csv = match plan.path(Kind::Csv, algorithm) {
+            Some(path) => {
+                let file = File::create(path)
+                    .with_context(|| format!("cannot create the CSV file {}", path.display()))?;
+                let writer = CsvWriter::new(BufWriter::new(file), s.arm.masses_kg)
+                    .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
+                Some((writer, path.to_path_buf(), 0u64))
+            }
+            None => None,
+        };
+        let record = record_options(args, plan, algorithm);
+        let mut progress = Progress::new(algorithm.name(), s.duration_s);
+        let mut last_t = 0.0;
+        let sink = |sample: &Sample<2>| {
+            if sample.k.is_multiple_of(1000) {
+                progress.update(sample.t_s);
+            }
+            last_t = sample.t_s;
+            if let Some((w, path, rows)) = csv.as_mut() {
+                w.write(sample)
+                    .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
+                *rows += 1;
+            }
+            Ok(())
+        };
+        let run = match (args.plant, record) {
+            (PlantChoice::Sim, None) if !args.real_time => {
+                run_scenario_until(&s, interrupt, sink).map(|o| (o, None))
+            }
+            (PlantChoice::Sim, record) => {
+                let pacing = if args.real_time {
+                    Pacing::RealTime
+                } else {
+                    Pacing::AsFastAsPossible
+                };
+                let config = BackendConfig::new(s.clone())
+                    .with_pacing(pacing)
+                    .with_end_action(EndAction::Stop);
+                run_with_config_until(config, SimPlant::from_scenario(&s), record, interrupt, sink)
+            }
+            (PlantChoice::Can, record) => {
+                let plant = super::can_run::connect(args, &s)?;
+                let mut config = BackendConfig::new(s.clone()).with_end_action(EndAction::Stop);
+                if let Some(limit) = args.overrun_storm_per_s {
+                    config.overrun_storm_per_s = (limit > 0).then_some(limit);
+                }
+                run_with_config_until(config, plant, record, interrupt, sink)
+            }
+        };
+        progress.finish();
+        if let Ok((
+            RunOutcome {
+                end: RunEnd::Interrupted { cause },
+                ..
+            },
+            _,
+        )) = &run
+        {
+            eprintln!(
+                "{algorithm}: stopped by {cause} at t = {} s, at a period boundary; the arm was stopped (zero torque)",
+                num(last_t)
+            );
+        }
+        // Whatever happened, the CSV ends on a whole row and reaches the disk.
+        if let Some((w, path, rows)) = csv {
+            w.finish()
+                .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
+            plan.wrote(Kind::Csv, algorithm, rows);
+            if rows > 0 {
+                eprintln!(
+                    "wrote {} ({rows} rows, t = 0 to {} s)",
+                    path.display(),
+                    num(last_t)
+                );
+            }
+        }
+        let (outcome, recording) = run?;
+        match recording {
+            Some(Ok(summary)) => {
+                if let Some(path) = &summary.file {
+                    plan.wrote(Kind::Rrd, algorithm, summary.samples_written);
+                    if summary.samples_written > 0 {
+                        eprintln!(
+                            "wrote {} ({} samples, {} MB, finalized)",
+                            path.display(),
+                            summary.samples_written,
+                            num(summary.file_bytes as f64 / 1e6)
+                        );
+                    }
+                }
+            }
+            Some(Err(e)) => recording_errors.push(e),
+            None => {}
+        }
+        // A fault is in the report and in the command's error at the end.
+        let interrupted = matches!(outcome.end, RunEnd::Interrupted { .. });
+        outcomes.push(outcome);
+        if interrupted {
+            break;
+        }
+    }
+    Ok((outcomes, recording_errors))
+}
+
 /// The recorder options of one algorithm's run, if `--rrd` or `--rerun-connect` asked.
-fn record_options(args: &RunArgs, algorithm: Algorithm, several: bool) -> Option<RecordOptions> {
+fn record_options(args: &RunArgs, plan: &Plan, algorithm: Algorithm) -> Option<RecordOptions> {
     if args.rrd.is_none() && args.rerun_connect.is_none() {
         return None;
     }
     Some(RecordOptions {
-        file: args
-            .rrd
-            .as_deref()
-            .map(|base| per_algorithm_path(base, algorithm, several, "rrd")),
+        file: plan.path(Kind::Rrd, algorithm).map(|p| p.to_path_buf()),
         live_url: args.rerun_connect.clone(),
         ..RecordOptions::default()
     })

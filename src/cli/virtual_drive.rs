@@ -128,15 +128,37 @@ pub fn virtual_drive_command(args: &VirtualDriveArgs) -> anyhow::Result<()> {
         if args.duration_s > 0.0 {
             format!("; stopping after {} s", args.duration_s)
         } else {
-            "; stop with Ctrl-C".into()
+            "; stop with Ctrl-C (or SIGTERM)".into()
         }
     );
+    let interrupt =
+        super::interrupt::Interrupt::install().context("cannot install the Ctrl-C handler")?;
     let start = Instant::now();
     let mut last_syncs = 0;
     loop {
-        std::thread::sleep(Duration::from_millis(200));
+        std::thread::sleep(Duration::from_millis(50));
         if thread.is_finished() {
             break;
+        }
+        if interrupt.requested() {
+            let syncs = thread.bench().lock().map_or(0, |b| b.syncs());
+            thread
+                .stop()
+                .context("the virtual bench stopped on a bus error")?;
+            eprintln!(
+                "stopped by {} after {} s and {syncs} SYNCs; the virtual drives are off the bus",
+                interrupt.cause(),
+                crate::numfmt::num(start.elapsed().as_secs_f64())
+            );
+            return Err(super::Interrupted {
+                cause: interrupt.cause(),
+                exit_code: if interrupt.cause() == "SIGTERM" {
+                    143
+                } else {
+                    130
+                },
+            }
+            .into());
         }
         if let Ok(b) = thread.bench().lock() {
             let syncs = b.syncs();

@@ -1,0 +1,331 @@
+//! One algorithm's run of a scenario, to its end, a fault or a stop request (Ctrl-C): on
+//! the direct engine (the simulated arm, nothing recorded) or through the backend thread
+//! (recorded, or a real arm), with its metrics and how it ended.
+//!
+//! A stop request ends the run at a period boundary: the direct engine simply stops; the
+//! backend gets `Stop`, which sends its last block, halts the plant (a CAN arm's drives
+//! get a quick stop) and deactivates it (the drives are disabled), and the recorder then
+//! finalizes its file with the footer.
+
+use super::interrupt::Interrupt;
+use crate::backend::{
+    Backend, BackendConfig, Command, EndAction, Event, Pacing, RunState, SubscribeOptions,
+    TelemetryBlock,
+};
+use crate::control::{Algorithm, GainWarning};
+use crate::engine::{Outcome, run_direct};
+use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::plant::{Plant, SimPlant};
+use crate::record::{
+    LiveState, RecordError, RecordOptions, RecordSummary, RecorderHandle, SessionInfo,
+};
+use crate::sample::Sample;
+use crate::scenario::Scenario;
+use serde::Serialize;
+use std::ops::ControlFlow;
+use std::time::Duration;
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "end", rename_all = "lowercase")]
+pub enum RunEnd {
+    /// Every sample of the scenario's duration ran.
+    Complete,
+    /// Stopped cleanly at a period boundary by Ctrl-C, SIGTERM or a stop request.
+    Interrupted { cause: String },
+    /// Sample `k` (at `t_s`) faulted with zero torque; the samples before it were kept.
+    Fault { k: u64, t_s: f64, cause: String },
+}
+
+/// One algorithm's run of a scenario.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunOutcome {
+    pub algorithm: Algorithm,
+    /// The figures of the samples that ran (up to a fault or stop).
+    pub metrics: Metrics,
+    #[serde(serialize_with = "warnings_as_text")]
+    pub warnings: Vec<GainWarning>,
+    #[serde(flatten)]
+    pub end: RunEnd,
+}
+
+impl RunOutcome {
+    pub fn fault(&self) -> Option<&str> {
+        match &self.end {
+            RunEnd::Fault { cause, .. } => Some(cause),
+            _ => None,
+        }
+    }
+
+    /// The run's fault as the error `adaptune run` reports, e.g. "ls run faulted at
+    /// sample 410 (t = 0.41 s): estimate diverged: …".
+    pub fn fault_text(&self) -> Option<String> {
+        match &self.end {
+            RunEnd::Fault { k, t_s, cause } => Some(format!(
+                "{} run faulted at sample {k} (t = {} s): {cause}",
+                self.algorithm,
+                crate::numfmt::num(*t_s)
+            )),
+            _ => None,
+        }
+    }
+}
+
+fn warnings_as_text<S: serde::Serializer>(w: &[GainWarning], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(w.iter().map(|w| w.to_string()))
+}
+
+/// The recording's outcome beside a run's: `None` when nothing was recorded; a failed
+/// recording does not fail the run.
+pub type Recording = Option<Result<RecordSummary, RecordError>>;
+
+/// Runs a scenario to its end on the simulated arm with the direct engine (in this
+/// thread, as fast as possible), handing every sample to `sink`, and returns its metrics.
+/// The samples are bit for bit the backend's. A fault is an error.
+pub fn run_scenario<const N: usize>(
+    scenario: &Scenario<N>,
+    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+) -> anyhow::Result<RunOutcome> {
+    let outcome = run_scenario_until(scenario, &Interrupt::never(), sink)?;
+    match outcome.fault_text() {
+        Some(text) => Err(anyhow::anyhow!(text)),
+        None => Ok(outcome),
+    }
+}
+
+/// [`run_scenario`] that ends early, at a period boundary, once `stop` is requested; a
+/// fault is returned as [`RunEnd::Fault`] with the metrics of the samples before it.
+pub fn run_scenario_until<const N: usize>(
+    scenario: &Scenario<N>,
+    stop: &Interrupt,
+    mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+) -> anyhow::Result<RunOutcome> {
+    let mut acc = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
+    let mut failed = None;
+    let run = run_direct(scenario, |sample| {
+        acc.push(sample);
+        if let Err(e) = sink(sample) {
+            failed = Some(e);
+            return ControlFlow::Break(());
+        }
+        if stop.requested() {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })?;
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    let end = match run.outcome {
+        Outcome::Complete => RunEnd::Complete,
+        Outcome::Stopped => RunEnd::Interrupted {
+            cause: stop.cause().to_string(),
+        },
+        Outcome::Fault { k, cause } => RunEnd::Fault {
+            k,
+            t_s: k as f64 / scenario.rate_hz,
+            cause: cause.to_string(),
+        },
+    };
+    Ok(RunOutcome {
+        algorithm: scenario.algorithm,
+        metrics: acc.finish(),
+        warnings: run.warnings,
+        end,
+    })
+}
+
+/// [`run_scenario`], also recorded to Rerun when `record` is given (then through the
+/// backend thread, which the recorder listens to). The recording is finalized before this
+/// returns, whether the run ended, faulted or failed; its outcome is the second value (a
+/// failed recording does not fail the run).
+pub fn run_scenario_recorded<const N: usize>(
+    scenario: &Scenario<N>,
+    record: Option<RecordOptions>,
+    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+) -> anyhow::Result<(RunOutcome, Recording)> {
+    match record {
+        None => run_scenario(scenario, sink).map(|outcome| (outcome, None)),
+        Some(record) => {
+            let plant = SimPlant::from_scenario(scenario);
+            run_on_plant(
+                scenario,
+                plant,
+                Pacing::AsFastAsPossible,
+                Some(record),
+                sink,
+            )
+        }
+    }
+}
+
+/// Runs a scenario to its end on any plant through the backend thread, with the given
+/// pacing (real time for a real arm), recorded when `record` is given.
+pub fn run_on_plant<P: Plant<N> + 'static, const N: usize>(
+    scenario: &Scenario<N>,
+    plant: P,
+    pacing: Pacing,
+    record: Option<RecordOptions>,
+    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+) -> anyhow::Result<(RunOutcome, Recording)> {
+    let config = BackendConfig::new(scenario.clone())
+        .with_pacing(pacing)
+        .with_end_action(EndAction::Stop);
+    run_with_config(config, plant, record, sink)
+}
+
+/// [`run_on_plant`] with a backend configuration of the caller's. A fault is an error,
+/// which names the recording that holds the run up to it.
+pub fn run_with_config<P: Plant<N> + 'static, const N: usize>(
+    config: BackendConfig<N>,
+    plant: P,
+    record: Option<RecordOptions>,
+    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+) -> anyhow::Result<(RunOutcome, Recording)> {
+    let (outcome, recording) =
+        run_with_config_until(config, plant, record, &Interrupt::never(), sink)?;
+    match outcome.fault_text() {
+        None => Ok((outcome, recording)),
+        Some(text) => {
+            let e = anyhow::anyhow!(text);
+            Err(match &recording {
+                Some(Ok(RecordSummary {
+                    file: Some(path), ..
+                })) => e.context(format!(
+                    "the recording up to the end is in {}",
+                    path.display()
+                )),
+                _ => e,
+            })
+        }
+    }
+}
+
+/// How often the loop below looks at the stop request while no telemetry arrives.
+const STOP_POLL: Duration = Duration::from_millis(20);
+
+/// [`run_with_config`] that stops cleanly once `stop` is requested (see the module doc);
+/// a fault is returned as [`RunEnd::Fault`].
+pub fn run_with_config_until<P: Plant<N> + 'static, const N: usize>(
+    config: BackendConfig<N>,
+    plant: P,
+    record: Option<RecordOptions>,
+    stop: &Interrupt,
+    mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
+) -> anyhow::Result<(RunOutcome, Recording)> {
+    let scenario = &config.scenario.clone();
+    // Validate first, so bad gains are reported as such rather than as a refused spawn.
+    let (_, warnings) = scenario.controller()?;
+    let plant_text = plant.describe();
+    let mut backend = Backend::spawn(config, plant)?;
+    let mut recorder = match record {
+        Some(options) => {
+            let session = SessionInfo::from_scenario(scenario, &plant_text);
+            let handle = RecorderHandle::attach(&backend, scenario.arm.geometry, session, options)?;
+            report_live(&handle);
+            Some(handle)
+        }
+        None => None,
+    };
+    let telemetry = backend.subscribe(SubscribeOptions {
+        name: "headless".into(),
+        capacity_blocks: 64,
+        lossless: true,
+    })?;
+    backend.send(Command::Start)?;
+    let mut acc = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
+    let mut take = |block: &TelemetryBlock<N>| -> anyhow::Result<()> {
+        for sample in block.samples() {
+            acc.push(sample);
+            sink(sample)?;
+        }
+        Ok(())
+    };
+    let mut stopping = false;
+    let ended: anyhow::Result<RunEnd> = loop {
+        if stop.requested() && !stopping {
+            // Stop at the next period boundary: the backend sends its last block, halts
+            // and deactivates the plant, and reports the state change.
+            stopping = true;
+            backend.send(Command::Stop)?;
+        }
+        crossbeam_channel::select! {
+            recv(telemetry) -> block => match block {
+                Ok(block) => take(&block)?,
+                Err(_) => break Err(anyhow::anyhow!("the backend closed the telemetry stream")),
+            },
+            recv(backend.events()) -> event => match event {
+                Ok(Event::RunComplete { .. }) => break Ok(RunEnd::Complete),
+                Ok(Event::Fault { k, cause }) => break Ok(RunEnd::Fault {
+                    k,
+                    t_s: k as f64 / scenario.rate_hz,
+                    cause: cause.to_string(),
+                }),
+                Ok(Event::StateChanged { to: RunState::Stopped, .. }) if stopping => {
+                    break Ok(RunEnd::Interrupted { cause: stop.cause().to_string() })
+                }
+                Ok(Event::Crashed { message }) => break Err(anyhow::anyhow!("the backend crashed: {message}")),
+                // A stop that arrives as the run ends is refused; the end event follows.
+                Ok(Event::Refused { command, .. }) if stopping && command == "stop" => {}
+                Ok(Event::Refused { command, reason }) => {
+                    break Err(anyhow::anyhow!("the backend refused {command}: {reason}"))
+                }
+                Ok(_) => {}
+                Err(_) => break Err(anyhow::anyhow!("the backend stopped unexpectedly")),
+            },
+            default(STOP_POLL) => {}
+        }
+    };
+    // Every block was sent before the terminal event: drain what is left.
+    while let Ok(block) = telemetry.try_recv() {
+        take(&block)?;
+    }
+    let shutdown = backend.shutdown();
+    // The backend is gone: the recorder has every sample and finalizes.
+    let recording = recorder.as_mut().map(RecorderHandle::stop);
+    if let Some(Ok(summary)) = &recording
+        && let Some(live) = &summary.live
+    {
+        report_live_end(live);
+    }
+    let end = ended?;
+    shutdown?;
+    Ok((
+        RunOutcome {
+            algorithm: scenario.algorithm,
+            metrics: acc.finish(),
+            warnings,
+            end,
+        },
+        recording,
+    ))
+}
+
+/// Says on stderr how the live stream went.
+fn report_live_end(live: &crate::record::LiveStatus) {
+    match &live.state {
+        LiveState::NoViewer { .. } => {}
+        _ if live.was_connected => eprintln!(
+            "streamed live to {} ({} messages dropped)",
+            live.url, live.messages_dropped
+        ),
+        LiveState::Disconnected { message } => eprintln!("live stream to {}: {message}", live.url),
+        _ => eprintln!("the viewer at {} never accepted the stream", live.url),
+    }
+}
+
+/// Says on stderr when the live viewer is missing (the run and the file go on).
+fn report_live(handle: &RecorderHandle) {
+    let status = handle.status();
+    if let Some(live) = &status.live
+        && let LiveState::NoViewer { message } = &live.state
+    {
+        let rest = if status.file.is_some() {
+            "recording to file continues"
+        } else {
+            "the run continues without a live view (start one with `rerun`)"
+        };
+        eprintln!("{message}; {rest}");
+    }
+}
