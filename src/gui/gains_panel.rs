@@ -1,13 +1,20 @@
 //! The gains panel: a slider and a typed field per gain, linked vector gains, reset to
-//! Table 2, inline validation and the paper's warnings, and pending/confirmed marks.
+//! Table 2, inline validation, the paper's warnings and the discrete-stability check's,
+//! and pending/confirmed marks.
 //!
 //! Sends only `SetGains` / `SetAllGains` / `SetBaselineKr1` through the [`Session`]; what
-//! it shows as confirmed comes from the backend's `GainsApplied` events.
+//! it shows as confirmed comes from the backend's `GainsApplied` events. Before a change
+//! is sent, the stability check runs on the gains it would make: its warning shows under
+//! the gain at once, and on a real arm a change that brings a new warning waits for the
+//! user to confirm it ("Send anyway" / "Cancel").
 
+use super::gain_slider::gain_slider;
 use super::session::{Session, fmt_num};
-use crate::control::{Gain, GainId, Gains, Scale, Shape};
+use crate::control::stability::StabilityContext;
+use crate::control::{Gain, GainId, GainWarning, Gains, Shape};
+use crate::scenario::{DemandSpec, Limits, Scenario};
 use eframe::egui;
-use egui::{Color32, RichText, SliderClamping};
+use egui::{Color32, RichText};
 
 /// Colours shared by the panels.
 pub const OK_GREEN: Color32 = Color32::from_rgb(90, 190, 110);
@@ -85,6 +92,26 @@ struct FieldState {
     error: Option<String>,
 }
 
+/// A change held back on a real arm until the user confirms the stability warning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PendingConfirm {
+    pub changes: Vec<(GainId, f64)>,
+    /// The warnings the change would bring.
+    pub warnings: Vec<String>,
+}
+
+/// The label of the confirmation's send button (also its accessible name).
+pub const CONFIRM_SEND: &str = "Send anyway";
+/// The label of the confirmation's cancel button.
+pub const CONFIRM_CANCEL: &str = "Cancel";
+
+/// What the stability context depends on, to recompute it only when the scenario changes.
+type ContextKey = (crate::model::ArmModel<2>, Limits<2>, DemandSpec, f64);
+
+fn context_key(s: &Scenario<2>) -> ContextKey {
+    (s.arm, s.limits, s.demand_spec.clone(), s.duration_s)
+}
+
 /// One row per gain, grouped as in the paper.
 pub struct GainsPanel {
     fields: Vec<(GainId, FieldState)>,
@@ -92,6 +119,12 @@ pub struct GainsPanel {
     pub link_gamma: bool,
     /// Move all elements of Λ together.
     pub link_lambda: bool,
+    /// The value a slider drag is at (it may run ahead of what was sent while a
+    /// confirmation is pending).
+    drag: Option<(GainId, f64)>,
+    /// A change waiting for confirmation (real arm only).
+    pub confirm: Option<PendingConfirm>,
+    context: Option<(ContextKey, StabilityContext<2>)>,
 }
 
 impl Default for GainsPanel {
@@ -103,11 +136,112 @@ impl Default for GainsPanel {
                 .collect(),
             link_gamma: false,
             link_lambda: false,
+            drag: None,
+            confirm: None,
+            context: None,
         }
     }
 }
 
 impl GainsPanel {
+    /// The stability context of the session's scenario, with λmax(W) of the latest
+    /// sample while a run is live.
+    fn stability_context(&mut self, session: &Session) -> StabilityContext<2> {
+        let key = context_key(&session.scenario);
+        let ctx = match &self.context {
+            Some((k, ctx)) if *k == key => *ctx,
+            _ => {
+                let ctx = session.scenario.stability_context();
+                self.context = Some((key, ctx));
+                ctx
+            }
+        };
+        let live = (session.state == crate::backend::RunState::Running)
+            .then_some(session.latest)
+            .flatten()
+            .map(|s| s.cond_w * s.lambda_min_w)
+            .filter(|l| l.is_finite() && *l > 0.0);
+        StabilityContext {
+            lambda_max_w: live,
+            ..ctx
+        }
+    }
+
+    /// The discrete-stability warnings these gains would get on the session's scenario.
+    pub fn stability_warnings(&mut self, session: &Session, gains: &Gains<2>) -> Vec<GainWarning> {
+        let ctx = self.stability_context(session);
+        crate::control::stability::check(
+            gains,
+            session.scenario.algorithm,
+            session.scenario.rate_hz,
+            &ctx,
+        )
+    }
+
+    /// Sends `changes`, after the stability check: on a real arm, a change that brings a
+    /// warning the gains in force do not have waits for confirmation instead.
+    pub fn propose(&mut self, session: &mut Session, changes: Vec<(GainId, f64)>) {
+        if changes.is_empty() {
+            return;
+        }
+        if session.real_arm {
+            let mut candidate = session.desired;
+            for &(id, v) in &changes {
+                if candidate.set(id, v).is_err() {
+                    // Out of range: the backend refuses it and says why.
+                    return session.request_gains(changes);
+                }
+            }
+            let now: Vec<String> = self
+                .stability_warnings(session, &session.desired)
+                .into_iter()
+                .map(|w| w.message)
+                .collect();
+            let new: Vec<String> = self
+                .stability_warnings(session, &candidate)
+                .into_iter()
+                .map(|w| w.message)
+                .filter(|m| !now.contains(m))
+                .collect();
+            if !new.is_empty() {
+                self.confirm = Some(PendingConfirm {
+                    changes,
+                    warnings: new,
+                });
+                return;
+            }
+        }
+        self.confirm = None;
+        session.request_gains(changes);
+    }
+
+    /// The confirmation bar of a held-back change.
+    fn confirm_ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
+        let Some(pending) = self.confirm.clone() else {
+            return;
+        };
+        egui::Frame::group(ui.style())
+            .stroke(egui::Stroke::new(1.5, PENDING_AMBER))
+            .show(ui, |ui| {
+                ui.colored_label(
+                    PENDING_AMBER,
+                    RichText::new("Not sent yet: the real arm is connected").strong(),
+                );
+                for w in &pending.warnings {
+                    ui.colored_label(PENDING_AMBER, displayable(w));
+                }
+                ui.horizontal(|ui| {
+                    if ui.button(CONFIRM_SEND).clicked() {
+                        self.confirm = None;
+                        session.request_gains(pending.changes.clone());
+                    }
+                    if ui.button(CONFIRM_CANCEL).clicked() {
+                        self.confirm = None;
+                    }
+                });
+            });
+    }
+
     /// The typed-field error shown for a gain, if any.
     pub fn error(&self, id: GainId) -> Option<&str> {
         self.field(id).and_then(|f| f.error.as_deref())
@@ -152,6 +286,7 @@ impl GainsPanel {
     }
 
     pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
+        self.confirm_ui(ui, session);
         ui.horizontal(|ui| {
             if ui
                 .button("Reset all to Table 2")
@@ -169,7 +304,9 @@ impl GainsPanel {
                 ui.colored_label(OK_GREEN, "confirmed");
             }
         });
-        let warnings = session.desired.warnings();
+        let mut warnings = session.desired.warnings();
+        let desired = session.desired;
+        warnings.extend(self.stability_warnings(session, &desired));
         for (title, gains) in GROUPS {
             ui.add_space(4.0);
             ui.horizontal(|ui| {
@@ -223,35 +360,40 @@ impl GainsPanel {
         let spec = id.def();
         let desired = session.desired.get(id).unwrap_or(0.0);
         let pending = session.is_pending(id);
-        let (lo, hi) = slider_range(id);
         ui.horizontal(|ui| {
             let label = if spec.unit.is_empty() {
                 id.symbol()
             } else {
                 format!("{} ({})", id.symbol(), spec.unit)
             };
-            let mut v = desired;
-            let slider = egui::Slider::new(&mut v, lo..=hi)
-                .text(id.symbol())
-                .show_value(false)
-                .logarithmic(spec.scale == Scale::Log)
-                .clamping(SliderClamping::Edits);
-            let resp = ui.add_sized([150.0, 18.0], slider).on_hover_text(format!(
-                "{}: {} {}",
+            let hover = format!(
+                "{}: {} {} (drag: a decade per 100 px on a log scale; hold Shift for fine control)",
                 label,
                 spec.doc_line(),
                 spec.range_text()
-            ));
+            );
+            let shown = match self.drag {
+                Some((g, v)) if g == id => v,
+                _ => desired,
+            };
+            let input = gain_slider(ui, id, shown, egui::vec2(150.0, 18.0), &hover);
             // Live while dragging; the steps of one drag make one gain-history entry.
-            if resp.dragged() {
+            if input.drag_started {
+                self.drag = Some((id, desired));
                 session.gain_drag_active();
             }
-            if resp.drag_stopped() {
-                session.gain_drag_ended();
+            if let Some(v) = input.value {
+                if input.dragging {
+                    self.drag = Some((id, v));
+                }
+                if v != desired {
+                    let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
+                    self.propose(session, changes);
+                }
             }
-            if resp.changed() && v != desired {
-                let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
-                session.request_gains(changes);
+            if input.drag_stopped {
+                self.drag = None;
+                session.gain_drag_ended();
             }
             let Some(field) = self.field_mut(id) else {
                 return;
@@ -284,7 +426,7 @@ impl GainsPanel {
                 let default = Gains::<2>::default().get(id).unwrap_or(desired);
                 let changes = vec![(id, default)];
                 self.set_error(id, None);
-                session.request_gains(changes);
+                self.propose(session, changes);
             }
             applied_dot(ui, pending);
             if let Some(text) = commit {
@@ -295,7 +437,7 @@ impl GainsPanel {
             ui.colored_label(ERROR_RED, displayable(err));
         }
         backend_rejection(ui, session, id);
-        for w in warnings.iter().filter(|w| w.id.gain == id.gain) {
+        for w in warnings.iter().filter(|w| w.id == id) {
             ui.colored_label(
                 PENDING_AMBER,
                 format!("warning: {}", displayable(&w.message)),
@@ -331,7 +473,7 @@ impl GainsPanel {
         match Self::check(session, &ids, value) {
             Ok(()) => {
                 self.set_error(id, None);
-                session.request_gains(ids.into_iter().map(|g| (g, value)).collect());
+                self.propose(session, ids.into_iter().map(|g| (g, value)).collect());
             }
             Err(e) => {
                 self.set_error(id, Some(format!("not sent: {e}")));

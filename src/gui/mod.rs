@@ -7,6 +7,7 @@
 use eframe::egui;
 pub mod arm_view;
 pub mod gain_history;
+pub mod gain_slider;
 pub mod gains_panel;
 pub mod history;
 pub mod metrics_panel;
@@ -123,9 +124,13 @@ impl AdaptuneApp {
 }
 
 impl Drop for AdaptuneApp {
-    /// Window closed: finalize the recording while the backend still runs.
+    /// Window closed: finalize the recording while the backend still runs, and say what
+    /// was written.
     fn drop(&mut self) {
         self.record.shutdown();
+        if let Some(path) = self.record.last_saved() {
+            eprintln!("the last recording of this session: {}", path.display());
+        }
     }
 }
 
@@ -135,8 +140,35 @@ impl eframe::App for AdaptuneApp {
     }
 }
 
+/// How often the window's signal watcher looks at the Ctrl-C/SIGTERM flag.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Closes the window when Ctrl-C or SIGTERM arrives, as if the user closed it: the app is
+/// dropped, so the recording is finalized and the backend stops the arm (a CAN arm's
+/// drives get a quick stop, then a disable). A second signal exits at once.
+fn watch_signals(ctx: egui::Context, interrupt: crate::cli::interrupt::Interrupt) {
+    let spawned = std::thread::Builder::new()
+        .name("adaptune-signals".into())
+        .spawn(move || {
+            while !interrupt.requested() {
+                std::thread::sleep(SIGNAL_POLL);
+            }
+            eprintln!(
+                "{}: closing the window (the arm stops, the recording is finalized); press Ctrl-C again to quit at once",
+                interrupt.cause()
+            );
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            ctx.request_repaint();
+        });
+    if let Err(e) = spawned {
+        eprintln!("cannot watch for Ctrl-C ({e}); close the window to stop");
+    }
+}
+
 /// Opens the window on the bench default (Table 2 preset, simulated arm, 1 kHz real time).
 pub fn run_window() -> Result<(), String> {
+    let interrupt = crate::cli::interrupt::Interrupt::install()
+        .map_err(|e| format!("cannot install the Ctrl-C handler: {e}"))?;
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([1600.0, 1000.0])
@@ -147,6 +179,7 @@ pub fn run_window() -> Result<(), String> {
         "adaptune",
         options,
         Box::new(|cc| {
+            watch_signals(cc.egui_ctx.clone(), interrupt);
             let ctx = cc.egui_ctx.clone();
             let repaint: Arc<dyn Fn() + Send + Sync> =
                 Arc::new(move || ctx.request_repaint_after(REPAINT_INTERVAL));

@@ -94,6 +94,9 @@ pub struct Session {
     pub state: RunState,
     pub fault: Option<FaultCause>,
     pub plant_description: String,
+    /// Whether the plant is a real arm (its deadlines matter): gain changes that the
+    /// discrete-stability check warns about then ask for confirmation.
+    pub real_arm: bool,
     /// The last gain refusal: the gain (if it names one) and the backend's reason.
     pub last_rejection: Option<(Option<GainId>, String)>,
     /// The last refused command or failed send, in words.
@@ -142,6 +145,7 @@ impl Session {
             .with_pacing(pacing)
             .with_end_action(end_action);
         config.on_telemetry = on_telemetry;
+        let real_arm = plant.deadlines_matter();
         let handle = Backend::spawn(config, plant)?;
         let telemetry = handle.subscribe(SubscribeOptions {
             name: "gui".into(),
@@ -161,6 +165,7 @@ impl Session {
             state: RunState::Idle,
             fault: None,
             plant_description: String::new(),
+            real_arm,
             last_rejection: None,
             last_error: None,
             pending_scenario: None,

@@ -1,0 +1,117 @@
+//! A gain's slider that moves relative to where a drag started, at a bounded rate: a
+//! logarithmic slider moves one decade per 100 px ([`PX_PER_DECADE`]), a linear one its
+//! whole span per 300 px ([`LIN_SPAN_PX`]), and holding Shift moves a tenth of that
+//! ([`FINE`]). Clicking never jumps the value to the pointer.
+//!
+//! egui's own `Slider` still paints the rail and handle and takes the keyboard and
+//! accessibility requests (`set_value`); a drag-only area on top of it takes the pointer,
+//! so a 35 px drag on Kr2 moves it from 5 to about 11, not to 45.
+
+use crate::control::{GainId, Scale};
+use eframe::egui;
+
+/// Pixels of drag per decade on a logarithmic slider.
+pub const PX_PER_DECADE: f64 = 100.0;
+/// Pixels of drag for the whole span of a linear slider.
+pub const LIN_SPAN_PX: f64 = 300.0;
+/// The fraction of the normal rate with Shift held.
+pub const FINE: f64 = 0.1;
+
+/// The value after a horizontal drag of `dx_px` from `value`, on `id`'s slider scale,
+/// within the slider's span.
+pub fn dragged_value(id: GainId, value: f64, dx_px: f64, fine: bool) -> f64 {
+    let def = id.def();
+    let (lo, hi) = (def.slider_min, def.slider_max);
+    let rate = if fine { FINE } else { 1.0 };
+    let moved = match def.scale {
+        Scale::Log => {
+            // A log scale has no zero: a value at or below the span starts from its floor.
+            let floor = if lo > 0.0 { lo } else { hi * 1e-6 };
+            value.max(floor) * 10f64.powf(dx_px / PX_PER_DECADE * rate)
+        }
+        Scale::Lin => value + dx_px * (hi - lo) / LIN_SPAN_PX * rate,
+    };
+    moved.clamp(lo, hi)
+}
+
+/// What the user did with a slider this frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SliderInput {
+    /// The value asked for, if it changed (by drag, keys or an accessibility request).
+    pub value: Option<f64>,
+    pub drag_started: bool,
+    pub drag_stopped: bool,
+    pub dragging: bool,
+}
+
+/// Draws `id`'s slider showing `shown`, sized `size`, with `hover` text; returns what the
+/// user asked for.
+pub fn gain_slider(
+    ui: &mut egui::Ui,
+    id: GainId,
+    shown: f64,
+    size: egui::Vec2,
+    hover: &str,
+) -> SliderInput {
+    let def = id.def();
+    let mut v = shown;
+    let slider = egui::Slider::new(&mut v, def.slider_min..=def.slider_max)
+        .text(id.symbol())
+        .show_value(false)
+        .logarithmic(def.scale == Scale::Log)
+        .clamping(egui::SliderClamping::Edits);
+    let resp = ui.add_sized(size, slider);
+    // On top of the slider, so it gets the pointer and the slider only keys and requests.
+    let drag = ui
+        .interact(
+            resp.rect,
+            resp.id.with("relative-drag"),
+            egui::Sense::drag(),
+        )
+        .on_hover_text(hover);
+    let mut value = (resp.changed() && v != shown).then_some(v);
+    if drag.dragged() {
+        let dx = f64::from(drag.drag_delta().x);
+        if dx != 0.0 {
+            let fine = ui.input(|i| i.modifiers.shift);
+            let next = dragged_value(id, shown, dx, fine);
+            if next != shown {
+                value = Some(next);
+            }
+        }
+    }
+    SliderInput {
+        value,
+        drag_started: drag.drag_started(),
+        drag_stopped: drag.drag_stopped(),
+        dragging: drag.dragged(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::Gain;
+
+    #[test]
+    fn a_log_slider_moves_a_decade_per_100_px_and_a_tenth_of_that_with_shift() {
+        let kr2 = GainId::from(Gain::Kr2);
+        assert!((dragged_value(kr2, 5.0, 100.0, false) - 50.0).abs() < 1e-9);
+        assert!((dragged_value(kr2, 5.0, -100.0, false) - 0.5).abs() < 1e-12);
+        let fine = dragged_value(kr2, 5.0, 100.0, true);
+        assert!((fine - 5.0 * 10f64.powf(0.1)).abs() < 1e-9, "{fine}");
+        // The drag of the report: 35 px from 5.
+        let v = dragged_value(kr2, 5.0, 35.0, false);
+        assert!(v > 11.0 && v < 11.3, "{v}");
+        // Clamped to the span.
+        assert_eq!(dragged_value(kr2, 5.0, 1e4, false), kr2.def().slider_max);
+    }
+
+    #[test]
+    fn a_linear_slider_moves_its_span_per_300_px() {
+        let kr1 = GainId::from(Gain::Kr1);
+        let span = kr1.def().slider_max - kr1.def().slider_min;
+        let v = dragged_value(kr1, 10.0, 30.0, false);
+        assert!((v - (10.0 + span / 10.0)).abs() < 1e-9, "{v}");
+    }
+}
