@@ -114,17 +114,26 @@ pub struct StepOutput<const N: usize> {
 
 /// Every entry of the filter states, W, N and P stays within this magnitude; beyond it the
 /// state has diverged and the period faults ([`ControllerState::first_beyond`]). It is
-/// a thousand times the largest initial value the gain table allows (P0 ≤ 1e6); in the
-/// 8-hour soak and the paper's scenarios no entry passed 1e4.
-pub const STATE_BOUND: f64 = 1e9;
+/// ten times the largest LS covariance the gain table allows (λmax(P) ≤
+/// [`LS_P_MAX_FACTOR`]·P0 with P0 ≤ 1e6), so a bounded P never reaches it.
+pub const STATE_BOUND: f64 = 1e10;
 
-/// The LS forgetting rate with bounded-gain forgetting (Slotine & Li, *Applied Nonlinear
-/// Control*, ch. 8): β·(1 − λmax(P)/P0), never below 0. P then never grows past its
-/// start P0·I, so a long rest with β > 0 (no excitation, Ṗ = βP) cannot overflow it;
-/// with excitation, where P ≪ P0, it is the plain forgetting factor β.
+/// LS P is bounded by λmax(P) ≤ this many times P0: while P is at the bound, forgetting is
+/// switched off (Ṗ = −PφᵀφP), which keeps P below it; below the bound the law is SPEC §5's
+/// Ṗ = βP − PφᵀφP exactly ("LS with forgetting factor and a bound on P", Ioannou & Sun,
+/// *Robust Adaptive Control*, §4.3.6). Without it, a long rest with β > 0 (no excitation,
+/// Ṗ = βP) overflows P after about 700/β s. In the paper's scenarios λmax(P) stays far below
+/// 1000·P0, so their results are unchanged to the last digit.
+pub const LS_P_MAX_FACTOR: f64 = 1000.0;
+
+/// The LS forgetting rate: β while λmax(P) is below [`LS_P_MAX_FACTOR`]·P0, else 0.
 pub fn bounded_gain_forgetting<const N: usize>(beta: f64, p0: f64, p: &MatN<N>) -> f64 {
     let (_, lambda_max) = symmetric_extreme_eigenvalues(p);
-    beta * (1.0 - lambda_max / p0).max(0.0)
+    if lambda_max < LS_P_MAX_FACTOR * p0 {
+        beta
+    } else {
+        0.0
+    }
 }
 
 /// A non-finite number met in a step; the state was left as it was.

@@ -17,7 +17,7 @@ pub use gains::{
     Role, Scale, Shape, check_value,
 };
 pub use law::{
-    Controller, ControllerState, DemandPoint, Measurement, NonFinite, STATE_BOUND, StepOutput,
-    bounded_gain_forgetting,
+    Controller, ControllerState, DemandPoint, LS_P_MAX_FACTOR, Measurement, NonFinite, STATE_BOUND,
+    StepOutput, bounded_gain_forgetting,
 };
 pub use linalg::{condition_number, symmetric_extreme_eigenvalues, unit_or_zero};
