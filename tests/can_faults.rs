@@ -65,6 +65,17 @@ fn run(rig: &mut Rig, max_cycles: u64, mut at: impl FnMut(u64, &mut Rig)) -> Opt
 /// The safe state: no drive enabled, the plant Inactive with the fault latched, the arm
 /// taking zero torque from the next period on, writes refused, peak torque within limits.
 fn assert_safe_state(rig: &mut Rig, expected: &str) {
+    assert_stopped_and_latched(rig, expected);
+    // Keep cycling: the arm gets no torque.
+    for _ in 0..5 {
+        let _ = rig.plant.read();
+        rig.with_bench(|b| assert_eq!(b.last_tau_nm, adaptune::model::VecN::<2>::zeros()));
+    }
+}
+
+/// The safe state at the plant and the drives: Inactive with the fault latched, writes
+/// refused, no drive enabled and none producing torque, peak torque within the limits.
+fn assert_stopped_and_latched(rig: &mut Rig, expected: &str) {
     assert_eq!(rig.plant.lifecycle(), Lifecycle::Inactive);
     let latched = rig
         .plant
@@ -75,10 +86,9 @@ fn assert_safe_state(rig: &mut Rig, expected: &str) {
     assert!(latched.contains(expected), "{latched}");
     rig.with_bench(|b| {
         for j in 0..2 {
-            assert!(
-                !b.drive(j).expect("drive").enabled(),
-                "joint {j} still enabled"
-            );
+            let drive = b.drive(j).expect("drive");
+            assert!(!drive.enabled(), "joint {j} still enabled");
+            assert_eq!(drive.tau_nm(), 0.0, "joint {j}'s drive still makes torque");
         }
     });
     let refused = rig.plant.write(&adaptune::model::VecN::<2>::new(1.0, 1.0));
@@ -86,11 +96,6 @@ fn assert_safe_state(rig: &mut Rig, expected: &str) {
         matches!(refused, Err(PlantError::Hardware(ref m)) if m.contains("faulted")),
         "{refused:?}"
     );
-    // Keep cycling: the arm gets no torque.
-    for _ in 0..5 {
-        let _ = rig.plant.read();
-        rig.with_bench(|b| assert_eq!(b.last_tau_nm, adaptune::model::VecN::<2>::zeros()));
-    }
     let peak = rig.with_bench(|b| b.peak_tau_nm);
     for j in 0..2 {
         assert!(peak[j] <= limits().tau_max_nm[j] + 1e-9, "{peak:?}");
@@ -340,7 +345,83 @@ fn a_bus_off_controller_quick_stops_and_latches_a_fault() {
         "{}",
         out.message
     );
-    assert_eq!(rig.plant.lifecycle(), Lifecycle::Inactive);
-    // The quick stop still went out on the (sending) bus.
-    rig.with_bench(|b| assert!(!b.drive(0).expect("drive").enabled()));
+    // The full safe state: the fault latched, writes refused, both drives quick-stopped
+    // (the quick stop still goes out on the sending side) and making no torque.
+    assert_stopped_and_latched(&mut rig, "the controller is bus-off");
+    // No SYNC goes out on a bus-off controller (the cycle fails on receiving, before its
+    // SYNC), so the arm's periods are not integrated; each read names the bus-off again.
+    for _ in 0..5 {
+        match rig.plant.read() {
+            Err(PlantError::Hardware(m)) => assert!(m.contains("bus-off"), "{m}"),
+            other => panic!("a read on a bus-off controller gave {other:?}"),
+        }
+        assert!(rig.with_bench(|b| !b.drive(0).expect("drive").enabled()));
+        assert!(rig.with_bench(|b| !b.drive(1).expect("drive").enabled()));
+    }
+}
+
+/// An endpoint whose master is descheduled after every SYNC: it looks at the bus only once
+/// the TPDO deadline has passed (the TPDOs of the synchronous drives are queued by then,
+/// behind a frame another node sent just before the SYNC went out).
+struct LooksLate {
+    inner: adaptune::plant::can::MemoryEndpoint,
+    other_node: adaptune::plant::can::MemoryEndpoint,
+    after_sync: bool,
+    late_by: std::time::Duration,
+}
+
+impl adaptune::plant::can::CanBus for LooksLate {
+    fn send(
+        &mut self,
+        f: &adaptune::plant::can::CanFrame,
+    ) -> Result<(), adaptune::plant::can::BusError> {
+        if f.id == 0x080 {
+            self.after_sync = true;
+            // TIME from another node, on the bus just ahead of the SYNC.
+            let time = adaptune::plant::can::CanFrame::new(0x100, &[1, 2, 3]).expect("TIME");
+            self.other_node.send(&time)?;
+        }
+        self.inner.send(f)
+    }
+    fn recv_timeout(
+        &mut self,
+        t: std::time::Duration,
+    ) -> Result<Option<adaptune::plant::can::CanFrame>, adaptune::plant::can::BusError> {
+        if std::mem::take(&mut self.after_sync) {
+            std::thread::sleep(self.late_by);
+        }
+        self.inner.recv_timeout(t)
+    }
+    fn describe(&self) -> String {
+        "descheduled master endpoint".into()
+    }
+}
+
+#[test]
+fn a_master_that_looks_late_still_takes_the_tpdos_that_came_in_time() {
+    // Both TPDOs are in the queue before the deadline, behind another node's frame; the
+    // master only reads after the deadline. They came in time: none is missed, none is
+    // late, the watchdog stays quiet.
+    let mut rig = rig(Default::default());
+    let deadline = std::time::Duration::from_secs_f64(rig.settings.bus.tpdo_deadline_secs);
+    let bus = LooksLate {
+        inner: rig.bus.endpoint("master-late"),
+        other_node: rig.bus.endpoint("other node"),
+        after_sync: false,
+        late_by: deadline + std::time::Duration::from_millis(1),
+    };
+    rig.plant = adaptune::plant::Limited::new(
+        adaptune::plant::can::CanPlant::new(Box::new(bus), rig.settings.clone()),
+        limits(),
+    );
+    let out = run(&mut rig, 50, |_, _| {});
+    assert!(
+        out.is_none(),
+        "faulted: {}",
+        out.map(|o| format!("cycle {}: {}", o.fault_cycle, o.message))
+            .unwrap_or_default()
+    );
+    let c = rig.plant.inner().counters();
+    assert_eq!((c.tpdo_missed, c.tpdo_late), (0, 0), "{c:?}");
+    assert_eq!(c.foreign_frames, 50, "{c:?}");
 }

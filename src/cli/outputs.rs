@@ -6,6 +6,8 @@
 //!   adaptune CSV, a Rerun `.rrd`) or empty; anything else (a scenario, a preset, a
 //!   document) is refused;
 //! - a directory (`--csv out/`, `--csv .`) gets `<scenario>-<algorithm>.csv` inside it;
+//! - a CSV's scenario goes beside it (`PATH.toml`, for replay and compare) under the same
+//!   rules: it replaces only a scenario that an earlier run wrote there;
 //! - every file is created (or opened) before the first run starts, so a path that
 //!   cannot be written fails before any work, and the files this run created are removed
 //!   again if they end up holding no samples (a failed or interrupted run).
@@ -22,6 +24,21 @@ use std::path::{Path, PathBuf};
 pub enum Kind {
     Csv,
     Rrd,
+    /// The scenario written beside a CSV (`PATH.toml`).
+    ScenarioBeside,
+}
+
+/// The first line of a scenario written beside a CSV, by which a later run knows it may
+/// replace the file.
+pub const BESIDE_HEADER: &str = "# The scenario of an adaptune run, written beside its CSV";
+
+/// The text of the scenario beside `csv`.
+pub fn beside_text<const N: usize>(s: &crate::scenario::Scenario<N>, csv: &Path) -> String {
+    format!(
+        "{BESIDE_HEADER} {}\n{}",
+        csv.display(),
+        crate::config::scenario_to_toml(s)
+    )
 }
 
 impl Kind {
@@ -29,6 +46,7 @@ impl Kind {
         match self {
             Kind::Csv => "csv",
             Kind::Rrd => "rrd",
+            Kind::ScenarioBeside => "toml",
         }
     }
 
@@ -36,6 +54,7 @@ impl Kind {
         match self {
             Kind::Csv => "--csv",
             Kind::Rrd => "--rrd",
+            Kind::ScenarioBeside => "--csv (its scenario beside it)",
         }
     }
 
@@ -43,6 +62,7 @@ impl Kind {
         match self {
             Kind::Csv => "an adaptune CSV",
             Kind::Rrd => "a Rerun recording",
+            Kind::ScenarioBeside => "a scenario an adaptune run wrote beside its CSV",
         }
     }
 
@@ -58,6 +78,7 @@ impl Kind {
             }
             // Rerun's stream header: "RRF2" (also "RRF0"/"RRF1" from older versions).
             Kind::Rrd => head.len() >= 4 && &head[..3] == b"RRF",
+            Kind::ScenarioBeside => head.starts_with(BESIDE_HEADER.as_bytes()),
         }
     }
 }
@@ -173,10 +194,20 @@ impl Plan {
                 );
             }
             for &algorithm in algorithms {
+                let path = resolve(base, kind, algorithm, several, &stem);
+                if kind == Kind::Csv {
+                    outputs.push(Output {
+                        kind: Kind::ScenarioBeside,
+                        algorithm,
+                        path: crate::recorded::scenario_beside(&path),
+                        created: false,
+                        samples: 0,
+                    });
+                }
                 outputs.push(Output {
                     kind,
                     algorithm,
-                    path: resolve(base, kind, algorithm, several, &stem),
+                    path,
                     created: false,
                     samples: 0,
                 });

@@ -333,10 +333,19 @@ fn run_all(
                 .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
             plan.wrote(Kind::Csv, algorithm, rows);
             if rows > 0 {
+                // A CSV holds no gains: its scenario goes beside it, for replay and compare.
+                let beside = plan
+                    .path(Kind::ScenarioBeside, algorithm)
+                    .map(|p| p.to_path_buf())
+                    .unwrap_or_else(|| crate::recorded::scenario_beside(&path));
+                std::fs::write(&beside, super::outputs::beside_text(&s, &path))
+                    .with_context(|| format!("cannot write {}", beside.display()))?;
+                plan.wrote(Kind::ScenarioBeside, algorithm, rows);
                 eprintln!(
-                    "wrote {} ({rows} rows, t = 0 to {} s)",
+                    "wrote {} ({rows} rows, t = 0 to {} s) and its scenario {}",
                     path.display(),
-                    num(last_t)
+                    num(last_t),
+                    beside.display()
                 );
             }
         }
