@@ -215,6 +215,7 @@ pub fn run_with_config_until<P: Plant<N> + 'static, const N: usize>(
     mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
 ) -> anyhow::Result<(RunOutcome, Recording)> {
     let scenario = &config.scenario.clone();
+    let real_time = config.pacing == Pacing::RealTime;
     // Validate first, so bad gains are reported as such rather than as a refused spawn.
     let (_, warnings) = scenario.controller()?;
     let plant_text = plant.describe();
@@ -233,6 +234,14 @@ pub fn run_with_config_until<P: Plant<N> + 'static, const N: usize>(
         capacity_blocks: 64,
         lossless: true,
     })?;
+    if real_time {
+        // Said as the run starts (t = 0 is now), so a long real-time run is not silent.
+        eprintln!(
+            "{}: running in real time for {} s; Ctrl-C or SIGTERM stops it at a period boundary",
+            scenario.algorithm,
+            crate::numfmt::num(scenario.duration_s)
+        );
+    }
     backend.send(Command::Start)?;
     let mut acc = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
     let mut take = |block: &TelemetryBlock<N>| -> anyhow::Result<()> {

@@ -107,10 +107,15 @@ impl<P: Plant<N>, const N: usize> Engine<P, N> {
         let bound = &self.plant.limits().theta_hat_max_kg;
         for (i, (&m, &limit)) in state.theta_hat.iter().zip(bound).enumerate() {
             if m.is_nan() || m.abs() > limit {
+                // Rounded, a value just past the bound would read as the bound itself.
+                let shown = if num(m.abs()) == num(limit) {
+                    format!("{m:.6}")
+                } else {
+                    num(m)
+                };
                 return Err(FaultCause::Diverged(format!(
-                    "estimate diverged: m̂{} = {} kg at t = {} s, beyond the plausible range ±{} kg (limits.theta_hat_kg)",
+                    "estimate diverged: m̂{} = {shown} kg at t = {} s, beyond the plausible range ±{} kg (limits.theta_hat_kg)",
                     i + 1,
-                    num(m),
                     num(t_s),
                     num(limit)
                 )));

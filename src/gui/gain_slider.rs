@@ -44,15 +44,9 @@ pub struct SliderInput {
     pub dragging: bool,
 }
 
-/// Draws `id`'s slider showing `shown`, sized `size`, with `hover` text; returns what the
-/// user asked for.
-pub fn gain_slider(
-    ui: &mut egui::Ui,
-    id: GainId,
-    shown: f64,
-    size: egui::Vec2,
-    hover: &str,
-) -> SliderInput {
+/// Draws `id`'s slider showing `shown` (its rail as wide as `ui.spacing().slider_width`),
+/// with `hover` text; returns what the user asked for.
+pub fn gain_slider(ui: &mut egui::Ui, id: GainId, shown: f64, hover: &str) -> SliderInput {
     let def = id.def();
     let mut v = shown;
     let slider = egui::Slider::new(&mut v, def.slider_min..=def.slider_max)
@@ -60,7 +54,7 @@ pub fn gain_slider(
         .show_value(false)
         .logarithmic(def.scale == Scale::Log)
         .clamping(egui::SliderClamping::Edits);
-    let resp = ui.add_sized(size, slider);
+    let resp = ui.add(slider);
     // On top of the slider, so it gets the pointer and the slider only keys and requests.
     let drag = ui
         .interact(

@@ -27,11 +27,16 @@ pub struct RecordOptions {
     pub file_batch_interval: Duration,
     /// A batch is sent early once this many samples wait (as-fast-as-possible runs).
     pub max_batch_samples: usize,
-    /// Buffered file data reaches the OS at least this often: a killed process loses at
-    /// most this plus one batch interval.
+    /// Buffered file data reaches the OS at least this often (the pending batch is sent
+    /// first): a killed process loses about this plus the recorder's lag behind the loop
+    /// (150 ms: `tests/reliability.rs` kills a real-time run and checks ≤ 0.5 s is lost
+    /// on a loaded machine, where 250 ms lost up to 0.52 s).
     pub file_flush_interval: Duration,
     /// Arm poses per second of run time.
     pub pose_rate_hz: f64,
+    /// The window of the moving means logged beside the chattering series (`…/mean`,
+    /// centred, s); the GUI passes its own "mean over" setting. 0 logs no means.
+    pub mean_window_s: f64,
     /// Finalize (footer, fsync) when the run stops, faults or ends; otherwise only sync
     /// then, and finalize when the recorder is stopped or the backend shuts down.
     pub finalize_on_run_end: bool,
@@ -56,8 +61,9 @@ impl Default for RecordOptions {
             batch_interval: Duration::from_millis(40),
             file_batch_interval: Duration::from_millis(250),
             max_batch_samples: 8192,
-            file_flush_interval: Duration::from_millis(250),
+            file_flush_interval: Duration::from_millis(150),
             pose_rate_hz: 50.0,
+            mean_window_s: 0.1,
             finalize_on_run_end: true,
             probe_timeout: super::live::PROBE_TIMEOUT,
             telemetry_capacity_blocks: 512,
