@@ -726,3 +726,37 @@ fn dragging_a_slider_is_live_and_logs_one_entry() {
     assert_eq!(s.gain_log[0].changes[0].old, 5.0);
     assert_eq!(s.gain_log[0].changes[0].new, s.confirmed.kr2);
 }
+
+/// Issue 11 §6: a gain change that the discrete-stability check warns about shows the
+/// warning before it is sent, and on a real arm waits for "Send anyway".
+#[test]
+fn a_change_near_a_stability_limit_warns_and_on_a_real_arm_waits_for_confirmation() {
+    let kr2 = GainId::from(Gain::Kr2);
+    let mut app = gui_support::app(true);
+    let before = app.session.desired.kr2;
+    // The check, as the panel runs it on the gains a change would make.
+    let mut candidate = app.session.desired;
+    candidate.set(kr2, 45.0).unwrap();
+    let warnings = app.gains.stability_warnings(&app.session, &candidate);
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.message.contains("Kr2 = 45") && w.message.contains("elbow loop")),
+        "{warnings:?}"
+    );
+    // A real arm: held back, with the warning, until confirmed.
+    app.session.real_arm = true;
+    app.gains.propose(&mut app.session, vec![(kr2, 45.0)]);
+    let pending = app.gains.confirm.clone().expect("held for confirmation");
+    assert!(pending.warnings.iter().any(|w| w.contains("elbow loop")));
+    assert_eq!(app.session.desired.kr2, before, "sent without confirmation");
+    // A change that brings no new warning goes straight through.
+    app.gains.propose(&mut app.session, vec![(kr2, 6.0)]);
+    assert!(app.gains.confirm.is_none());
+    assert_eq!(app.session.desired.kr2, 6.0);
+    // The simulated arm: sent at once (the warning shows under the gain).
+    app.session.real_arm = false;
+    app.gains.propose(&mut app.session, vec![(kr2, 45.0)]);
+    assert!(app.gains.confirm.is_none());
+    assert_eq!(app.session.desired.kr2, 45.0);
+}

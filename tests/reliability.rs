@@ -237,7 +237,7 @@ fn rerun_cli() -> Option<PathBuf> {
         .map(|h| PathBuf::from(h).join(".cache/adaptune/rerun-sdk-0.36.3/bin/rerun"));
     std::env::var_os("ADAPTUNE_RERUN")
         .map(PathBuf::from)
-        .or_else(|| adaptune::record::find_rerun())
+        .or_else(adaptune::record::find_rerun)
         .or(venv)
         .filter(|p| p.is_file())
 }
@@ -310,7 +310,7 @@ fn csv_is_whole(path: &Path) -> usize {
 /// Where the signal tests leave their recordings for `.ci/run` to verify.
 fn kept(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
-    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::create_dir_all(&dir).expect("the target tmp dir");
     dir.join(name)
 }
 
@@ -424,7 +424,10 @@ fn sigkill_loses_at_most_half_a_second_of_the_recording() {
         .expect("the start line")
         .unwrap();
     let started = Instant::now();
-    std::thread::spawn(move || lines.for_each(drop));
+    std::thread::Builder::new()
+        .name("drain-stderr".into())
+        .spawn(move || lines.for_each(drop))
+        .expect("a thread");
     std::thread::sleep(Duration::from_millis(2500));
     let killed_after_s = started.elapsed().as_secs_f64();
     child.kill().expect("SIGKILL");

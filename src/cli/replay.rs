@@ -5,7 +5,7 @@
 use super::AlgoChoice;
 use super::compare::{describe, warnings_of};
 use super::side_by_side::{json_rows, metrics_of, table};
-use crate::config::{load_scenario, scenario_to_toml};
+use crate::config::load_scenario;
 use crate::control::{Algorithm, GAINS, GainId, Role, check_value};
 use crate::record::CsvWriter;
 use crate::recorded::{CsvScenario, read_session, scenario_beside};
@@ -107,8 +107,57 @@ pub fn replay_command(args: &ReplayArgs) -> anyhow::Result<()> {
         Some(s) => CsvScenario::Given(s),
         None => CsvScenario::Beside,
     };
+    // The output is checked before any work: it may not name the session, its scenario
+    // or a file that is not an earlier adaptune CSV.
+    let mut inputs = vec![args.session.clone(), scenario_beside(&args.session)];
+    if let Some(name) = &args.scenario
+        && crate::scenario::paper::builtin(name).is_none()
+    {
+        inputs.push(PathBuf::from(name));
+    }
+    let mut plan = super::outputs::Plan::new(
+        args.csv.as_deref(),
+        None,
+        &[options.algorithm.unwrap_or(Algorithm::Novel)],
+        &args.session.to_string_lossy(),
+        &inputs,
+    )?;
+    let interrupt =
+        super::interrupt::Interrupt::install().context("cannot install the Ctrl-C handler")?;
+    let result = replay_and_report(args, &options, source, &mut plan, &interrupt);
+    for note in plan.remove_unwritten() {
+        eprintln!("{note}");
+    }
+    result
+}
+
+fn replay_and_report(
+    args: &ReplayArgs,
+    options: &ReplayOptions,
+    source: CsvScenario,
+    plan: &mut super::outputs::Plan,
+    interrupt: &super::interrupt::Interrupt,
+) -> anyhow::Result<()> {
+    use super::outputs::Kind;
+    let options = options.clone();
     let rec = read_session(&args.session, source)?;
     let replayed = replay(&rec, &options)?;
+    // Stopped while reading or replaying: nothing is written, so nothing is half written.
+    if interrupt.requested() {
+        eprintln!(
+            "stopped by {} before anything was written",
+            interrupt.cause()
+        );
+        return Err(super::Interrupted {
+            cause: interrupt.cause(),
+            exit_code: if interrupt.cause() == "SIGTERM" {
+                143
+            } else {
+                130
+            },
+        }
+        .into());
+    }
     let (recorded, again) = (
         metrics_of(&rec, &rec.samples),
         metrics_of(&rec, &replayed.samples),
@@ -127,7 +176,9 @@ pub fn replay_command(args: &ReplayArgs) -> anyhow::Result<()> {
     if let Some(a) = options.algorithm {
         scenario.algorithm = a;
     }
-    if let Some(path) = &args.csv {
+    let algo = options.algorithm.unwrap_or(Algorithm::Novel);
+    if let Some(path) = plan.path(Kind::Csv, algo).map(|p| p.to_path_buf()) {
+        let path = &path;
         let file = std::fs::File::create(path)
             .with_context(|| format!("cannot create the CSV file {}", path.display()))?;
         let mut w = CsvWriter::new(BufWriter::new(file), rec.theta_true_kg)?;
@@ -137,9 +188,11 @@ pub fn replay_command(args: &ReplayArgs) -> anyhow::Result<()> {
         }
         w.finish()
             .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
+        plan.wrote(Kind::Csv, algo, replayed.samples.len() as u64);
         let beside = scenario_beside(path);
-        std::fs::write(&beside, scenario_to_toml(&scenario))
+        std::fs::write(&beside, super::outputs::beside_text(&scenario, path))
             .with_context(|| format!("cannot write {}", beside.display()))?;
+        plan.wrote(Kind::ScenarioBeside, algo, replayed.samples.len() as u64);
         eprintln!(
             "wrote {} ({} samples) and its scenario {}",
             path.display(),
