@@ -23,6 +23,9 @@
 //! - `gui`: the whole GUI frame (every panel, egui layout and tessellation, without the
 //!   GPU) with 10 minutes of 1 kHz history, in follow mode and zoomed out to all 10
 //!   minutes, and the resident memory once that history is stored.
+//! - `stability`: one gain at a time swept with the direct engine on the bench preset,
+//!   with the discrete-stability figure of each value and whether the run stayed stable
+//!   (where the bounds of `control/stability.rs` come from).
 //! - `gui-window`: the same in a real window (needs a display, e.g. Xvfb), repainting
 //!   continuously, timing frame to frame including the renderer (Mesa llvmpipe here).
 //! - `sweep`: a 64-point sweep of the bench preset (60 s at 1 kHz per point) on 1 thread
@@ -198,6 +201,8 @@ mod gui_bench;
 mod record_bench;
 #[path = "bench/replay_bench.rs"]
 mod replay_bench;
+#[path = "bench/stability.rs"]
+mod stability;
 #[path = "bench/sweep_bench.rs"]
 mod sweep_bench;
 
@@ -214,9 +219,10 @@ fn main() -> anyhow::Result<()> {
         "process" => bench_process(&args[1..]),
         "sweep" => sweep_bench::bench_sweep(),
         "replay" => replay_bench::bench_replay(&args[1..]),
+        "stability" => stability::bench_stability(),
         other => {
             anyhow::bail!(
-                "unknown benchmark '{other}'; the benchmarks are: core, process, replay, loop, can, record, gui, gui-window, sweep"
+                "unknown benchmark '{other}'; the benchmarks are: core, process, replay, loop, can, record, gui, gui-window, sweep, stability"
             )
         }
     }

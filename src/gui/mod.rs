@@ -14,6 +14,7 @@ pub mod arm_view;
 pub mod export;
 pub mod files;
 pub mod gain_history;
+pub mod gain_slider;
 pub mod gains_panel;
 pub mod help;
 pub mod history;
@@ -38,7 +39,7 @@ pub mod window;
 pub use session::Session;
 
 use crate::backend::RunState;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// The side panels' share of the window's width, and their bounds (points).
 const CONTROLS_SHARE: f32 = 0.26;
@@ -300,11 +301,14 @@ pub fn panel_frame(style: &egui::Style) -> egui::Frame {
 }
 
 impl Drop for AdaptuneApp {
-    /// Window closed: finalize the recording while the backend still runs, and remember
-    /// the window's size.
+    /// Window closed: finalize the recording while the backend still runs, remember
+    /// the window's size, and say what was written.
     fn drop(&mut self) {
         self.record.shutdown();
         self.window.save();
+        if let Some(path) = self.record.last_saved() {
+            eprintln!("the last recording of this session: {}", path.display());
+        }
     }
 }
 
@@ -318,9 +322,36 @@ impl eframe::App for AdaptuneApp {
     }
 }
 
+/// How often the window's signal watcher looks at the Ctrl-C/SIGTERM flag.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Closes the window when Ctrl-C or SIGTERM arrives, as if the user closed it: the app is
+/// dropped, so the recording is finalized and the backend stops the arm (a CAN arm's
+/// drives get a quick stop, then a disable). A second signal exits at once.
+fn watch_signals(ctx: egui::Context, interrupt: crate::cli::interrupt::Interrupt) {
+    let spawned = std::thread::Builder::new()
+        .name("adaptune-signals".into())
+        .spawn(move || {
+            while !interrupt.requested() {
+                std::thread::sleep(SIGNAL_POLL);
+            }
+            eprintln!(
+                "{}: closing the window (the arm stops, the recording is finalized); press Ctrl-C again to quit at once",
+                interrupt.cause()
+            );
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            ctx.request_repaint();
+        });
+    if let Err(e) = spawned {
+        eprintln!("cannot watch for Ctrl-C ({e}); close the window to stop");
+    }
+}
+
 /// Opens the window on the bench default (Table 2 preset, simulated arm, 1 kHz real time):
 /// at its last size, or filling the screen.
 pub fn run_window() -> Result<(), String> {
+    let interrupt = crate::cli::interrupt::Interrupt::install()
+        .map_err(|e| format!("cannot install the Ctrl-C handler: {e}"))?;
     let mut viewport = egui::ViewportBuilder::default()
         .with_title(window::title(false, RunState::Idle, None))
         .with_min_inner_size(window::MIN_SIZE);
@@ -338,6 +369,7 @@ pub fn run_window() -> Result<(), String> {
         "adaptune",
         options,
         Box::new(|cc| {
+            watch_signals(cc.egui_ctx.clone(), interrupt);
             style::install(&cc.egui_ctx);
             let session = Session::bench_default(Some(repaint::telemetry_waker(&cc.egui_ctx)))?;
             let mut app = AdaptuneApp::new(session);

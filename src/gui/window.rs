@@ -21,6 +21,7 @@ pub fn fault_short(cause: &FaultCause) -> &'static str {
     match cause {
         FaultCause::EStop => "e-stop",
         FaultCause::NonFinite(_) => "non-finite value",
+        FaultCause::Diverged(_) => "diverged",
         FaultCause::LimitHit(_) => "limit hit",
         FaultCause::Plant(_) => "plant error",
         FaultCause::OverrunStorm { .. } => "overrun storm",

@@ -27,8 +27,10 @@ pub struct RecordOptions {
     pub file_batch_interval: Duration,
     /// A batch is sent early once this many samples wait (as-fast-as-possible runs).
     pub max_batch_samples: usize,
-    /// Buffered file data reaches the OS at least this often: a killed process loses at
-    /// most this plus one batch interval.
+    /// Buffered file data reaches the OS at least this often (the pending batch is sent
+    /// first): a killed process loses about this plus the recorder's lag behind the loop
+    /// (150 ms: `tests/reliability.rs` kills a real-time run and checks ≤ 0.5 s is lost
+    /// on a loaded machine, where 250 ms lost up to 0.52 s).
     pub file_flush_interval: Duration,
     /// Arm poses per second of run time.
     pub pose_rate_hz: f64,
@@ -59,7 +61,7 @@ impl Default for RecordOptions {
             batch_interval: Duration::from_millis(40),
             file_batch_interval: Duration::from_millis(250),
             max_batch_samples: 8192,
-            file_flush_interval: Duration::from_millis(250),
+            file_flush_interval: Duration::from_millis(150),
             pose_rate_hz: 50.0,
             mean_window_s: 0.1,
             finalize_on_run_end: true,

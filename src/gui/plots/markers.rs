@@ -52,6 +52,7 @@ pub fn fault_words(cause: &FaultCause) -> String {
     match cause {
         FaultCause::EStop => "E-STOP".into(),
         FaultCause::NonFinite(_) => "FAULT: non-finite value".into(),
+        FaultCause::Diverged(_) => "FAULT: diverged".into(),
         FaultCause::LimitHit(_) => "FAULT: limit hit".into(),
         FaultCause::Plant(_) => "FAULT: plant error".into(),
         FaultCause::OverrunStorm { .. } => "FAULT: overrun storm".into(),
