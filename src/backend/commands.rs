@@ -145,6 +145,9 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
     /// Estimates, filters and the plant back to their initial values; a new epoch.
     pub(super) fn reset_states(&mut self) {
         let plant_note = self.engine.restart().err();
+        if let Some(twin) = &mut self.twin {
+            twin.restart();
+        }
         self.epoch += 1;
         let epoch = self.epoch;
         self.emit(Event::Reset { epoch });
@@ -225,6 +228,9 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         }
         self.flush_block();
         self.engine.replace(controller, scenario.demand.clone());
+        if let Some(twin) = &mut self.twin {
+            twin.set_model(scenario.arm, scenario.rate_hz);
+        }
         let (name, rate_hz) = (scenario.name.clone(), scenario.rate_hz);
         self.scenario = scenario;
         self.epoch += 1;

@@ -3,9 +3,13 @@
 
 use crate::control::{Algorithm, GainId, Gains};
 use crate::engine::FaultCause;
+use crate::plant::can::DriveReport;
 use crate::sample::Sample;
 use crate::scenario::{DemandSpec, Scenario};
 use crossbeam_channel::Sender;
+
+/// How often the drives' counters are reported while nothing else changes (s).
+pub const DRIVE_REPORT_INTERVAL_S: f64 = 0.25;
 
 /// The most samples one telemetry block carries (a fixed array, so sending never allocates).
 pub const BLOCK_CAPACITY: usize = 100;
@@ -202,6 +206,9 @@ pub enum Event<const N: usize> {
         reason: String,
     },
     Pong(u64),
+    /// The drives' live state (CAN arm): at once when a statusword, NMT state or EMCY
+    /// changes, otherwise at most every [`DRIVE_REPORT_INTERVAL_S`] with the counters.
+    Drives(DriveReport<N>),
     /// The thread is exiting cleanly.
     ShutdownAck,
     /// The thread panicked; the message is the panic payload.

@@ -8,6 +8,7 @@
 
 mod clock;
 mod commands;
+mod drives;
 mod messages;
 mod stats;
 mod tuning;
@@ -70,6 +71,8 @@ pub struct BackendConfig<const N: usize> {
     pub on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
     /// Scheduling tweaks for real-time pacing.
     pub thread_tuning: ThreadTuning,
+    /// A sim twin beside the plant (the CAN arm): each sample then carries its prediction.
+    pub twin: Option<crate::twin::TwinSettings>,
 }
 
 impl<const N: usize> BackendConfig<N> {
@@ -87,6 +90,7 @@ impl<const N: usize> BackendConfig<N> {
             event_capacity: 4096,
             on_telemetry: None,
             thread_tuning: ThreadTuning::default(),
+            twin: None,
         }
     }
 

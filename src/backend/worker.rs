@@ -1,6 +1,7 @@
 //! The thread body: the paced loop around the engine's one control period, with
 //! telemetry batching after the period. Commands are handled in `commands.rs`.
 
+use super::drives::DriveWatch;
 use super::messages::{
     BLOCK_CAPACITY, Command, EndAction, Event, Pacing, RunState, SubscribeOptions, TelemetryBlock,
 };
@@ -10,6 +11,7 @@ use crate::engine::{Engine, FaultCause};
 use crate::plant::{Limited, Plant};
 use crate::sample::Sample;
 use crate::scenario::Scenario;
+use crate::twin::Twin;
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::Arc;
@@ -51,6 +53,10 @@ pub(super) struct Worker<P: Plant<N>, const N: usize> {
     /// Real-time bookkeeping: the next deadline and the previous period's start.
     next_deadline: Duration,
     last_start: Option<Duration>,
+    /// The sim twin beside the plant, fed each finished sample (post-period work).
+    pub twin: Option<Twin<N>>,
+    /// When the drives' live state goes out.
+    drive_watch: DriveWatch<N>,
 }
 
 fn empty_block<const N: usize>(template: Sample<N>) -> TelemetryBlock<N> {
@@ -81,6 +87,7 @@ fn zero_sample<const N: usize>() -> Sample<N> {
         big_r: z,
         w_err: z,
         r: z,
+        q_twin_rad: z,
         flags: 0,
     }
 }
@@ -141,7 +148,13 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             .block_samples
             .unwrap_or(default_block)
             .clamp(1, BLOCK_CAPACITY);
+        let twin = config
+            .twin
+            .map(|settings| Twin::new(s.arm, settings, s.rate_hz));
+        let drive_watch = DriveWatch::new(s.rate_hz);
         Some(Self {
+            twin,
+            drive_watch,
             engine: Engine::new(plant, controller, s.demand.clone()),
             scenario: config.scenario,
             state: RunState::Idle,
@@ -203,6 +216,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         if let Err(e) = self.engine.plant_mut().configure() {
             self.fault(FaultCause::Plant(e.to_string()));
         }
+        self.report_drives();
         let plant = self.engine.plant().describe();
         let rate_hz = self.scenario.rate_hz;
         self.emit(Event::Ready { plant, rate_hz });
@@ -258,6 +272,15 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         {
             self.fault(e.into());
         }
+        self.report_drives();
+    }
+
+    /// Sends the drives' live state when it changed or is due (CAN arm only).
+    pub fn report_drives(&mut self) {
+        let report = self.engine.plant().drive_report();
+        if let Some(report) = self.drive_watch.poll(report) {
+            self.emit(Event::Drives(report));
+        }
     }
 
     /// One period on absolute deadlines: counts overruns instead of drifting.
@@ -305,12 +328,17 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         self.clock.sleep_until(self.next_deadline);
     }
 
-    /// One control period of the engine, then the sample into the block.
+    /// One control period of the engine, then (its torque sent) the post-period work: the
+    /// twin's step, the sample into the block, the drives' state when due.
     pub fn one_period(&mut self) {
-        let sample = match self.engine.period() {
+        let mut sample = match self.engine.period() {
             Ok(sample) => sample,
             Err(cause) => return self.fault(cause),
         };
+        if let Some(twin) = &mut self.twin {
+            twin.observe(&mut sample);
+        }
+        self.report_drives();
         let len = self.block.len;
         self.block.samples[len] = sample;
         self.block.len += 1;
@@ -366,11 +394,19 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         let k = self.k();
         self.set_state(RunState::Faulted);
         self.emit(Event::Fault { k, cause });
+        self.report_drives();
     }
 
     pub fn set_state(&mut self, to: RunState) {
         let from = self.state;
         if from != to {
+            if from == RunState::Running
+                && let Some(twin) = &mut self.twin
+            {
+                // The arm may move without torques the twin sees (a real arm falls while
+                // disabled): the next running sample starts a new horizon.
+                twin.restart();
+            }
             self.state = to;
             let k = self.k();
             self.emit(Event::StateChanged { from, to, k });

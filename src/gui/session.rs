@@ -114,6 +114,8 @@ pub struct Session {
     /// While a slider is dragged (and shortly after), changes of the same gains merge into
     /// one gain-log entry: the wall time until which they still merge.
     merge_until_s: Option<f64>,
+    /// The CAN drives' live state, as the backend last reported it (CAN arm only).
+    pub drives: Option<crate::plant::can::DriveReport<2>>,
 }
 
 impl Session {
@@ -138,9 +140,20 @@ impl Session {
         on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
         plant: P,
     ) -> Result<Self, BackendError> {
-        let mut config = BackendConfig::new(scenario.clone())
+        let config = BackendConfig::new(scenario)
             .with_pacing(pacing)
             .with_end_action(end_action);
+        Self::spawn_configured(config, on_telemetry, plant)
+    }
+
+    /// [`Self::spawn_with_plant`] with a backend configuration of the caller's (a CAN arm
+    /// with its sim twin).
+    pub fn spawn_configured<P: crate::plant::Plant<2> + 'static>(
+        mut config: BackendConfig<2>,
+        on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
+        plant: P,
+    ) -> Result<Self, BackendError> {
+        let (scenario, end_action) = (config.scenario.clone(), config.end_action);
         config.on_telemetry = on_telemetry;
         let handle = Backend::spawn(config, plant)?;
         let telemetry = handle.subscribe(SubscribeOptions {
@@ -177,6 +190,7 @@ impl Session {
             event_log: VecDeque::new(),
             next_ping: 1,
             merge_until_s: None,
+            drives: None,
         })
     }
 
@@ -407,6 +421,14 @@ impl Session {
     pub fn on_event(&mut self, event: Event<2>) {
         let text = match &event {
             Event::Pong(_) => return,
+            Event::Drives(report) => {
+                let changes = super::drive_log::changes(self.drives.as_ref(), report);
+                self.drives = Some(*report);
+                if changes.is_empty() {
+                    return;
+                }
+                changes.join("; ")
+            }
             Event::Ready { plant, rate_hz } => {
                 self.plant_description = plant.clone();
                 format!("ready: {plant} at {rate_hz} Hz")

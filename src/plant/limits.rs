@@ -195,6 +195,9 @@ impl<P: Plant<N>, const N: usize> Plant<N> for Limited<P, N> {
     fn deadlines_matter(&self) -> bool {
         self.inner.deadlines_matter()
     }
+    fn drive_report(&self) -> Option<super::can::DriveReport<N>> {
+        self.inner.drive_report()
+    }
 }
 
 #[cfg(test)]

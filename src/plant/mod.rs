@@ -94,6 +94,12 @@ pub trait Plant<const N: usize>: Send {
     fn deadlines_matter(&self) -> bool {
         true
     }
+    /// The live state of the arm's drives (statusword, CiA 402 state, last EMCY, counters),
+    /// for a plant that has drives; a copy, so the backend can pass it on without
+    /// allocating.
+    fn drive_report(&self) -> Option<can::DriveReport<N>> {
+        None
+    }
 }
 
 impl<const N: usize> Plant<N> for Box<dyn Plant<N>> {
@@ -138,5 +144,8 @@ impl<const N: usize> Plant<N> for Box<dyn Plant<N>> {
     }
     fn deadlines_matter(&self) -> bool {
         (**self).deadlines_matter()
+    }
+    fn drive_report(&self) -> Option<can::DriveReport<N>> {
+        (**self).drive_report()
     }
 }

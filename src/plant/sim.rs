@@ -52,6 +52,11 @@ impl<const N: usize> SimArm<N> {
         &self.state
     }
 
+    /// Puts the arm in `state` (the sim twin's reset to a measured state).
+    pub fn set_state(&mut self, state: ArmState<N>) {
+        self.state = state;
+    }
+
     /// Back to the initial state; the noise replays from its start.
     pub fn reset(&mut self) {
         self.state = self.initial;

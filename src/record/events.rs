@@ -48,6 +48,9 @@ impl<const N: usize> Worker<N> {
                 }
                 false
             }
+            // The drives' live state is for the GUI's CAN panel; its changes that matter
+            // (a fault naming a node) arrive as a Fault event.
+            Event::Drives(_) => false,
             Event::GainsRejected { id, reason } => {
                 let text = format!("gain {id} rejected: {reason}");
                 let (t, wall) = (self.time.now_s(), wall_now_s());

@@ -87,6 +87,16 @@ pub struct JointFeedback {
     pub frozen_command_sum: f64,
     /// The last command sent, in the drive's unit.
     pub last_command: i16,
+    /// The NMT state of the last heartbeat.
+    pub nmt: Option<NmtState>,
+    /// The last EMCY's error code and error register.
+    pub last_emcy: Option<(u16, u8)>,
+    /// Cycles without a TPDO, in all.
+    pub tpdo_missed_total: u64,
+    /// TPDOs after their deadline, in all.
+    pub tpdo_late_total: u64,
+    /// Heartbeats received.
+    pub heartbeats: u64,
 }
 
 /// The cycle's state for N drives.
@@ -182,12 +192,19 @@ impl<const N: usize> Cycle<N> {
                 Ok((_, tpdo)) if collecting && self.fresh[i].is_none() => {
                     self.fresh[i] = Some(tpdo)
                 }
-                Ok(_) => self.counters.tpdo_late += 1,
+                Ok(_) => {
+                    self.counters.tpdo_late += 1;
+                    self.feedback[i].tpdo_late_total += 1;
+                }
                 Err(_) => self.counters.garbled_frames += 1,
             },
             CobKind::Emcy(_) => {
                 self.counters.emcy_frames += 1;
-                match Emcy::decode(f) {
+                let decoded = Emcy::decode(f);
+                if let Ok((_, e)) = &decoded {
+                    self.feedback[i].last_emcy = Some((e.error_code, e.error_register));
+                }
+                match decoded {
                     Ok((_, e)) if e.is_error_reset() => {}
                     Ok((_, e)) => {
                         return Err(CycleFault::Drive(format!(
@@ -204,23 +221,30 @@ impl<const N: usize> Cycle<N> {
                     }
                 }
             }
-            CobKind::Heartbeat(_) => match NmtState::decode_heartbeat(f) {
-                Ok((_, NmtState::Operational)) => {
-                    self.counters.heartbeats += 1;
-                    self.feedback[i].heartbeat_cycle = self.counters.cycles;
+            CobKind::Heartbeat(_) => {
+                let decoded = NmtState::decode_heartbeat(f);
+                if let Ok((_, state)) = decoded {
+                    self.feedback[i].nmt = Some(state);
+                    self.feedback[i].heartbeats += 1;
                 }
-                Ok((_, NmtState::BootUp)) => {
-                    return Err(CycleFault::Drive(format!(
-                        "node {node}: the drive rebooted (boot-up message) during operation; quick stop sent to all drives, configure again"
-                    )));
+                match decoded {
+                    Ok((_, NmtState::Operational)) => {
+                        self.counters.heartbeats += 1;
+                        self.feedback[i].heartbeat_cycle = self.counters.cycles;
+                    }
+                    Ok((_, NmtState::BootUp)) => {
+                        return Err(CycleFault::Drive(format!(
+                            "node {node}: the drive rebooted (boot-up message) during operation; quick stop sent to all drives, configure again"
+                        )));
+                    }
+                    Ok((_, state)) => {
+                        return Err(CycleFault::Drive(format!(
+                            "node {node}: the drive's heartbeat reports NMT state {state:?}, not Operational; quick stop sent to all drives"
+                        )));
+                    }
+                    Err(_) => self.counters.garbled_frames += 1,
                 }
-                Ok((_, state)) => {
-                    return Err(CycleFault::Drive(format!(
-                        "node {node}: the drive's heartbeat reports NMT state {state:?}, not Operational; quick stop sent to all drives"
-                    )));
-                }
-                Err(_) => self.counters.garbled_frames += 1,
-            },
+            }
             _ => self.counters.other_frames += 1,
         }
         Ok(())
@@ -307,6 +331,7 @@ impl<const N: usize> Cycle<N> {
                 }
                 None => {
                     fb.missed_cycles += 1;
+                    fb.tpdo_missed_total += 1;
                     self.counters.tpdo_missed += 1;
                     if fb.missed_cycles >= self.bus.watchdog_cycles {
                         return Err(CycleFault::Drive(format!(

@@ -8,8 +8,9 @@
 //! - the driver: [`settings`] (per-joint and bus settings, unit conversions), [`epos`]
 //!   (objects and configuration writes), [`master`] (SDO, NMT, bring-up, CiA 402),
 //!   [`cycle`] (SYNC, TPDO collection, watchdogs) and [`plant`] ([`CanPlant`]);
-//! - rehearsal: [`virtual_drive`] (one EPOS) and [`virtual_bench`] (the simulated arm
-//!   with its drives).
+//! - the drives' live state: [`status`] ([`DriveReport`], passed on by the backend);
+//! - rehearsal: [`virtual_drive`] (one EPOS), [`virtual_bench`] (the simulated arm with
+//!   its drives) and [`virtual_can`] (the whole CAN arm in process, [`VirtualCanArm`]).
 
 pub mod bus;
 pub mod cycle;
@@ -21,9 +22,12 @@ pub mod pdo;
 pub mod plant;
 pub mod sdo;
 pub mod settings;
+mod settings_example;
+pub mod status;
 #[cfg(test)]
 mod test_support;
 pub mod virtual_bench;
+pub mod virtual_can;
 pub mod virtual_drive;
 
 pub use bus::{BusError, CanBus, SocketCanBus};
@@ -32,5 +36,7 @@ pub use frame::{CanFrame, NodeId};
 pub use memory_bus::{MemoryBus, MemoryEndpoint, Responder};
 pub use plant::CanPlant;
 pub use settings::{CanFile, CanSettings, Profile};
+pub use status::{DriveReport, DriveStatus};
 pub use virtual_bench::{VirtualBench, spawn_bench};
-pub use virtual_drive::{DriveFaults, VirtualDrive};
+pub use virtual_can::VirtualCanArm;
+pub use virtual_drive::{DriveFaults, DriveMismatch, VirtualDrive};

@@ -13,6 +13,7 @@ use super::cycle::{CanCounters, Cycle, CycleFault, JointFeedback};
 use super::master::{self, MasterError};
 use super::pdo::{RpdoCommand, controlword};
 use super::settings::CanSettings;
+use super::status::{DriveReport, DriveStatus};
 use crate::control::Measurement;
 use crate::model::VecN;
 use crate::plant::{Lifecycle, Plant, PlantError};
@@ -60,6 +61,18 @@ impl<const N: usize> CanPlant<N> {
     /// The latest feedback of every joint (counts, statusword, effort, watchdogs).
     pub fn feedback(&self) -> &[JointFeedback; N] {
         self.cycle.feedback()
+    }
+
+    /// Every drive's live state and the counters (a copy; no allocation).
+    pub fn report(&self) -> DriveReport<N> {
+        let feedback = self.cycle.feedback();
+        DriveReport {
+            drives: std::array::from_fn(|i| {
+                DriveStatus::from_feedback(&self.settings.joints[i], &feedback[i])
+            }),
+            counters: self.cycle.counters,
+            faulted: self.fault.is_some(),
+        }
     }
 
     fn latch(&mut self, message: String) -> PlantError {
@@ -253,5 +266,10 @@ impl<const N: usize> Plant<N> for CanPlant<N> {
         Err(PlantError::Unsupported(
             "resetting a real arm to its initial state",
         ))
+    }
+
+    fn drive_report(&self) -> Option<DriveReport<N>> {
+        (self.lifecycle != Lifecycle::Unconfigured || self.cycle.counters.cycles > 0)
+            .then(|| self.report())
     }
 }

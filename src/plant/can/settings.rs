@@ -6,6 +6,7 @@
 //! Pure: no I/O. The master, the plant and the virtual drive all use the typed form.
 
 use super::frame::NodeId;
+use crate::twin::{TwinError, TwinMasses, TwinSettings};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
@@ -83,6 +84,16 @@ pub struct CanFile {
     #[serde(default)]
     pub bus: BusFile,
     pub joints: Vec<JointFile>,
+    /// The sim twin's horizon (s): every this long it is reset to the measured state.
+    #[serde(default = "default_twin_horizon_s")]
+    pub twin_horizon_s: f64,
+    /// The twin's masses: `nominal` (the scenario's `[arm]`) or `estimates` (the live Θ̂).
+    #[serde(default)]
+    pub twin_masses: TwinMasses,
+}
+
+fn default_twin_horizon_s() -> f64 {
+    crate::twin::DEFAULT_HORIZON_S
 }
 
 /// `[can.bus]`.
@@ -528,6 +539,16 @@ impl JointFile {
 }
 
 impl CanFile {
+    /// The sim twin's settings at the controller's rate (`can.twin_horizon_s`).
+    pub fn twin_settings(&self, rate_hz: f64) -> Result<TwinSettings, TwinError> {
+        TwinSettings::validate(
+            self.twin_horizon_s,
+            self.twin_masses,
+            rate_hz,
+            "can.twin_horizon_s",
+        )
+    }
+
     /// Validates the whole section for an N-joint arm.
     pub fn validate<const N: usize>(&self) -> Result<CanSettings<N>, SettingsError> {
         let bus = self.bus.validate()?;
@@ -568,29 +589,4 @@ impl CanFile {
 #[path = "settings_tests.rs"]
 mod tests;
 
-/// The BERT II bench as the project rehearses it: node 1 (shoulder) an EPOS2 in current
-/// mode, node 2 (elbow) an EPOS4 in CST; 512-cpr encoders, 160:1 gears, EC motors with
-/// kt = 30.2 mN·m/A. Gear ratios and torque constants are not in the paper; these are
-/// examples to replace with the real ones.
-pub fn example_bert2(interface: &str) -> CanFile {
-    let joint = |node_id, profile| JointFile {
-        node_id,
-        profile,
-        counts_per_rev: 2048,
-        gear_ratio: 160.0,
-        direction: 1,
-        zero_offset_counts: Some(0),
-        zero_offset_deg: None,
-        torque_constant_nm_per_a: 0.0302,
-        rated_torque_nm: Some(0.128),
-        rated_current_a: None,
-        max_current_a: 10.0,
-    };
-    CanFile {
-        bus: BusFile {
-            interface: interface.to_string(),
-            ..BusFile::default()
-        },
-        joints: vec![joint(1, Profile::Epos2), joint(2, Profile::Epos4)],
-    }
-}
+pub use super::settings_example::example_bert2;

@@ -70,6 +70,10 @@ impl<const N: usize> VirtualBench<N> {
         &self.arm
     }
 
+    pub fn arm_mut(&mut self) -> &mut SimArm<N> {
+        &mut self.arm
+    }
+
     pub fn drive_mut(&mut self, joint: usize) -> Option<&mut VirtualDrive> {
         self.drives
             .iter_mut()

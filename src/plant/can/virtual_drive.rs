@@ -43,12 +43,49 @@ pub struct DriveFaults {
     pub ignore_reset: bool,
 }
 
+/// A drive that does not match the master's settings, to rehearse the configuration
+/// mistakes the sim twin must catch. Not a fault: the drive works, only wrongly scaled or
+/// signed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveMismatch {
+    /// The joint torque delivered per commanded torque (a mis-set torque constant): 1 is
+    /// a matched drive.
+    pub torque_scale: f64,
+    /// The joint's direction inverted on the drive side (its encoder counts and its
+    /// torque), as a motor and encoder mounted the other way round, or a wrong
+    /// `direction` in the master's settings.
+    pub direction_flipped: bool,
+}
+
+impl Default for DriveMismatch {
+    /// A matched drive.
+    fn default() -> Self {
+        Self {
+            torque_scale: 1.0,
+            direction_flipped: false,
+        }
+    }
+}
+
+impl DriveMismatch {
+    /// Whether the drive matches the master's settings.
+    pub fn is_matched(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// +1, or −1 when the direction is flipped.
+    pub fn sign(&self) -> f64 {
+        if self.direction_flipped { -1.0 } else { 1.0 }
+    }
+}
+
 /// One virtual drive.
 #[derive(Debug, Clone)]
 pub struct VirtualDrive {
     joint: JointSettings,
     period_secs: f64,
     faults: DriveFaults,
+    mismatch: DriveMismatch,
     rng: ChaCha8Rng,
     nmt: NmtState,
     state: Cia402State,
@@ -93,6 +130,7 @@ impl VirtualDrive {
             joint,
             period_secs,
             faults,
+            mismatch: DriveMismatch::default(),
             nmt: NmtState::BootUp,
             state: Cia402State::SwitchOnDisabled,
             last_controlword: 0,
@@ -126,6 +164,16 @@ impl VirtualDrive {
         &mut self.faults
     }
 
+    /// The drive with a deliberate mismatch (torque scale, direction) against the master.
+    pub fn with_mismatch(mut self, mismatch: DriveMismatch) -> Self {
+        self.mismatch = mismatch;
+        self
+    }
+
+    pub fn mismatch(&self) -> DriveMismatch {
+        self.mismatch
+    }
+
     fn slot(o: Object) -> Option<usize> {
         OBJECTS
             .iter()
@@ -155,10 +203,11 @@ impl VirtualDrive {
     }
 
     /// The joint torque the motor produces now: zero unless operation is enabled in the
-    /// profile's mode. Quick stop and fault give zero torque.
+    /// profile's mode. Quick stop and fault give zero torque. A [`DriveMismatch`] scales
+    /// and signs it.
     pub fn tau_nm(&self) -> f64 {
         if self.enabled() {
-            self.joint.tau_nm(self.command())
+            self.mismatch.sign() * self.mismatch.torque_scale * self.joint.tau_nm(self.command())
         } else {
             0.0
         }
@@ -414,7 +463,7 @@ impl VirtualDrive {
             // The quick stop has completed (zero torque): switch-on disabled.
             self.state = Cia402State::SwitchOnDisabled;
         }
-        self.position_counts = self.joint.counts(q_rad);
+        self.position_counts = self.joint.counts(self.mismatch.sign() * q_rad);
         if let Some(at) = self.faults.freeze_encoder_at_secs
             && t >= at
             && self.frozen_counts.is_none()
