@@ -9,6 +9,7 @@
 //! - [`plant`]: the `Plant` seam, the simulated arm, the safety decorator and the CAN arm;
 //! - [`engine`]: the one SPEC §7 control period under every run;
 //! - [`backend`]: the live control thread around the engine;
+//! - [`twin`]: the sim twin beside a CAN plant, and the check of the arm's model;
 //! - [`metrics`]: the paper's performance index and the extra bench figures;
 //! - [`record`]: Rerun recording and CSV;
 //! - [`cli`]: the headless `adaptune run` command;
@@ -27,3 +28,4 @@ pub mod plant;
 pub mod record;
 pub mod sample;
 pub mod scenario;
+pub mod twin;

@@ -1,5 +1,6 @@
 //! The paper's performance index E_IAE (63) and the bench figures: time to enter 2%,
-//! max cond(W) after 5 s, peak torque and chattering. Pure; fed one sample at a time.
+//! max cond(W) after 5 s, peak torque, chattering, the RMS tracking error and, beside a
+//! CAN plant, the sim twin's RMS error. Pure; fed one sample at a time.
 
 use crate::model::VecN;
 use crate::sample::Sample;
@@ -25,6 +26,11 @@ pub struct MetricsAccumulator<const N: usize> {
     total_variation: VecN<N>,
     previous_tau: Option<VecN<N>>,
     last_theta: VecN<N>,
+    /// Σ(qd − q)² per joint, for the RMS tracking error.
+    sq_error_q: VecN<N>,
+    /// Σ(q − q_twin)² per joint over the samples a sim twin ran beside, and their count.
+    sq_twin: VecN<N>,
+    twin_samples: u64,
 }
 
 /// The figures of one run (JSON-friendly).
@@ -45,6 +51,12 @@ pub struct Metrics {
     pub chattering_nm_per_s: Vec<f64>,
     pub final_theta_hat_kg: Vec<f64>,
     pub theta_true_kg: Vec<f64>,
+    /// RMS of the tracking error qd − q per joint (rad).
+    pub tracking_rms_rad: Vec<f64>,
+    /// RMS of q − q_twin per joint over the sim twin's horizons (rad); `None` when no twin
+    /// ran beside the plant.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub twin_rms_rad: Option<Vec<f64>>,
 }
 
 impl<const N: usize> MetricsAccumulator<N> {
@@ -61,6 +73,9 @@ impl<const N: usize> MetricsAccumulator<N> {
             total_variation: VecN::<N>::zeros(),
             previous_tau: None,
             last_theta: VecN::<N>::zeros(),
+            sq_error_q: VecN::<N>::zeros(),
+            sq_twin: VecN::<N>::zeros(),
+            twin_samples: 0,
         }
     }
 
@@ -70,6 +85,11 @@ impl<const N: usize> MetricsAccumulator<N> {
         let mass_err = (self.theta_true - s.theta_hat_kg).abs();
         self.iae_mass += mass_err * self.dt_secs;
         self.iae_q += s.error_rad().abs() * self.dt_secs;
+        self.sq_error_q += s.error_rad().map(|e| e * e);
+        if let Some(twin) = s.twin_error_rad() {
+            self.sq_twin += twin.map(|e| e * e);
+            self.twin_samples += 1;
+        }
         for i in 0..N {
             let inside = mass_err[i] <= CONVERGENCE_BAND * self.theta_true[i].abs();
             match (inside, self.in_band_since[i]) {
@@ -115,6 +135,16 @@ impl<const N: usize> MetricsAccumulator<N> {
             chattering_nm_per_s: per_time(&self.total_variation),
             final_theta_hat_kg: self.last_theta.iter().copied().collect(),
             theta_true_kg: self.theta_true.iter().copied().collect(),
+            tracking_rms_rad: rms(&self.sq_error_q, self.samples),
+            twin_rms_rad: (self.twin_samples > 0).then(|| rms(&self.sq_twin, self.twin_samples)),
         }
     }
+}
+
+/// √(Σx²/n) per entry; zero for no samples.
+fn rms<const N: usize>(sum_sq: &VecN<N>, n: u64) -> Vec<f64> {
+    sum_sq
+        .iter()
+        .map(|s| if n > 0 { (s / n as f64).sqrt() } else { 0.0 })
+        .collect()
 }

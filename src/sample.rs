@@ -17,6 +17,8 @@ pub mod flags {
     pub const ESTOP: u8 = 1 << 2;
     /// At least one joint's torque was clamped to its limit.
     pub const SATURATED: u8 = 1 << 3;
+    /// `q_twin_rad` holds the sim twin's prediction (a twin runs beside the plant).
+    pub const TWIN: u8 = 1 << 4;
 }
 
 /// One control period's record.
@@ -48,6 +50,10 @@ pub struct Sample<const N: usize> {
     pub w_err: VecN<N>,
     /// The sliding variable r (rad/s).
     pub r: VecN<N>,
+    /// The sim twin's joint positions at this sample (rad): the model's prediction from the
+    /// measured state at the start of the twin's horizon and the applied torques since.
+    /// Valid only with the [`flags::TWIN`] bit; zero otherwise.
+    pub q_twin_rad: VecN<N>,
     /// [`flags`] bits.
     pub flags: u8,
 }
@@ -77,6 +83,7 @@ impl<const N: usize> Sample<N> {
             big_r: out.big_r,
             w_err: out.w_err,
             r: out.r,
+            q_twin_rad: VecN::<N>::zeros(),
             flags: flags::RUNNING,
         }
     }
@@ -84,5 +91,10 @@ impl<const N: usize> Sample<N> {
     /// The tracking error qd − q (rad).
     pub fn error_rad(&self) -> VecN<N> {
         self.qd_rad - self.q_rad
+    }
+
+    /// The sim twin's prediction error q − q_twin (rad), where a twin runs.
+    pub fn twin_error_rad(&self) -> Option<VecN<N>> {
+        (self.flags & flags::TWIN != 0).then(|| self.q_rad - self.q_twin_rad)
     }
 }

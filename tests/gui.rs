@@ -400,6 +400,7 @@ fn synthetic(k: u64) -> Sample<2> {
         big_r: v(40.0, 300.0),
         w_err: v(0.5, 0.05),
         r: v(0.01, 3.0),
+        q_twin_rad: VecN::<2>::zeros(),
         flags: 1,
     }
 }

@@ -55,3 +55,31 @@ fn simulation_steps_do_not_allocate() {
         }
     }
 }
+
+/// The sim twin's post-period work (a step per sample, a fitted reset per horizon) does not
+/// allocate either: it runs on the control thread after each period.
+#[test]
+fn the_sim_twin_does_not_allocate() {
+    use adaptune::twin::{Twin, TwinMasses, TwinSettings};
+    let s = load_scenario("table4").expect("table4");
+    let (mut sim, _) = sim_engine(&s).expect("valid");
+    for masses in [TwinMasses::Nominal, TwinMasses::Estimates] {
+        let settings = TwinSettings {
+            horizon_s: 0.05,
+            masses,
+        };
+        let mut twin = Twin::new(s.arm, settings, s.rate_hz);
+        let mut sample = sim.period().expect("warm-up");
+        twin.observe(&mut sample);
+        let before = allocations();
+        for _ in 0..20_000 {
+            let mut sample = sim.period().expect("finite");
+            twin.observe(&mut sample);
+        }
+        let during = allocations() - before;
+        assert_eq!(
+            during, 0,
+            "{masses:?}: {during} allocations in 20,000 twin steps (40 resets)"
+        );
+    }
+}

@@ -38,10 +38,13 @@ pub enum Series {
     WErr2,
     Tau1Nm,
     Tau2Nm,
+    /// The sim twin's q (where no twin runs, q itself).
+    QTwin1Deg,
+    QTwin2Deg,
 }
 
 /// How many series [`Series`] has.
-pub const SERIES_COUNT: usize = 16;
+pub const SERIES_COUNT: usize = 18;
 
 /// λmin(W) below this is stored as this (its log would be −∞).
 pub const LAMBDA_FLOOR: f64 = 1e-12;
@@ -50,6 +53,10 @@ pub const LAMBDA_FLOOR: f64 = 1e-12;
 fn row(s: &Sample<2>) -> Option<[f32; SERIES_COUNT]> {
     let deg = |x: f64| x.to_degrees();
     let e = s.error_rad();
+    let twin = match s.flags & crate::sample::flags::TWIN {
+        0 => s.q_rad,
+        _ => s.q_twin_rad,
+    };
     let vals = [
         deg(s.q_rad[0]),
         deg(s.q_rad[1]),
@@ -67,6 +74,8 @@ fn row(s: &Sample<2>) -> Option<[f32; SERIES_COUNT]> {
         s.w_err[1],
         s.tau_nm[0],
         s.tau_nm[1],
+        deg(twin[0]),
+        deg(twin[1]),
     ];
     let mut out = [0.0f32; SERIES_COUNT];
     for (o, v) in out.iter_mut().zip(vals) {
@@ -371,6 +380,7 @@ mod tests {
             big_r: z,
             w_err: z,
             r: z,
+            q_twin_rad: z,
             flags: 0,
         }
     }

@@ -28,11 +28,12 @@ pub fn default_blueprint(session: &SessionInfo) -> Blueprint {
     let links = &session.link_names;
     let mut tracking = each(joints, paths::joint_q);
     tracking.extend(each(joints, paths::joint_qd));
+    tracking.extend(each(joints, paths::joint_q_twin));
     let mut estimates = each(links, paths::m_hat);
     estimates.extend(each(links, paths::m_true));
     let one = |p: &str| vec![format!("+ /{p}")];
     let plots = Grid::new([
-        plot("tracking q, qd (rad)", tracking),
+        plot("tracking q, qd, q twin (rad)", tracking),
         plot("estimates m̂, m (kg)", estimates),
         plot(
             "tracking error qd − q (rad)",

@@ -12,6 +12,7 @@ use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 pub struct SeriesPaths {
     pub q: Vec<String>,
     pub qd: Vec<String>,
+    pub q_twin: Vec<String>,
     pub error: Vec<String>,
     pub tau: Vec<String>,
     pub m_hat: Vec<String>,
@@ -26,6 +27,7 @@ impl SeriesPaths {
         Self {
             q: per(joint_names, paths::joint_q),
             qd: per(joint_names, paths::joint_qd),
+            q_twin: per(joint_names, paths::joint_q_twin),
             error: per(joint_names, paths::joint_error),
             tau: per(joint_names, paths::joint_tau),
             m_hat: per(link_names, paths::m_hat),
@@ -53,6 +55,14 @@ struct SampleRows {
     lambda_min_w: Vec<f64>,
 }
 
+/// The sim twin's rows: only the samples a twin ran beside (their own timelines).
+#[derive(Debug, Default)]
+struct TwinRows {
+    t_s: Vec<f64>,
+    wall_s: Vec<f64>,
+    q: Vec<Vec<f64>>,
+}
+
 /// Rows logged once per telemetry block.
 #[derive(Debug, Default)]
 struct BlockRows {
@@ -77,6 +87,7 @@ struct PoseRows {
 pub struct ColumnBatch<const N: usize> {
     paths: SeriesPaths,
     samples: SampleRows,
+    twin: TwinRows,
     blocks: BlockRows,
     poses: PoseRows,
     geometry: ArmGeometry<N>,
@@ -130,6 +141,10 @@ impl<const N: usize> ColumnBatch<N> {
                 w_err: series(),
                 ..Default::default()
             },
+            twin: TwinRows {
+                q: series(),
+                ..Default::default()
+            },
             blocks: BlockRows::default(),
             poses: PoseRows::default(),
             geometry,
@@ -145,7 +160,10 @@ impl<const N: usize> ColumnBatch<N> {
 
     /// Whether anything at all waits to be sent.
     pub fn is_empty(&self) -> bool {
-        self.samples.t_s.is_empty() && self.blocks.t_s.is_empty() && self.poses.t_s.is_empty()
+        self.samples.t_s.is_empty()
+            && self.twin.t_s.is_empty()
+            && self.blocks.t_s.is_empty()
+            && self.poses.t_s.is_empty()
     }
 
     /// Adds one sample at recording time `t_s`.
@@ -165,6 +183,14 @@ impl<const N: usize> ColumnBatch<N> {
         }
         rows.cond_w.push(s.cond_w);
         rows.lambda_min_w.push(s.lambda_min_w);
+        if s.flags & crate::sample::flags::TWIN != 0 {
+            let twin = &mut self.twin;
+            twin.t_s.push(t_s);
+            twin.wall_s.push(wall_s);
+            for (column, q) in twin.q.iter_mut().zip(s.q_twin_rad.iter()) {
+                column.push(*q);
+            }
+        }
         // Poses at the pose rate; a time going back (a new epoch) restarts the grid.
         let due = match self.next_pose_t_s {
             None => true,
@@ -210,6 +236,9 @@ impl<const N: usize> ColumnBatch<N> {
         let sent = self.samples.t_s.len();
         if sent > 0 {
             self.send_samples(rec, theta_true_kg)?;
+        }
+        if !self.twin.t_s.is_empty() {
+            self.send_twin(rec)?;
         }
         if !self.blocks.t_s.is_empty() {
             self.send_blocks(rec)?;
@@ -257,6 +286,18 @@ impl<const N: usize> ColumnBatch<N> {
         rows.wall_s.clear();
         rows.cond_w.clear();
         rows.lambda_min_w.clear();
+        Ok(())
+    }
+
+    fn send_twin(&mut self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+        let rows = &mut self.twin;
+        let times = timelines(&rows.t_s, &rows.wall_s);
+        for (path, column) in self.paths.q_twin.iter().zip(rows.q.iter_mut()) {
+            send_scalars(rec, path, &times, column)?;
+            column.clear();
+        }
+        rows.t_s.clear();
+        rows.wall_s.clear();
         Ok(())
     }
 

@@ -8,16 +8,32 @@ use std::io::{self, Write};
 pub struct CsvWriter<W: Write, const N: usize> {
     out: W,
     theta_true: VecN<N>,
+    twin: bool,
 }
 
 impl<W: Write, const N: usize> CsvWriter<W, N> {
     /// Writes the header line.
-    pub fn new(mut out: W, theta_true: VecN<N>) -> io::Result<Self> {
-        writeln!(out, "{}", Self::header().join(","))?;
-        Ok(Self { out, theta_true })
+    pub fn new(out: W, theta_true: VecN<N>) -> io::Result<Self> {
+        Self::with_twin(out, theta_true, false)
     }
 
-    /// The column names, in order (joints and parameters numbered from 1).
+    /// [`Self::new`], with the sim twin's columns `q_twin1_rad …` last when `twin` (a run
+    /// beside a CAN plant). A sample without the twin's prediction leaves them empty.
+    pub fn with_twin(mut out: W, theta_true: VecN<N>, twin: bool) -> io::Result<Self> {
+        let mut header = Self::header();
+        if twin {
+            header.extend((1..=N).map(|i| format!("q_twin{i}_rad")));
+        }
+        writeln!(out, "{}", header.join(","))?;
+        Ok(Self {
+            out,
+            theta_true,
+            twin,
+        })
+    }
+
+    /// The column names, in order (joints and parameters numbered from 1), without the
+    /// twin's.
     pub fn header() -> Vec<String> {
         let mut h = vec!["t_s".to_string()];
         let per = |h: &mut Vec<String>, name: &str, unit: &str| {
@@ -57,6 +73,16 @@ impl<W: Write, const N: usize> CsvWriter<W, N> {
         for v in [&s.big_r, &s.w_err] {
             for x in v.iter() {
                 write!(w, ",{x}")?;
+            }
+        }
+        if self.twin {
+            let valid = s.flags & crate::sample::flags::TWIN != 0;
+            for x in s.q_twin_rad.iter() {
+                if valid {
+                    write!(w, ",{x}")?;
+                } else {
+                    write!(w, ",")?;
+                }
             }
         }
         writeln!(w)

@@ -43,6 +43,11 @@ pub fn joint_q(joint: &str) -> String {
 pub fn joint_qd(joint: &str) -> String {
     format!("joint/{joint}/qd")
 }
+/// `joint/<name>/q_twin`: the sim twin's prediction of the joint angle (rad), beside a CAN
+/// plant only (rows only where a twin ran).
+pub fn joint_q_twin(joint: &str) -> String {
+    format!("joint/{joint}/q_twin")
+}
 /// `joint/<name>/error`: tracking error qd − q (rad).
 pub fn joint_error(joint: &str) -> String {
     format!("joint/{joint}/error")

@@ -173,6 +173,13 @@ pub fn log_header(rec: &RecordingStream, info: &SessionInfo) -> RecordingStreamR
         )?;
         series(
             rec,
+            &paths::joint_q_twin(joint),
+            format!("{joint} q twin (rad)"),
+            c_ref,
+            1.0,
+        )?;
+        series(
+            rec,
             &paths::joint_error(joint),
             format!("{joint} error (rad)"),
             c,

@@ -1,0 +1,344 @@
+//! The sim twin beside a CAN plant (real or virtual): a [`SimArm`] of the scenario's arm
+//! model that, every `horizon_s`, is reset to the measured state and then integrated
+//! open loop with the torques the plant was really given. Where the arm and the model
+//! agree, the twin's q stays close to the measured q over each horizon; a wrong torque
+//! constant, gear ratio or sign makes them part (see [`check`]).
+//!
+//! It is not another controller and not another control period: the backend calls
+//! [`Twin::observe`] with each finished sample, after the period's torque went out (the
+//! post-period work), and the twin only integrates one RK4 step of the arm with that
+//! sample's applied torque. Allocation-free.
+//!
+//! Timing (SPEC §7): sample k holds q_k measured at t_k and the torque τ_k applied over
+//! [t_k, t_k+1]. At every sample the twin reports its q, then integrates τ_k over one
+//! period. So q − q_twin starts near zero at each horizon and grows with the model's error.
+//!
+//! **The reset.** The measured q̇ of a CAN arm is a filtered backward difference: about
+//! 2 ms late, and the 1 kHz sliding loop makes the true q̇ zigzag by a few 0.01 rad/s from
+//! one sample to the next. Starting the twin from it put a matched arm's twin 0.5–1° RMS
+//! off over a 1 s horizon. So the reset fits the state instead: the twin is integrated
+//! over the last [`FIT_WINDOW`] samples with their applied torques from the measured q and
+//! q̇ of the window's first sample, a per-joint velocity correction is fitted by least
+//! squares to the measured positions over the window (with the window's end held on the
+//! measured position), and the corrected start is integrated up to now. The twin then
+//! starts on the measured q, with the velocity its own model and the torques imply (two
+//! passes of 32 RK4 steps, once per horizon). With fewer samples behind it (the start of a
+//! run, after a pause) it takes q and q̇ as measured.
+
+pub mod check;
+
+use crate::model::{ArmModel, ArmState, VecN};
+use crate::plant::SimArm;
+use crate::sample::{Sample, flags};
+use crate::scenario::DisturbanceSpec;
+use serde::{Deserialize, Serialize};
+
+/// The twin's horizon unless the scenario's `[can]` section or `--twin-horizon-s` says
+/// otherwise (s).
+pub const DEFAULT_HORIZON_S: f64 = 1.0;
+/// The longest horizon allowed (s).
+pub const MAX_HORIZON_S: f64 = 600.0;
+/// Samples behind a horizon's start that its initial state is fitted to.
+pub const FIT_WINDOW: usize = 32;
+/// Fewer samples behind than this: the reset takes the measured state as it is.
+const MIN_FIT_SAMPLES: usize = 8;
+
+/// With [`TwinMasses::Estimates`], an estimate below this fraction of the nominal mass is
+/// not used (the estimates start at zero, which no arm can be integrated with).
+pub const MIN_ESTIMATE_FRACTION: f64 = 0.05;
+
+/// Which link masses the twin's model uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TwinMasses {
+    /// The scenario's nominal masses (`[arm] masses_kg`): the model being checked.
+    #[default]
+    Nominal,
+    /// The live estimates Θ̂ at the start of each horizon. A mis-scaled torque is partly
+    /// absorbed by the estimates, so this shows less of a configuration error.
+    Estimates,
+}
+
+impl TwinMasses {
+    pub fn name(self) -> &'static str {
+        match self {
+            TwinMasses::Nominal => "nominal",
+            TwinMasses::Estimates => "estimates",
+        }
+    }
+}
+
+/// The twin's settings, validated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwinSettings {
+    /// How long the twin runs open loop before it is reset to the measured state (s).
+    pub horizon_s: f64,
+    pub masses: TwinMasses,
+}
+
+impl Default for TwinSettings {
+    fn default() -> Self {
+        Self {
+            horizon_s: DEFAULT_HORIZON_S,
+            masses: TwinMasses::Nominal,
+        }
+    }
+}
+
+/// A twin setting that cannot be used; the message names the field and the range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field} = {value}: must be in [{min_s}, {MAX_HORIZON_S}] s (at least one control period)")]
+pub struct TwinError {
+    pub field: String,
+    pub value: f64,
+    pub min_s: f64,
+}
+
+impl TwinSettings {
+    /// Checks the horizon against the controller rate; `field` names where it came from
+    /// (`can.twin_horizon_s`, `--twin-horizon-s`).
+    pub fn validate(
+        horizon_s: f64,
+        masses: TwinMasses,
+        rate_hz: f64,
+        field: &str,
+    ) -> Result<Self, TwinError> {
+        let min_s = 1.0 / rate_hz;
+        if !(horizon_s.is_finite()
+            && horizon_s >= min_s * (1.0 - 1e-9)
+            && horizon_s <= MAX_HORIZON_S)
+        {
+            return Err(TwinError {
+                field: field.to_string(),
+                value: horizon_s,
+                min_s,
+            });
+        }
+        Ok(Self { horizon_s, masses })
+    }
+
+    /// "1 s horizon, nominal masses".
+    pub fn describe(&self) -> String {
+        format!(
+            "{} s horizon, {} masses",
+            crate::numfmt::num(self.horizon_s),
+            self.masses.name()
+        )
+    }
+}
+
+/// The twin itself.
+#[derive(Debug, Clone)]
+pub struct Twin<const N: usize> {
+    arm: SimArm<N>,
+    nominal_kg: VecN<N>,
+    settings: TwinSettings,
+    dt_secs: f64,
+    horizon_samples: u64,
+    /// The sample the current horizon started at; `None`: the next sample starts one.
+    start_k: Option<u64>,
+    /// The last samples' measured q, q̇ and applied τ, for the reset's fit.
+    recent: Recent<N>,
+}
+
+/// A ring of the last [`FIT_WINDOW`] samples (fixed size: nothing allocates).
+#[derive(Debug, Clone)]
+struct Recent<const N: usize> {
+    q: [VecN<N>; FIT_WINDOW],
+    qdot: [VecN<N>; FIT_WINDOW],
+    tau: [VecN<N>; FIT_WINDOW],
+    /// Where the next sample goes, and how many are held.
+    head: usize,
+    len: usize,
+    /// The index of the newest sample held.
+    last_k: Option<u64>,
+}
+
+impl<const N: usize> Recent<N> {
+    fn new() -> Self {
+        let z = VecN::<N>::zeros();
+        Self {
+            q: [z; FIT_WINDOW],
+            qdot: [z; FIT_WINDOW],
+            tau: [z; FIT_WINDOW],
+            head: 0,
+            len: 0,
+            last_k: None,
+        }
+    }
+
+    fn clear(&mut self) {
+        self.len = 0;
+        self.last_k = None;
+    }
+
+    /// The `i`-th oldest sample held.
+    fn at(&self, i: usize) -> usize {
+        (self.head + FIT_WINDOW - self.len + i) % FIT_WINDOW
+    }
+
+    fn push(&mut self, s: &Sample<N>) {
+        if self.last_k.is_some_and(|k| k + 1 != s.k) {
+            // Not the next sample (a new epoch): the window starts again.
+            self.len = 0;
+        }
+        self.q[self.head] = s.q_rad;
+        self.qdot[self.head] = s.qdot_rad_s;
+        self.tau[self.head] = s.tau_nm;
+        self.head = (self.head + 1) % FIT_WINDOW;
+        self.len = (self.len + 1).min(FIT_WINDOW);
+        self.last_k = Some(s.k);
+    }
+}
+
+impl<const N: usize> Twin<N> {
+    /// A twin of `model` at the controller's rate.
+    pub fn new(model: ArmModel<N>, settings: TwinSettings, rate_hz: f64) -> Self {
+        let rest = ArmState {
+            q_rad: VecN::<N>::zeros(),
+            qdot_rad_s: VecN::<N>::zeros(),
+        };
+        let off = DisturbanceSpec {
+            enabled: false,
+            ..DisturbanceSpec::default()
+        };
+        Self {
+            arm: SimArm::new(model, rest, off, 0),
+            nominal_kg: model.masses_kg,
+            settings,
+            dt_secs: 1.0 / rate_hz,
+            horizon_samples: (settings.horizon_s * rate_hz).round().max(1.0) as u64,
+            start_k: None,
+            recent: Recent::new(),
+        }
+    }
+
+    pub fn settings(&self) -> &TwinSettings {
+        &self.settings
+    }
+
+    /// A new scenario's arm model and rate; the next sample starts a horizon.
+    pub fn set_model(&mut self, model: ArmModel<N>, rate_hz: f64) {
+        *self = Self::new(model, self.settings, rate_hz);
+    }
+
+    /// The next sample starts a new horizon (after a pause, a reset, a fault: the arm may
+    /// have moved without torques the twin saw).
+    pub fn restart(&mut self) {
+        self.start_k = None;
+        self.recent.clear();
+    }
+
+    /// Sets the sample's `q_twin_rad` and its [`flags::TWIN`] bit, then integrates the
+    /// period with the sample's applied torque.
+    pub fn observe(&mut self, sample: &mut Sample<N>) {
+        let k = sample.k;
+        let new_horizon = match self.start_k {
+            None => true,
+            Some(k0) => k < k0 || k - k0 >= self.horizon_samples,
+        };
+        if new_horizon {
+            self.start_k = Some(k);
+            if self.settings.masses == TwinMasses::Estimates {
+                self.arm.arm.masses_kg = VecN::<N>::from_fn(|i, _| {
+                    let (est, nominal) = (sample.theta_hat_kg[i], self.nominal_kg[i]);
+                    if est.is_finite() && est >= MIN_ESTIMATE_FRACTION * nominal {
+                        est
+                    } else {
+                        nominal
+                    }
+                });
+            }
+            self.reset_to(sample);
+        }
+        self.recent.push(sample);
+        sample.q_twin_rad = self.arm.state().q_rad;
+        sample.flags |= flags::TWIN;
+        // The twin has no disturbance (disabled noise is zero at any time), so its time is
+        // irrelevant. A step that diverges ends the horizon: the next sample starts one.
+        if self.arm.advance(&sample.tau_nm, 0.0, self.dt_secs).is_err() {
+            self.start_k = None;
+        }
+    }
+}
+
+impl<const N: usize> Twin<N> {
+    /// The twin's state at `now`: fitted to the last samples' positions where there are
+    /// enough contiguous ones before it, else the measured state.
+    fn reset_to(&mut self, now: &Sample<N>) {
+        let measured = ArmState {
+            q_rad: now.q_rad,
+            qdot_rad_s: now.qdot_rad_s,
+        };
+        let r = &self.recent;
+        let m = r.len;
+        if m < MIN_FIT_SAMPLES || r.last_k.is_none_or(|k| k + 1 != now.k) {
+            self.arm.set_state(measured);
+            return;
+        }
+        let first = r.at(0);
+        let start = ArmState {
+            q_rad: r.q[first],
+            qdot_rad_s: r.qdot[first],
+        };
+        // Pass 1: the window from the measured start; its residuals against the positions.
+        let Some(residuals) = self.integrate_window(start, m, |arm, j, state| {
+            let q_meas = if j < m { arm.q[arm.at(j)] } else { now.q_rad };
+            q_meas - state.q_rad
+        }) else {
+            self.arm.set_state(measured);
+            return;
+        };
+        // Least squares per joint for a velocity correction c with the end held on the
+        // measured position: residual_j − residual_m ≈ c·(t_j − t_m), j = 0..=m.
+        let end = residuals[m];
+        let mut num = VecN::<N>::zeros();
+        let mut den = 0.0;
+        for (j, res) in residuals.iter().take(m + 1).enumerate() {
+            let dt = (j as f64 - m as f64) * self.dt_secs;
+            num += (res - end) * dt;
+            den += dt * dt;
+        }
+        let c = num / den;
+        let t_end = m as f64 * self.dt_secs;
+        let fitted = ArmState {
+            q_rad: start.q_rad + end - c * t_end,
+            qdot_rad_s: start.qdot_rad_s + c,
+        };
+        // Pass 2: the corrected start integrated up to now; then exactly on the measured q.
+        match self.integrate_window(fitted, m, |_, _, _| VecN::<N>::zeros()) {
+            Some(_) => {
+                let qdot_rad_s = self.arm.state().qdot_rad_s;
+                self.arm.set_state(ArmState {
+                    q_rad: now.q_rad,
+                    qdot_rad_s,
+                });
+            }
+            None => self.arm.set_state(measured),
+        }
+    }
+
+    /// Integrates the twin from `start` over the `m` held samples' torques, calling `f` at
+    /// each sample j = 0..=m with the state there; leaves the twin at the end. `None` if
+    /// the arm diverged.
+    fn integrate_window(
+        &mut self,
+        start: ArmState<N>,
+        m: usize,
+        f: impl Fn(&Recent<N>, usize, &ArmState<N>) -> VecN<N>,
+    ) -> Option<[VecN<N>; FIT_WINDOW + 1]> {
+        let mut out = [VecN::<N>::zeros(); FIT_WINDOW + 1];
+        self.arm.set_state(start);
+        for (j, slot) in out.iter_mut().enumerate().take(m + 1) {
+            *slot = f(&self.recent, j, self.arm.state());
+            if j < m {
+                let tau = self.recent.tau[self.recent.at(j)];
+                self.arm.advance(&tau, 0.0, self.dt_secs).ok()?;
+            }
+        }
+        Some(out)
+    }
+}
+
+#[cfg(test)]
+mod tests;
