@@ -10,8 +10,10 @@ mod run;
 mod table;
 mod virtual_drive;
 
+pub use can_run::{CanRunArgs, TwinMassesArg};
 pub use run::{
-    RunOutcome, run_command, run_on_plant, run_scenario, run_scenario_recorded, scenario_for,
+    RunOutcome, run_command, run_on_plant, run_scenario, run_scenario_recorded, run_with_config,
+    scenario_for,
 };
 pub use table::format_report;
 pub use virtual_drive::{VirtualDriveArgs, virtual_drive_command};
@@ -54,6 +56,9 @@ pub enum PlantChoice {
     Sim,
     /// The real arm over CANopen (SocketCAN), in real time at the SYNC rate.
     Can,
+    /// The CAN plant over an in-memory bus against in-process virtual EPOS drives (no
+    /// vcan needed), as fast as they answer or with --real-time at the SYNC rate.
+    VirtualCan,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -95,6 +100,9 @@ pub struct RunArgs {
     /// PATH-<algo>.rrd). Open it with `rerun PATH`.
     #[arg(long, value_name = "PATH")]
     pub rrd: Option<PathBuf>,
+    /// The virtual CAN arm's mismatches, pacing, and the sim twin beside a CAN plant.
+    #[command(flatten)]
+    pub can: CanRunArgs,
     /// Stream the run live to a Rerun viewer, at URL or by default at
     /// rerun+http://127.0.0.1:9876/proxy (start the viewer first with `rerun`).
     #[arg(

@@ -250,6 +250,7 @@ fn per_algorithm_path(base: &Path, algo: Algorithm, several: bool, ext: &str) ->
 /// The whole `adaptune run` command.
 pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
     let scenario = scenario_for(args)?;
+    super::can_run::check_flags(args)?;
     let algorithms: Vec<Algorithm> = match args.algo {
         None => vec![scenario.algorithm],
         Some(AlgoChoice::Novel) => vec![Algorithm::Novel],
@@ -272,7 +273,9 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
                 let path = per_algorithm_path(base, algorithm, algorithms.len() > 1, "csv");
                 let file = File::create(&path)
                     .with_context(|| format!("cannot create the CSV file {}", path.display()))?;
-                Some((CsvWriter::new(BufWriter::new(file), s.arm.masses_kg)?, path))
+                let twin = super::can_run::has_twin(args);
+                let writer = CsvWriter::with_twin(BufWriter::new(file), s.arm.masses_kg, twin)?;
+                Some((writer, path))
             }
             None => None,
         };
@@ -290,13 +293,8 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         };
         let outcome = match args.plant {
             PlantChoice::Sim => run_scenario_recorded(&s, record, sink),
-            PlantChoice::Can => {
-                let plant = super::can_run::connect(args, &s)?;
-                let mut config = BackendConfig::new(s.clone()).with_end_action(EndAction::Stop);
-                if let Some(limit) = args.overrun_storm_per_s {
-                    config.overrun_storm_per_s = (limit > 0).then_some(limit);
-                }
-                run_with_config(config, plant, record, sink)
+            PlantChoice::Can | PlantChoice::VirtualCan => {
+                super::can_run::run(args, &s, record, sink)
             }
         };
         progress.finish();
@@ -326,9 +324,15 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         outcomes.push(outcome);
     }
     if args.json {
-        println!("{}", super::table::report_json(&scenario, &outcomes));
+        let json = super::table::report_json(&scenario, &outcomes);
+        let json = super::can_run::json_with_plant(args, &scenario, &outcomes, json);
+        println!("{json}");
     } else {
         print!("{}", super::format_report(&scenario, &outcomes));
+        print!(
+            "{}",
+            super::can_run::plant_report(args, &scenario, &outcomes)
+        );
     }
     match recording_errors.first() {
         None => Ok(()),
