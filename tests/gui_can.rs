@@ -86,7 +86,18 @@ fn connect_with_socketcan_shows_the_open_error_and_the_simulation_carries_on() {
         error.starts_with("cannot open CAN interface can0: "),
         "{error}"
     );
-    let _ = h.get_by_label_contains("cannot open CAN interface can0");
+    // Shown twice: under the Connect button and in the status bar (issue 11 §9).
+    assert_eq!(
+        h.get_all_by_label_contains("cannot open CAN interface can0")
+            .count(),
+        2,
+        "the plant panel and the status bar"
+    );
+    let status = h.state().session.last_error.clone().unwrap_or_default();
+    assert!(
+        status.starts_with("Connect: cannot open CAN interface can0: "),
+        "the status bar: {status}"
+    );
     assert_eq!(h.state().plant.link, CanLink::Off);
     assert_eq!(
         h.state().plant.session_swaps,
@@ -133,7 +144,12 @@ fn connect_refuses_a_scenario_rate_other_than_the_sync_rate() {
         error.contains("the controller rate 1000 Hz does not match the CAN SYNC rate 500 Hz"),
         "{error}"
     );
-    let _ = h.get_by_label_contains("does not match the CAN SYNC rate 500 Hz");
+    assert_eq!(
+        h.get_all_by_label_contains("does not match the CAN SYNC rate 500 Hz")
+            .count(),
+        2,
+        "the plant panel and the status bar"
+    );
     assert_eq!(opened.get(), 0, "the bus is not opened for a wrong rate");
     assert_eq!(h.state().plant.link, CanLink::Off);
 }
@@ -309,7 +325,19 @@ fn a_missing_drive_fails_the_bring_up_naming_its_node_and_nothing_starts() {
         text.starts_with("node 2: no boot-up message"),
         "the error names the missing node: {text}"
     );
-    let _ = h.get_by_label_contains("bring-up failed: node 2: no boot-up message");
+    h.run_steps(2);
+    // In the plant panel and in the status bar (issue 11 §9).
+    assert_eq!(
+        h.get_all_by_label_contains("bring-up failed: node 2: no boot-up message")
+            .count(),
+        2,
+        "the plant panel and the status bar"
+    );
+    let status = h.state().session.last_error.clone().unwrap_or_default();
+    assert!(
+        status.starts_with("CAN bring-up failed: node 2: no boot-up message"),
+        "the status bar: {status}"
+    );
     let _ = h.get_by_label("bring-up failed");
     let _ = h.get_by_label("not brought up");
     assert_eq!(h.state().session.state, RunState::Faulted);

@@ -98,6 +98,7 @@ impl MetricsPanel {
         if let Some(c) = m.max_cond_w_after_5s {
             ui.label(format!("max cond(W) after 5 s: {}", fmt_num(c)));
         }
+        super::twin_view::metrics_ui(ui, &m);
 
         ui.add_space(6.0);
         ui.label(RichText::new("Loop health").strong());

@@ -6,6 +6,8 @@
 
 use eframe::egui;
 pub mod arm_view;
+pub mod can_drives;
+pub mod drive_log;
 pub mod gain_history;
 pub mod gains_panel;
 pub mod history;
@@ -17,6 +19,8 @@ pub mod run_panel;
 pub mod scenario_panel;
 pub mod session;
 pub mod status_bar;
+pub mod twin_view;
+pub mod virtual_can_panel;
 
 pub use session::Session;
 

@@ -1,25 +1,30 @@
-//! The plant selector: the simulated arm, or the real one over CAN (issue 6).
+//! The plant selector: the simulated arm, the real one over CAN (issue 6), or the virtual
+//! CAN arm in process (the same `CanPlant` against in-process virtual EPOS drives, with
+//! optional deliberate mismatches to rehearse configuration mistakes).
 //!
 //! CAN shows the interface, the drives' node ids and profiles (from the preset's `[can]`
 //! section, or the `example_bert2` defaults) and a Connect button. Connect first checks
 //! what can fail without touching the running backend (the settings, the controller
-//! rate against the SYNC rate, opening the bus); only then is the simulation's backend
-//! shut down and a real-time backend on the [`CanPlant`] spawned, **not started**. That
-//! backend brings the drives up at spawn (NMT, SDO configuration); nothing is enabled
-//! until Start. "Back to simulation" shuts the CAN backend down (quick stop, drives
-//! disabled) and restores the simulation.
+//! rate against the SYNC rate, the twin's horizon, opening the bus); only then is the
+//! simulation's backend shut down and a real-time backend on the [`CanPlant`] (or the
+//! [`VirtualCanArm`]) spawned with the sim twin beside it, **not started**. That backend
+//! brings the drives up at spawn (NMT, SDO configuration); nothing is enabled until
+//! Start. "Back to simulation" shuts the CAN backend down (quick stop, drives disabled)
+//! and restores the simulation.
 //!
-//! The drive states shown are what the backend reports: the bring-up result, the run
-//! state and fault events naming a node. The GUI does not read each drive's CiA 402
-//! statusword, and says so.
+//! Each drive's live state (statusword, CiA 402 and NMT state, last EMCY with its error
+//! register, TPDO and heartbeat counts) and the bus counters come from the backend's
+//! `Drives` events ([`super::can_drives`]); a failed bring-up also goes to the status bar.
 
 use super::gains_panel::{ERROR_RED, OK_GREEN, PENDING_AMBER, displayable};
 use super::session::Session;
 use crate::backend::{Command, EndAction, FaultCause, Pacing, RunState};
 use crate::config::load_scenario_file;
 use crate::model::BERT2_JOINT_NAMES;
+use crate::plant::Plant;
 use crate::plant::can::settings::example_bert2;
-use crate::plant::can::{CanBus, CanFile, CanPlant, SocketCanBus};
+use crate::plant::can::virtual_can::mismatch_text;
+use crate::plant::can::{CanBus, CanFile, CanPlant, DriveMismatch, SocketCanBus, VirtualCanArm};
 use crate::scenario::Scenario;
 use eframe::egui;
 use egui::RichText;
@@ -37,6 +42,7 @@ pub const BACK_TO_SIM_LABEL: &str = "Back to simulation";
 /// The radio buttons' labels.
 pub const SIM_LABEL: &str = "Simulated BERT II arm (RK4)";
 pub const CAN_LABEL: &str = "Real arm over CAN (CANopen, EPOS)";
+pub const VIRTUAL_CAN_LABEL: &str = "Virtual CAN arm (in process, no hardware)";
 
 /// The opener of the real thing: a SocketCAN socket on the interface.
 pub fn socketcan_opener() -> BusOpener {
@@ -52,6 +58,15 @@ pub fn socketcan_opener() -> BusOpener {
 pub enum PlantChoice {
     Sim,
     Can,
+    /// The CAN plant against in-process virtual drives.
+    VirtualCan,
+}
+
+impl PlantChoice {
+    /// Whether this choice drives a CAN plant (real or virtual).
+    pub fn is_can(self) -> bool {
+        self != PlantChoice::Sim
+    }
 }
 
 /// What the session's backend runs, as far as the plant panel knows.
@@ -84,6 +99,8 @@ pub struct PlantPanel {
     /// How often this panel has replaced the session (a new backend): anything that
     /// subscribed to the old one (a recorder) re-subscribes when this changes.
     pub session_swaps: u64,
+    /// The virtual drives' deliberate mismatches (virtual CAN arm only).
+    pub mismatch: [DriveMismatch; 2],
     /// The simulation to restore: its scenario and end action when Connect replaced it.
     sim: Option<(Scenario<2>, EndAction)>,
     can_loaded: bool,
@@ -100,6 +117,7 @@ impl Default for PlantPanel {
             link: CanLink::Off,
             connect_error: None,
             session_swaps: 0,
+            mismatch: [DriveMismatch::default(); 2],
             sim: None,
             can_loaded: false,
         }
@@ -158,8 +176,19 @@ impl PlantPanel {
         }
     }
 
-    /// Follows the CAN backend's bring-up through the session's events.
-    pub fn observe(&mut self, session: &Session) {
+    /// Follows the CAN backend's bring-up through the session's events; a failed bring-up
+    /// also goes to the status bar.
+    pub fn observe(&mut self, session: &mut Session) {
+        let before = self.link.clone();
+        self.observe_link(session);
+        if let (CanLink::BringUpFailed(text), false) =
+            (&self.link, matches!(before, CanLink::BringUpFailed(_)))
+        {
+            session.last_error = Some(format!("CAN bring-up failed: {text}"));
+        }
+    }
+
+    fn observe_link(&mut self, session: &Session) {
         if self.link != CanLink::BringingUp {
             return;
         }
@@ -194,11 +223,15 @@ impl PlantPanel {
                 .on_disabled_hover_text("Use \"Back to simulation\" to leave the CAN arm");
             ui.radio_value(&mut self.choice, PlantChoice::Can, CAN_LABEL)
                 .on_hover_text("A real arm never starts by itself: Connect, then Start");
+            ui.radio_value(&mut self.choice, PlantChoice::VirtualCan, VIRTUAL_CAN_LABEL)
+                .on_hover_text(
+                    "The real CAN plant (codec, bring-up, CiA 402) against in-process virtual EPOS drives: rehearse without a bus",
+                );
         });
-        if before != self.choice && self.choice == PlantChoice::Can && !self.can_loaded {
+        if before != self.choice && self.choice.is_can() && !self.can_loaded {
             self.load_can_from_preset(preset_path);
         }
-        if self.choice == PlantChoice::Can || can_live {
+        if self.choice.is_can() || can_live {
             self.can_ui(ui, session, preset_path);
         }
         if !session.plant_description.is_empty() {
@@ -209,11 +242,16 @@ impl PlantPanel {
 
     fn can_ui(&mut self, ui: &mut egui::Ui, session: &mut Session, preset_path: &str) {
         let editable = self.link == CanLink::Off;
+        let is_virtual = self.choice == PlantChoice::VirtualCan;
         ui.add_enabled_ui(editable, |ui| {
             ui.horizontal(|ui| {
-                let l = ui.label("Interface");
-                ui.add(egui::TextEdit::singleline(&mut self.can.bus.interface).desired_width(90.0))
+                if !is_virtual {
+                    let l = ui.label("Interface");
+                    ui.add(
+                        egui::TextEdit::singleline(&mut self.can.bus.interface).desired_width(90.0),
+                    )
                     .labelled_by(l.id);
+                }
                 if ui
                     .button("Reload [can] from preset")
                     .on_hover_text(format!("Read the [can] section of {}", preset_path.trim()))
@@ -231,12 +269,13 @@ impl PlantPanel {
         let states = self.drive_states(session);
         egui::Grid::new("can-drives")
             .striped(true)
-            .num_columns(4)
+            .num_columns(5)
             .show(ui, |ui| {
                 ui.label("joint");
                 ui.label("node id");
                 ui.label("profile");
                 ui.label("drive");
+                ui.label("CiA 402 state");
                 ui.end_row();
                 for (i, joint) in self.can.joints.iter_mut().enumerate() {
                     let name = BERT2_JOINT_NAMES.get(i).copied().unwrap_or("joint");
@@ -252,9 +291,25 @@ impl PlantPanel {
                         .cloned()
                         .unwrap_or((PENDING_AMBER, String::new()));
                     ui.colored_label(colour, displayable(&text));
+                    let live = (self.link != CanLink::Off)
+                        .then(|| {
+                            super::can_drives::status_of(session.drives.as_ref(), joint.node_id)
+                        })
+                        .flatten();
+                    match live {
+                        Some(d) => ui.colored_label(
+                            super::can_drives::state_colour(d.state()),
+                            d.state_text(),
+                        ),
+                        None => ui.label("-"),
+                    };
                     ui.end_row();
                 }
             });
+        if is_virtual {
+            super::virtual_can_panel::mismatch_ui(ui, &mut self.mismatch, editable);
+        }
+        super::virtual_can_panel::twin_ui(ui, &mut self.can, editable);
         let sync_ms = self.can.bus.sync_period_ms;
         let rate_ok = (session.scenario.rate_hz * sync_ms * 1e-3 - 1.0).abs() < 1e-6;
         let rate_text = format!(
@@ -277,6 +332,9 @@ impl PlantPanel {
             {
                 let repaint = repaint_for(ui.ctx());
                 self.connect_error = self.connect(session, repaint).err();
+                if let Some(e) = &self.connect_error {
+                    session.last_error = Some(format!("Connect: {e}"));
+                }
             }
             if ui
                 .button(BACK_TO_SIM_LABEL)
@@ -306,6 +364,11 @@ impl PlantPanel {
                 ui.colored_label(PENDING_AMBER, "bringing the drives up…");
             }
             CanLink::Connected(drives) => {
+                let drives = if self.choice == PlantChoice::VirtualCan {
+                    format!("{drives} (virtual)")
+                } else {
+                    drives.clone()
+                };
                 let text = match session.state {
                     RunState::Idle | RunState::Stopped => {
                         format!("connected: {drives} — press Start to enable")
@@ -328,13 +391,15 @@ impl PlantPanel {
             }
         }
         if self.link != CanLink::Off {
-            ui.label(
-                RichText::new(
-                    "Drive states follow the backend's bring-up result, run state and fault events; the GUI does not read each drive's CiA 402 statusword.",
-                )
-                .small()
-                .weak(),
-            );
+            if self.choice == PlantChoice::VirtualCan
+                && let Some(m) = mismatch_text(&self.mismatch)
+            {
+                ui.colored_label(
+                    ERROR_RED,
+                    format!("REHEARSAL MISMATCH, not a clean run: {m}"),
+                );
+            }
+            super::can_drives::drives_ui(ui, session);
         }
     }
 
@@ -389,29 +454,45 @@ impl PlantPanel {
         let mut scenario = session.scenario.clone();
         scenario.gains = session.confirmed;
         settings.bus.check_controller_rate(scenario.rate_hz)?;
-        let iface = settings.bus.interface.clone();
-        let bus = (self.open_bus)(&iface).map_err(|e| {
-            let prefix = format!("CAN interface {iface}: ");
-            let detail = e.strip_prefix(&prefix).unwrap_or(&e);
-            format!("cannot open CAN interface {iface}: {detail}")
-        })?;
-        let plant = CanPlant::new(bus, settings);
-        self.sim = Some((scenario.clone(), session.end_action));
-        // The real arm has no simulated disturbance; a run stops at the scenario's end.
+        let twin = self
+            .can
+            .twin_settings(scenario.rate_hz)
+            .map_err(|e| format!("the sim twin: {e}"))?;
+        let sim = (scenario.clone(), session.end_action);
+        // The arm over CAN takes no simulated disturbance at first (the virtual arm can
+        // have it switched on); a run stops at the scenario's end.
         scenario.disturbance.enabled = false;
+        let choice = if self.choice == PlantChoice::VirtualCan {
+            PlantChoice::VirtualCan
+        } else {
+            PlantChoice::Can
+        };
+        let plant: Box<dyn Plant<2>> = match choice {
+            PlantChoice::VirtualCan => {
+                Box::new(VirtualCanArm::new(&scenario, settings, self.mismatch))
+            }
+            _ => {
+                let iface = settings.bus.interface.clone();
+                let bus = (self.open_bus)(&iface).map_err(|e| {
+                    let prefix = format!("CAN interface {iface}: ");
+                    let detail = e.strip_prefix(&prefix).unwrap_or(&e);
+                    format!("cannot open CAN interface {iface}: {detail}")
+                })?;
+                Box::new(CanPlant::new(bus, settings))
+            }
+        };
+        self.sim = Some(sim);
         session.shutdown();
-        match Session::spawn_with_plant(
-            scenario,
-            Pacing::RealTime,
-            EndAction::Stop,
-            repaint.clone(),
-            plant,
-        ) {
+        let mut config = crate::backend::BackendConfig::new(scenario)
+            .with_pacing(Pacing::RealTime)
+            .with_end_action(EndAction::Stop);
+        config.twin = Some(twin);
+        match Session::spawn_configured(config, repaint.clone(), plant) {
             Ok(can) => {
                 *session = can;
                 self.session_swaps += 1;
                 self.link = CanLink::BringingUp;
-                self.choice = PlantChoice::Can;
+                self.choice = choice;
                 Ok(())
             }
             Err(e) => {

@@ -68,6 +68,8 @@ const PLOTS: [PlotDef; 8] = [
             tr(Series::Q1Deg, "q1", JOINT1, false),
             tr(Series::Qd2Deg, "qd2", DEMAND2, true),
             tr(Series::Q2Deg, "q2", JOINT2, false),
+            tr(Series::QTwin1Deg, "q1 twin", JOINT1, true),
+            tr(Series::QTwin2Deg, "q2 twin", JOINT2, true),
         ],
         extra: Extra::None,
     },
@@ -421,7 +423,13 @@ impl PlotsPanel {
                 pu.set_plot_bounds_x(x0..=x1);
                 pu.set_auto_bounds([false, true]);
             }
+            let twin = session
+                .latest
+                .is_some_and(|s| s.flags & crate::sample::flags::TWIN != 0);
             for t in def.traces {
+                if !twin && matches!(t.series, Series::QTwin1Deg | Series::QTwin2Deg) {
+                    continue;
+                }
                 let k = t.series as usize;
                 let mut colour = t.colour;
                 if def.extra == Extra::CondThreshold

@@ -1,0 +1,88 @@
+//! The virtual CAN arm's and the sim twin's controls in the plant panel: per joint the
+//! virtual drive's torque scale and direction flip (deliberate mismatches to rehearse the
+//! configuration mistakes the twin must catch), and the twin's horizon and masses.
+
+use super::gains_panel::ERROR_RED;
+use crate::model::BERT2_JOINT_NAMES;
+use crate::plant::can::{CanFile, DriveMismatch};
+use crate::twin::{MAX_HORIZON_S, TwinMasses};
+use eframe::egui;
+use egui::RichText;
+
+/// The label of joint `i`'s torque-scale field (tests find it by this name).
+pub fn torque_scale_label(i: usize) -> String {
+    format!(
+        "torque scale of the {} drive",
+        BERT2_JOINT_NAMES.get(i).copied().unwrap_or("joint")
+    )
+}
+
+/// The label of joint `i`'s direction-flip checkbox.
+pub fn flip_label(i: usize) -> String {
+    format!(
+        "flip the {} drive's direction",
+        BERT2_JOINT_NAMES.get(i).copied().unwrap_or("joint")
+    )
+}
+
+/// Per joint: "drive delivers × F" and "direction flipped"; editable before Connect.
+pub fn mismatch_ui(ui: &mut egui::Ui, mismatch: &mut [DriveMismatch; 2], editable: bool) {
+    ui.label(
+        RichText::new("Virtual drives: deliberate mismatches (1 and unflipped = matched)").small(),
+    );
+    ui.add_enabled_ui(editable, |ui| {
+        egui::Grid::new("virtual-mismatch").num_columns(3).show(ui, |ui| {
+            for (i, m) in mismatch.iter_mut().enumerate() {
+                let name = BERT2_JOINT_NAMES.get(i).copied().unwrap_or("joint");
+                ui.label(format!("joint {} ({name})", i + 1));
+                ui.horizontal(|ui| {
+                    ui.label("torque ×");
+                    ui.add(
+                        egui::DragValue::new(&mut m.torque_scale)
+                            .range(0.1..=10.0)
+                            .speed(0.01)
+                            .max_decimals(3),
+                    )
+                    .on_hover_text("The drive delivers this many times its command, like a mis-set torque constant")
+                    .accessible_name(torque_scale_label(i));
+                });
+                ui.checkbox(&mut m.direction_flipped, "direction flipped")
+                    .on_hover_text("The drive's encoder and torque inverted, like a motor and encoder wired backwards")
+                    .accessible_name(flip_label(i));
+                ui.end_row();
+            }
+        });
+    });
+    if mismatch.iter().any(|m| !m.is_matched()) {
+        ui.colored_label(
+            ERROR_RED,
+            RichText::new(
+                "mismatched drives: the run is a rehearsal of a mistake, not a clean run",
+            )
+            .small(),
+        );
+    }
+}
+
+/// The twin's horizon and masses (the `[can]` section's `twin_horizon_s`, `twin_masses`).
+pub fn twin_ui(ui: &mut egui::Ui, can: &mut CanFile, editable: bool) {
+    ui.add_enabled_ui(editable, |ui| {
+        ui.horizontal(|ui| {
+            ui.label("sim twin: reset every");
+            ui.add(
+                egui::DragValue::new(&mut can.twin_horizon_s)
+                    .range(0.01..=MAX_HORIZON_S)
+                    .speed(0.05)
+                    .suffix(" s"),
+            )
+            .on_hover_text("Every this long the twin restarts from the measured state and then runs open loop on the applied torques")
+            .accessible_name("sim twin horizon");
+            egui::ComboBox::from_id_salt("twin-masses")
+                .selected_text(format!("{} masses", can.twin_masses.name()))
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut can.twin_masses, TwinMasses::Nominal, "nominal masses");
+                    ui.selectable_value(&mut can.twin_masses, TwinMasses::Estimates, "live estimates");
+                });
+        });
+    });
+}
