@@ -364,3 +364,97 @@ fn a_fault_names_its_node_only() {
     assert!(!mentions_node("node 12: no boot-up message", 2));
     assert!(mentions_node("TPDO of node 1 missing", 1));
 }
+
+/// The virtual CAN arm from the plant selector (issue 10 §3, issue 11 §9): the real CAN
+/// plant against in-process drives, no bus to open; a mismatch set in the panel is shown
+/// as a rehearsal; after Start the CAN panel shows each node's live CiA 402 state from the
+/// backend, and the metrics panel the sim twin's check.
+#[test]
+fn the_virtual_can_arm_shows_live_drive_state_the_mismatch_and_the_twin() {
+    use adaptune::gui::plant_panel::VIRTUAL_CAN_LABEL;
+    use adaptune::gui::virtual_can_panel::flip_label;
+    let mut h = harness(app());
+    h.state_mut().plant.open_bus = Box::new(|iface| {
+        panic!("the virtual CAN arm opened a bus ({iface})");
+    });
+    h.get_by_label(VIRTUAL_CAN_LABEL).click();
+    h.run_steps(2);
+    assert_eq!(h.state().plant.choice, PlantChoice::VirtualCan);
+    h.get_by_label(&flip_label(0)).click();
+    h.run_steps(2);
+    assert!(
+        h.state().plant.mismatch[0].direction_flipped,
+        "the checkbox flips the shoulder drive"
+    );
+    let _ = h.get_by_label_contains("the run is a rehearsal of a mistake");
+    h.get_by_label(CONNECT_LABEL).click();
+    let up = frames_until(&mut h, Duration::from_secs(15), |app| {
+        !matches!(app.plant.link, CanLink::Off | CanLink::BringingUp)
+    });
+    assert!(up, "bring-up finished: {:?}", h.state().plant.link);
+    assert_eq!(
+        h.state().plant.link,
+        CanLink::Connected("node 1 epos2, node 2 epos4".into()),
+        "events: {:?}",
+        h.state().session.event_log
+    );
+    let _ =
+        h.get_by_label("connected: node 1 epos2, node 2 epos4 (virtual) — press Start to enable");
+    assert!(
+        h.get_all_by_label_contains("REHEARSAL MISMATCH, not a clean run: joint 1 (shoulder)")
+            .count()
+            >= 2,
+        "the red warning, and the plant's description in the panel and the event log"
+    );
+    // The drives' state after bring-up: reported, and nothing enabled before Start.
+    let reported = frames_until(&mut h, Duration::from_secs(5), |app| {
+        app.session.drives.is_some()
+    });
+    assert!(reported, "the backend reported the drives after bring-up");
+    h.run_steps(2);
+    let _ = h.get_by_label("Live drive state (from the backend)");
+    let report = h.state().session.drives.expect("reported");
+    assert!(
+        report
+            .drives
+            .iter()
+            .all(|d| d.state() != Some(adaptune::plant::can::pdo::Cia402State::OperationEnabled)),
+        "nothing enabled before Start: {report:?}"
+    );
+    assert_eq!(h.query_all_by_label_contains("OperationEnabled").count(), 0);
+
+    h.get_by_label("Start").click();
+    let enabled = frames_until(&mut h, Duration::from_secs(10), |app| {
+        app.session.state == RunState::Running
+            && app.session.blocks_received > 20
+            && app.session.drives.is_some_and(|r| {
+                r.drives.iter().all(|d| {
+                    d.state() == Some(adaptune::plant::can::pdo::Cia402State::OperationEnabled)
+                })
+            })
+    });
+    assert!(
+        enabled,
+        "both drives enabled and telemetry flows: {:?} {:?}",
+        h.state().session.drives,
+        h.state().session.event_log
+    );
+    h.run_steps(2);
+    // The CiA 402 column of the drives grid and the live grid: one per node each.
+    assert!(
+        h.get_all_by_label_contains("OperationEnabled (0x").count() >= 4,
+        "each node's state in both grids"
+    );
+    let _ = h.get_by_label_contains("SYNC cycles");
+    let latest = h.state().session.latest.expect("samples");
+    assert!(
+        latest.flags & adaptune::sample::flags::TWIN != 0,
+        "the samples carry the twin"
+    );
+    let _ = h.get_by_label("Sim twin: model against the arm");
+    let _ = h.get_by_label_contains("joint 1 (shoulder): twin ");
+    h.get_by_label(BACK_TO_SIM_LABEL).click();
+    h.run_steps(2);
+    assert_eq!(h.state().plant.link, CanLink::Off);
+    assert_eq!(h.state().plant.choice, PlantChoice::Sim);
+}
