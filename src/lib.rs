@@ -12,6 +12,8 @@
 //! - [`twin`]: the sim twin beside a CAN plant, and the check of the arm's model;
 //! - [`metrics`]: the paper's performance index and the extra bench figures;
 //! - [`record`]: Rerun recording and CSV;
+//! - [`recorded`]: sessions read back from `.rrd` or CSV, for replay and compare;
+//! - [`replay`]: the estimator re-run open loop on a recorded session;
 //! - [`cli`]: the headless `adaptune run` command;
 //! - [`gui`]: the desktop window (the default command).
 
@@ -26,6 +28,8 @@ pub mod model;
 pub mod numfmt;
 pub mod plant;
 pub mod record;
+pub mod recorded;
+pub mod replay;
 pub mod sample;
 pub mod scenario;
 pub mod twin;

@@ -317,3 +317,45 @@ fn bad_virtual_can_and_twin_flags_are_clear_errors() {
     );
     let _ = std::fs::remove_file(&bad);
 }
+
+/// A session recorded on the virtual CAN arm (its CSV with the twin's columns, its .rrd
+/// with the twin's rows) replays exactly: the twin's extra data does not get in the way.
+#[test]
+fn a_virtual_can_session_replays_exactly_from_csv_and_rrd() {
+    let dir = std::env::temp_dir().join(format!("adaptune-vcan-replay-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let (csv, rrd) = (dir.join("run.csv"), dir.join("run.rrd"));
+    let (csv, rrd) = (
+        csv.to_string_lossy().into_owned(),
+        rrd.to_string_lossy().into_owned(),
+    );
+    let out = adaptune(&[
+        "run",
+        "--plant",
+        "virtual-can",
+        "--preset",
+        bench_preset(),
+        "--duration",
+        "2",
+        "--virtual-torque-scale",
+        "2=1.3",
+        "--csv",
+        &csv,
+        "--rrd",
+        &rrd,
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for file in [&csv, &rrd] {
+        let out = adaptune(&["replay", file, "--json"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "replay {file}: {stderr}");
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+        let gap = doc["max_abs_theta_diff_kg"].as_f64().expect("the gap");
+        assert!(gap <= 1e-9, "replay of {file}: Θ̂ differs by {gap} kg");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -4,15 +4,16 @@
 use super::columns::ColumnBatch;
 use super::options::{RecordSummary, RecorderState};
 use super::session::{SessionInfo, log_provenance};
+use super::session_rows::SessionRows;
 use super::session_time::SessionTime;
 use super::tee::Tee;
 use super::{RecordError, paths};
-use crate::backend::{Event, TelemetryBlock};
+use crate::backend::{Clock, Event, TelemetryBlock};
 use crate::control::GainId;
 use crossbeam_channel::{Receiver, never, select};
 use rerun::{RecordingStream, RecordingStreamResult, TextLogLevel, TimeColumn};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 /// How long the final flush may take before the file is finalized anyway.
 const FINAL_FLUSH_TIMEOUT: Duration = Duration::from_secs(5);
@@ -51,6 +52,10 @@ pub(super) struct Deferred {
 pub(super) enum DeferredWhat {
     Text(String, &'static str),
     Gains(Vec<(GainId, f64)>),
+    /// The law (index in `Algorithm::ALL`) from this sample on.
+    Algorithm(usize),
+    /// The scenario (TOML) in force from this epoch's first sample.
+    Scenario(String),
 }
 
 /// Gain changes announced for sample `k` of an epoch: (epoch, k, new values).
@@ -60,6 +65,7 @@ pub(super) type GainChangeAt = (Option<u32>, u64, Vec<(GainId, f64)>);
 #[derive(Debug, Default)]
 pub struct Counters {
     pub samples_written: u64,
+    pub samples_received: u64,
     pub batches_sent: u64,
     pub samples_dropped: u64,
     pub recorded_until_s: f64,
@@ -84,6 +90,8 @@ pub struct Worker<const N: usize> {
     pub max_batch_samples: usize,
     pub file_flush_interval: Duration,
     pub finalize_on_run_end: bool,
+    /// What the batch and flush intervals are measured on.
+    pub clock: Arc<dyn Clock>,
     /// The gains in force at the latest recorded sample.
     pub gains: Vec<(GainId, f64)>,
     /// Announced changes not yet reached by the samples: (epoch, k, values).
@@ -91,6 +99,7 @@ pub struct Worker<const N: usize> {
     pub(super) file_path: Option<std::path::PathBuf>,
     pub(super) texts: Vec<TextRow>,
     pub(super) gain_rows: Vec<(GainId, f64, f64, f64)>,
+    pub(super) session_rows: SessionRows,
     pub(super) deferred: Vec<Deferred>,
     pub(super) event_epoch: Option<u32>,
     pub(super) segments_seen: usize,
@@ -123,11 +132,13 @@ impl<const N: usize> Worker<N> {
             max_batch_samples: options.max_batch_samples.max(1),
             file_flush_interval: options.file_flush_interval,
             finalize_on_run_end: options.finalize_on_run_end,
+            clock: options.clock.clone(),
             gains,
             gain_changes: Vec::new(),
             file_path: options.file.clone(),
             texts: Vec::new(),
             gain_rows: Vec::new(),
+            session_rows: SessionRows::default(),
             deferred: Vec::new(),
             event_epoch: None,
             segments_seen: 0,
@@ -151,12 +162,12 @@ impl<const N: usize> Worker<N> {
     ) -> Result<RecordSummary, RecordError> {
         let (mut telemetry, mut events, mut control) = (telemetry, events, control);
         let (mut telemetry_open, mut events_open) = (true, true);
-        let mut batch_due: Option<Instant> = None;
-        let mut next_flush = Instant::now() + self.file_flush_interval;
+        let mut batch_due: Option<Duration> = None;
+        let mut next_flush = self.clock.now() + self.file_flush_interval;
         loop {
-            let now = Instant::now();
+            let now = self.clock.now();
             let wake = batch_due.map_or(next_flush, |d| d.min(next_flush));
-            let timeout = wake.saturating_duration_since(now);
+            let timeout = wake.saturating_sub(now);
             let mut end = false;
             select! {
                 recv(telemetry) -> block => match block {
@@ -197,8 +208,12 @@ impl<const N: usize> Worker<N> {
             if end || !(telemetry_open || events_open) {
                 break;
             }
-            let now = Instant::now();
-            if self.batch.is_empty() && self.texts.is_empty() && self.gain_rows.is_empty() {
+            let now = self.clock.now();
+            if self.batch.is_empty()
+                && self.texts.is_empty()
+                && self.gain_rows.is_empty()
+                && self.session_rows.is_empty()
+            {
                 batch_due = None;
             } else if batch_due.is_none() {
                 let interval = if self.tee.live_is_open() {
@@ -287,6 +302,7 @@ impl<const N: usize> Worker<N> {
             block.dropped_samples_total,
         );
         self.resolve_deferred(false);
+        lock(&self.counters).samples_received += samples.len() as u64;
     }
 
     /// Brings the gains in force up to sample `at` (`None`: apply every change announced).
@@ -313,14 +329,21 @@ impl<const N: usize> Worker<N> {
         }
     }
 
-    /// A new epoch's first sample: mark it and restate every gain at its start.
+    /// A new epoch's first sample: mark it. The first epoch recorded also gets the
+    /// session's scenario and every gain restated at its start; later ones get both from
+    /// the backend's reset event (`events.rs`), which knows what the new epoch runs.
     fn start_epoch(&mut self, t_s: f64, wall_s: f64) {
         let epoch = self.time.current_epoch().unwrap_or(0);
         let text = format!("epoch {epoch} starts (t = {t_s:.3} s)");
         self.push_text(t_s, wall_s, text, TextLogLevel::DEBUG);
-        let gains = self.gains.clone();
-        for (id, v) in gains {
-            self.gain_rows.push((id, t_s, wall_s, v));
+        self.session_rows.epoch(t_s, wall_s, epoch);
+        if self.segments_seen == 1 {
+            let toml = self.session.scenario_toml.clone();
+            self.session_rows.scenario(t_s, wall_s, toml);
+            let gains = self.gains.clone();
+            for (id, v) in gains {
+                self.gain_rows.push((id, t_s, wall_s, v));
+            }
         }
     }
 
@@ -368,6 +391,8 @@ impl<const N: usize> Worker<N> {
                         self.gain_rows.push((id, t, d.wall_s, v));
                     }
                 }
+                DeferredWhat::Algorithm(index) => self.session_rows.algorithm(t, d.wall_s, index),
+                DeferredWhat::Scenario(toml) => self.session_rows.scenario(t, d.wall_s, toml),
             }
         }
     }
@@ -442,6 +467,9 @@ impl<const N: usize> Worker<N> {
                     rerun::Scalars::new(mine.iter().map(|r| r.3)).columns_of_unit_batches()?,
                 )?;
             }
+        }
+        if self.session_rows.send(&self.rec)? {
+            anything = true;
         }
         if anything {
             self.batches_sent += 1;
