@@ -1,5 +1,6 @@
 //! The CAN cycle benchmark: SYNC sent → last RPDO sent over the in-memory bus, and the bus load.
 
+use super::median;
 use adaptune::config::load_scenario;
 use adaptune::plant::Plant;
 use adaptune::plant::SimArm;
@@ -154,7 +155,49 @@ fn idle_sync_rate(seconds: f64) -> anyhow::Result<f64> {
     Ok(rate)
 }
 
+/// A headless `adaptune run --plant virtual-can` through the backend (as fast as the
+/// synchronous virtual drives answer): wall time per period, with and without the sim twin.
+fn virtual_can_run(seconds: f64, twin: bool) -> anyhow::Result<f64> {
+    use adaptune::backend::{BackendConfig, EndAction, Pacing};
+    use adaptune::plant::can::{DriveMismatch, VirtualCanArm};
+    let mut s = load_scenario("table4")?;
+    s.rate_hz = 1000.0;
+    s.duration_s = seconds;
+    s.disturbance.enabled = false;
+    let settings = example_bert2("mem").validate::<2>()?;
+    let plant = VirtualCanArm::new(&s, settings, [DriveMismatch::default(); 2]);
+    let mut config = BackendConfig::new(s.clone())
+        .with_pacing(Pacing::AsFastAsPossible)
+        .with_end_action(EndAction::Stop);
+    config.twin = twin.then(adaptune::twin::TwinSettings::default);
+    let start = Instant::now();
+    let (outcome, _) = adaptune::cli::run_with_config(config, plant, None, |_| Ok(()))?;
+    let elapsed = start.elapsed().as_secs_f64();
+    anyhow::ensure!(
+        outcome.metrics.twin_rms_rad.is_some() == twin,
+        "the twin ran?"
+    );
+    Ok(elapsed * 1e9 / s.sample_count() as f64)
+}
+
 pub fn bench() -> anyhow::Result<()> {
+    for twin in [false, true] {
+        let ns = median(
+            (0..3)
+                .map(|_| virtual_can_run(60.0, twin))
+                .collect::<Result<_, _>>()?,
+        );
+        println!(
+            "virtual CAN arm, headless run of 60 s at 1 kHz through the backend{}: {:.2} us per period, median of 3 ({:.0}x real time)",
+            if twin {
+                " with the sim twin"
+            } else {
+                ", no twin"
+            },
+            ns / 1e3,
+            1e6 / ns
+        );
+    }
     println!(
         "SYNC while the backend idles in real time (synchronous drives, 5 s): {:.0} per second (nominal 1000)",
         idle_sync_rate(5.0)?
