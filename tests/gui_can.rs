@@ -369,10 +369,17 @@ fn a_fault_names_its_node_only() {
 fn the_virtual_can_arm_shows_live_drive_state_the_mismatch_and_the_twin() {
     use adaptune::gui::plant_panel::VIRTUAL_CAN_LABEL;
     use adaptune::gui::virtual_can_panel::flip_label;
+    let twin_legend = |series| adaptune::gui::plots::legend_name(series).expect("a plotted series");
+    use adaptune::gui::history::Series;
     let mut h = harness(app());
     h.state_mut().plant.open_bus = Box::new(|iface| {
         panic!("the virtual CAN arm opened a bus ({iface})");
     });
+    h.run_steps(2);
+    assert!(
+        h.query_by_label(&twin_legend(Series::QTwin1Deg)).is_none(),
+        "no twin traces beside the simulation"
+    );
     h.get_by_label(VIRTUAL_CAN_LABEL).click();
     h.run_steps(2);
     assert_eq!(h.state().plant.choice, PlantChoice::VirtualCan);
@@ -448,6 +455,9 @@ fn the_virtual_can_arm_shows_live_drive_state_the_mismatch_and_the_twin() {
         "the samples carry the twin"
     );
     let _ = h.get_by_label("Sim twin: model against the arm");
+    // The twin's dashed traces on the joint plot, in its legend.
+    let _ = h.get_by_label(&twin_legend(Series::QTwin1Deg));
+    let _ = h.get_by_label(&twin_legend(Series::QTwin2Deg));
     let _ = h.get_by_label_contains("joint 1 (shoulder): twin ");
     h.get_by_label(BACK_TO_SIM_LABEL).click();
     h.run_steps(2);
