@@ -217,10 +217,11 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         if let Err(e) = self.engine.plant_mut().configure() {
             self.fault(FaultCause::Plant(e.to_string()));
         }
-        self.report_drives();
         let plant = self.engine.plant().describe();
         let rate_hz = self.scenario.rate_hz;
         self.emit(Event::Ready { plant, rate_hz });
+        // The drives' state after bring-up, after Ready: Ready stays the first event.
+        self.report_drives();
         while !self.shutdown {
             let running = self.state == RunState::Running;
             match (self.pacing, running) {
