@@ -9,6 +9,7 @@
 //! - [`plant`]: the `Plant` seam, the simulated arm, the safety decorator and the CAN arm;
 //! - [`engine`]: the one SPEC §7 control period under every run;
 //! - [`backend`]: the live control thread around the engine;
+//! - [`twin`]: the sim twin beside a CAN plant, and the check of the arm's model;
 //! - [`metrics`]: the paper's performance index and the extra bench figures;
 //! - [`record`]: Rerun recording and CSV;
 //! - [`sweep`]: gain sweeps (grid, Latin hypercube, ranking, Pareto front) on the engine;
@@ -33,3 +34,4 @@ pub mod replay;
 pub mod sample;
 pub mod scenario;
 pub mod sweep;
+pub mod twin;

@@ -86,7 +86,18 @@ fn connect_with_socketcan_shows_the_open_error_and_the_simulation_carries_on() {
         error.starts_with("cannot open CAN interface can0: "),
         "{error}"
     );
-    let _ = h.get_by_label_contains("cannot open CAN interface can0");
+    // Shown twice: under the Connect button and in the status bar (issue 11 §9).
+    assert_eq!(
+        h.get_all_by_label_contains("cannot open CAN interface can0")
+            .count(),
+        2,
+        "the plant panel and the status bar"
+    );
+    let status = h.state().session.last_error.clone().unwrap_or_default();
+    assert!(
+        status.starts_with("Connect: cannot open CAN interface can0: "),
+        "the status bar: {status}"
+    );
     assert_eq!(h.state().plant.link, CanLink::Off);
     assert_eq!(
         h.state().plant.session_swaps,
@@ -133,7 +144,12 @@ fn connect_refuses_a_scenario_rate_other_than_the_sync_rate() {
         error.contains("the controller rate 1000 Hz does not match the CAN SYNC rate 500 Hz"),
         "{error}"
     );
-    let _ = h.get_by_label_contains("does not match the CAN SYNC rate 500 Hz");
+    assert_eq!(
+        h.get_all_by_label_contains("does not match the CAN SYNC rate 500 Hz")
+            .count(),
+        2,
+        "the plant panel and the status bar"
+    );
     assert_eq!(opened.get(), 0, "the bus is not opened for a wrong rate");
     assert_eq!(h.state().plant.link, CanLink::Off);
 }
@@ -305,7 +321,19 @@ fn a_missing_drive_fails_the_bring_up_naming_its_node_and_nothing_starts() {
         text.starts_with("node 2: no boot-up message"),
         "the error names the missing node: {text}"
     );
-    let _ = h.get_by_label_contains("bring-up failed: node 2: no boot-up message");
+    h.run_steps(2);
+    // In the plant panel and in the status bar (issue 11 §9).
+    assert_eq!(
+        h.get_all_by_label_contains("bring-up failed: node 2: no boot-up message")
+            .count(),
+        2,
+        "the plant panel and the status bar"
+    );
+    let status = h.state().session.last_error.clone().unwrap_or_default();
+    assert!(
+        status.starts_with("CAN bring-up failed: node 2: no boot-up message"),
+        "the status bar: {status}"
+    );
     let _ = h.get_by_label("bring-up failed");
     let _ = h.get_by_label("not brought up");
     assert_eq!(h.state().session.state, RunState::Faulted);
@@ -331,4 +359,108 @@ fn a_fault_names_its_node_only() {
     assert!(!mentions_node("node 12: no boot-up message", 1));
     assert!(!mentions_node("node 12: no boot-up message", 2));
     assert!(mentions_node("TPDO of node 1 missing", 1));
+}
+
+/// The virtual CAN arm from the plant selector (issue 10 §3, issue 11 §9): the real CAN
+/// plant against in-process drives, no bus to open; a mismatch set in the panel is shown
+/// as a rehearsal; after Start the CAN panel shows each node's live CiA 402 state from the
+/// backend, and the metrics panel the sim twin's check.
+#[test]
+fn the_virtual_can_arm_shows_live_drive_state_the_mismatch_and_the_twin() {
+    use adaptune::gui::plant_panel::VIRTUAL_CAN_LABEL;
+    use adaptune::gui::virtual_can_panel::flip_label;
+    let twin_legend = |series| adaptune::gui::plots::legend_name(series).expect("a plotted series");
+    use adaptune::gui::history::Series;
+    let mut h = harness(app());
+    h.state_mut().plant.open_bus = Box::new(|iface| {
+        panic!("the virtual CAN arm opened a bus ({iface})");
+    });
+    h.run_steps(2);
+    assert!(
+        h.query_by_label(&twin_legend(Series::QTwin1Deg)).is_none(),
+        "no twin traces beside the simulation"
+    );
+    h.get_by_label(VIRTUAL_CAN_LABEL).click();
+    h.run_steps(2);
+    assert_eq!(h.state().plant.choice, PlantChoice::VirtualCan);
+    h.get_by_label(&flip_label(0)).click();
+    h.run_steps(2);
+    assert!(
+        h.state().plant.mismatch[0].direction_flipped,
+        "the checkbox flips the shoulder drive"
+    );
+    let _ = h.get_by_label_contains("the run is a rehearsal of a mistake");
+    h.get_by_label(CONNECT_LABEL).click();
+    let up = frames_until(&mut h, Duration::from_secs(15), |app| {
+        !matches!(app.plant.link, CanLink::Off | CanLink::BringingUp)
+    });
+    assert!(up, "bring-up finished: {:?}", h.state().plant.link);
+    assert_eq!(
+        h.state().plant.link,
+        CanLink::Connected("node 1 epos2, node 2 epos4".into()),
+        "events: {:?}",
+        h.state().session.event_log
+    );
+    let _ =
+        h.get_by_label("connected: node 1 epos2, node 2 epos4 (virtual) — press Start to enable");
+    assert!(
+        h.get_all_by_label_contains("REHEARSAL MISMATCH, not a clean run: joint 1 (shoulder)")
+            .count()
+            >= 2,
+        "the red warning, and the plant's description in the panel and the event log"
+    );
+    // The drives' state after bring-up: reported, and nothing enabled before Start.
+    let reported = frames_until(&mut h, Duration::from_secs(5), |app| {
+        app.session.drives.is_some()
+    });
+    assert!(reported, "the backend reported the drives after bring-up");
+    h.run_steps(2);
+    let _ = h.get_by_label("Live drive state (from the backend)");
+    let report = h.state().session.drives.expect("reported");
+    assert!(
+        report
+            .drives
+            .iter()
+            .all(|d| d.state() != Some(adaptune::plant::can::pdo::Cia402State::OperationEnabled)),
+        "nothing enabled before Start: {report:?}"
+    );
+    assert_eq!(h.query_all_by_label_contains("OperationEnabled").count(), 0);
+
+    h.get_by_label("Start").click();
+    let enabled = frames_until(&mut h, Duration::from_secs(10), |app| {
+        app.session.state == RunState::Running
+            && app.session.blocks_received > 20
+            && app.session.drives.is_some_and(|r| {
+                r.drives.iter().all(|d| {
+                    d.state() == Some(adaptune::plant::can::pdo::Cia402State::OperationEnabled)
+                })
+            })
+    });
+    assert!(
+        enabled,
+        "both drives enabled and telemetry flows: {:?} {:?}",
+        h.state().session.drives,
+        h.state().session.event_log
+    );
+    h.run_steps(2);
+    // The CiA 402 column of the drives grid and the live grid: one per node each.
+    assert!(
+        h.get_all_by_label_contains("OperationEnabled (0x").count() >= 4,
+        "each node's state in both grids"
+    );
+    let _ = h.get_by_label_contains("SYNC cycles");
+    let latest = h.state().session.latest.expect("samples");
+    assert!(
+        latest.flags & adaptune::sample::flags::TWIN != 0,
+        "the samples carry the twin"
+    );
+    let _ = h.get_by_label("Sim twin: model against the arm");
+    // The twin's dashed traces on the joint plot, in its legend.
+    let _ = h.get_by_label(&twin_legend(Series::QTwin1Deg));
+    let _ = h.get_by_label(&twin_legend(Series::QTwin2Deg));
+    let _ = h.get_by_label_contains("joint 1 (shoulder): twin ");
+    h.get_by_label(BACK_TO_SIM_LABEL).click();
+    h.run_steps(2);
+    assert_eq!(h.state().plant.link, CanLink::Off);
+    assert_eq!(h.state().plant.choice, PlantChoice::Sim);
 }

@@ -203,7 +203,7 @@ fn a_run_that_fails_removes_the_outputs_it_created() {
         "--rrd",
         "/proc/x.rrd",
     ]);
-    assert_fails_naming(&out, &["cannot create the RRD output /proc/x.rrd"]);
+    assert_fails_naming(&out, &["cannot create the Rerun recording /proc/x.rrd"]);
     assert!(!csv.exists(), "the failed run left {}", csv.display());
     // A run that faults at its first sample leaves no header-only CSV either.
     let diverging = preset_with(&dir, "p0.toml", &[("ls_p0", "1e6")]);

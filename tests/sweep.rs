@@ -42,6 +42,25 @@ struct Csv {
     rows: Vec<Vec<String>>,
 }
 
+/// One CSV line's fields: a quoted field may hold commas, and "" is a quote in it.
+fn fields(line: &str) -> Vec<String> {
+    let (mut out, mut field, mut quoted) = (Vec::new(), String::new(), false);
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut field)),
+            _ => field.push(c),
+        }
+    }
+    out.push(field);
+    out
+}
+
 impl Csv {
     fn read(path: &Path) -> Csv {
         let text = std::fs::read_to_string(path).expect("the CSV was written");
@@ -52,9 +71,7 @@ impl Csv {
             .split(',')
             .map(String::from)
             .collect();
-        let rows = lines
-            .map(|l| l.split(',').map(String::from).collect())
-            .collect();
+        let rows = lines.map(fields).collect();
         Csv { header, rows }
     }
 

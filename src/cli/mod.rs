@@ -18,6 +18,7 @@ mod sweep_report;
 mod table;
 mod virtual_drive;
 
+pub use can_run::{CanRunArgs, TwinMassesArg};
 pub use run::{Interrupted, run_command, scenario_for};
 pub use runner::{
     RunEnd, RunOutcome, run_on_plant, run_scenario, run_scenario_recorded, run_scenario_until,
@@ -79,6 +80,9 @@ pub enum PlantChoice {
     Sim,
     /// The real arm over CANopen (SocketCAN), in real time at the SYNC rate.
     Can,
+    /// The CAN plant over an in-memory bus against in-process virtual EPOS drives (no
+    /// vcan needed), as fast as they answer or with --real-time at the SYNC rate.
+    VirtualCan,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -109,8 +113,9 @@ pub struct RunArgs {
     /// Override the run length (s).
     #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
-    /// Run the simulated arm in real time at the controller rate, as the GUI does (to
-    /// rehearse a bench session or stream it live), instead of as fast as possible.
+    /// Run in real time at the controller rate instead of as fast as possible: the
+    /// simulated arm as the GUI runs it (to rehearse a bench session or stream it live),
+    /// or the virtual CAN arm at its SYNC rate. The real arm always runs in real time.
     #[arg(long)]
     pub real_time: bool,
     /// Write one CSV row per control sample here (with several algorithms, one file each,
@@ -124,6 +129,9 @@ pub struct RunArgs {
     /// PATH-<algo>.rrd). Open it with `rerun PATH`.
     #[arg(long, value_name = "PATH")]
     pub rrd: Option<PathBuf>,
+    /// The virtual CAN arm's mismatches, pacing, and the sim twin beside a CAN plant.
+    #[command(flatten)]
+    pub can: CanRunArgs,
     /// Stream the run live to a Rerun viewer, at URL or by default at
     /// rerun+http://127.0.0.1:9876/proxy (start the viewer first with `rerun`).
     #[arg(
@@ -133,4 +141,15 @@ pub struct RunArgs {
         default_missing_value = crate::record::DEFAULT_VIEWER_URL
     )]
     pub rerun_connect: Option<String>,
+}
+
+#[cfg(test)]
+mod tests {
+    /// clap's own consistency checks: two flags with one id (as when two features each
+    /// added a `--real-time`) make every command line fail, so catch it here.
+    #[test]
+    fn the_command_line_definition_is_consistent() {
+        use clap::CommandFactory;
+        super::Cli::command().debug_assert();
+    }
 }

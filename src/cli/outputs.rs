@@ -58,6 +58,15 @@ impl Kind {
         }
     }
 
+    /// The output as a message names it.
+    fn noun(self) -> &'static str {
+        match self {
+            Kind::Csv => "the CSV file",
+            Kind::Rrd => "the Rerun recording",
+            Kind::ScenarioBeside => "the scenario file",
+        }
+    }
+
     fn what(self) -> &'static str {
         match self {
             Kind::Csv => "an adaptune CSV",
@@ -256,9 +265,10 @@ impl Plan {
                 .open(&out.path)
                 .with_context(|| {
                     format!(
-                        "cannot create the {} output {}",
-                        out.kind.ext().to_uppercase(),
-                        out.path.display()
+                        "cannot create {} {} ({})",
+                        out.kind.noun(),
+                        out.path.display(),
+                        out.kind.flag()
                     )
                 })?;
             out.created = !existed;

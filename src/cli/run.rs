@@ -179,6 +179,7 @@ fn inputs(args: &RunArgs) -> Vec<PathBuf> {
 pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
     let (file, origin) = load_scenario_file(&args.scenario)?;
     let scenario = scenario_from(args, file.clone(), &origin)?;
+    super::can_run::check_flags(args)?;
     let algorithms: Vec<Algorithm> = match args.algo {
         None => vec![scenario.algorithm],
         Some(AlgoChoice::Novel) => vec![Algorithm::Novel],
@@ -216,9 +217,15 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
     }
     let (outcomes, recording_errors) = result?;
     if args.json {
-        println!("{}", super::table::report_json(&scenario, &outcomes));
+        let json = super::table::report_json(&scenario, &outcomes);
+        let json = super::can_run::json_with_plant(args, &scenario, &outcomes, json);
+        println!("{json}");
     } else {
         print!("{}", super::format_report(&scenario, &outcomes));
+        print!(
+            "{}",
+            super::can_run::plant_report(args, &scenario, &outcomes)
+        );
     }
     if let Some(RunEnd::Interrupted { .. }) = outcomes.last().map(|o| &o.end) {
         let cause = interrupt.cause();
@@ -268,7 +275,8 @@ fn run_all(
             Some(path) => {
                 let file = File::create(path)
                     .with_context(|| format!("cannot create the CSV file {}", path.display()))?;
-                let writer = CsvWriter::new(BufWriter::new(file), s.arm.masses_kg)
+                let twin = super::can_run::has_twin(args);
+                let writer = CsvWriter::with_twin(BufWriter::new(file), s.arm.masses_kg, twin)
                     .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
                 Some((writer, path.to_path_buf(), 0u64))
             }
@@ -304,13 +312,8 @@ fn run_all(
                     .with_end_action(EndAction::Stop);
                 run_with_config_until(config, SimPlant::from_scenario(&s), record, interrupt, sink)
             }
-            (PlantChoice::Can, record) => {
-                let plant = super::can_run::connect(args, &s)?;
-                let mut config = BackendConfig::new(s.clone()).with_end_action(EndAction::Stop);
-                if let Some(limit) = args.overrun_storm_per_s {
-                    config.overrun_storm_per_s = (limit > 0).then_some(limit);
-                }
-                run_with_config_until(config, plant, record, interrupt, sink)
+            (PlantChoice::Can | PlantChoice::VirtualCan, record) => {
+                super::can_run::run(args, &s, record, interrupt, sink)
             }
         };
         progress.finish();
@@ -364,7 +367,18 @@ fn run_all(
                     }
                 }
             }
-            Some(Err(e)) => recording_errors.push(e),
+            Some(Err(e)) => {
+                // A recording that failed mid-run (a full disk) still holds what it wrote
+                // before: it is kept, not removed as an empty output.
+                let partial = plan
+                    .path(Kind::Rrd, algorithm)
+                    .and_then(|p| std::fs::metadata(p).ok())
+                    .is_some_and(|m| m.len() > 0);
+                if partial {
+                    plan.wrote(Kind::Rrd, algorithm, 1);
+                }
+                recording_errors.push(e);
+            }
             None => {}
         }
         // A fault is in the report and in the command's error at the end.

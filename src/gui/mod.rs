@@ -11,6 +11,8 @@
 
 use eframe::egui;
 pub mod arm_view;
+pub mod can_drives;
+pub mod drive_log;
 pub mod export;
 pub mod files;
 pub mod gain_history;
@@ -34,6 +36,8 @@ pub mod sweep_job;
 pub mod sweep_panel;
 pub mod sweep_plots;
 pub mod sweep_result;
+pub mod twin_view;
+pub mod virtual_can_panel;
 pub mod window;
 
 pub use session::Session;

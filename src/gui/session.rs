@@ -171,6 +171,8 @@ pub struct Session {
     merge_until_s: Option<f64>,
     /// Gains sent with a source label ("from sweep"), until the backend answers them.
     pending_source: Option<(Vec<(GainId, f64)>, String)>,
+    /// The CAN drives' live state, as the backend last reported it (CAN arm only).
+    pub drives: Option<crate::plant::can::DriveReport<2>>,
 }
 
 impl Session {
@@ -209,10 +211,22 @@ impl Session {
         plant: P,
         clock: Arc<dyn Clock>,
     ) -> Result<Self, BackendError> {
-        let mut config = BackendConfig::new(scenario.clone())
+        let config = BackendConfig::new(scenario)
             .with_pacing(pacing)
             .with_end_action(end_action)
-            .with_clock(clock.clone());
+            .with_clock(clock);
+        Self::spawn_configured(config, on_telemetry, plant)
+    }
+
+    /// [`Self::spawn_with_plant`] with a backend configuration of the caller's (a CAN arm
+    /// with its sim twin); the session times its events with the configuration's clock.
+    pub fn spawn_configured<P: crate::plant::Plant<2> + 'static>(
+        mut config: BackendConfig<2>,
+        on_telemetry: Option<Arc<dyn Fn() + Send + Sync>>,
+        plant: P,
+    ) -> Result<Self, BackendError> {
+        let (scenario, end_action) = (config.scenario.clone(), config.end_action);
+        let clock = config.clock.clone();
         config.on_telemetry = on_telemetry;
         let real_arm = plant.deadlines_matter();
         let handle = Backend::spawn(config, plant)?;
@@ -256,6 +270,7 @@ impl Session {
             next_ping: 1,
             merge_until_s: None,
             pending_source: None,
+            drives: None,
         })
     }
 
@@ -595,6 +610,14 @@ impl Session {
         };
         let text = match &event {
             Event::Pong(_) => return,
+            Event::Drives(report) => {
+                let changes = super::drive_log::changes(self.drives.as_ref(), report);
+                self.drives = Some(*report);
+                if changes.is_empty() {
+                    return;
+                }
+                changes.join("; ")
+            }
             Event::Ready { plant, rate_hz } => {
                 self.plant_description = plant.clone();
                 format!("ready: {plant} at {rate_hz} Hz")

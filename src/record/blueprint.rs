@@ -28,6 +28,7 @@ pub fn default_blueprint(session: &SessionInfo) -> Blueprint {
     let links = &session.link_names;
     let mut tracking = each(joints, paths::joint_q);
     tracking.extend(each(joints, paths::joint_qd));
+    tracking.extend(each(joints, paths::joint_q_twin));
     let mut estimates = each(links, paths::m_hat);
     estimates.extend(each(links, paths::m_true));
     let means = |names: &[String], path: fn(&str) -> String| -> Vec<String> {
@@ -43,7 +44,7 @@ pub fn default_blueprint(session: &SessionInfo) -> Blueprint {
     torques.extend(means(joints, paths::joint_tau));
     let one = |p: &str| vec![format!("+ /{p}")];
     let plots = Grid::new([
-        plot("tracking q, qd (rad)", tracking),
+        plot("tracking q, qd, q twin (rad)", tracking),
         plot("estimates m̂, m (kg)", estimates),
         plot("tracking error qd − q (rad)", errors),
         plot("cond(W)", one(paths::COND_W)),

@@ -90,6 +90,8 @@ pub fn read_csv(path: &Path, source: CsvScenario) -> Result<Recorded<2>, ReadErr
     let w_err = pair("wtheta_n", "")?;
     let qd_dot = pair("qd_dot", "_rad_s").ok();
     let qd_ddot = pair("qd_ddot", "_rad_s2").ok();
+    // The sim twin's prediction (a run beside a CAN plant); a row without it has them empty.
+    let q_twin = pair("q_twin", "_rad").ok();
 
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut truncated = None;
@@ -99,7 +101,14 @@ pub fn read_csv(path: &Path, source: CsvScenario) -> Result<Recorded<2>, ReadErr
         if line.trim().is_empty() {
             continue;
         }
-        let values: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
+        let values: Result<Vec<f64>, _> = fields
+            .iter()
+            .enumerate()
+            .map(|(i, f)| match q_twin {
+                Some(c) if f.is_empty() && c.contains(&i) => Ok(f64::NAN),
+                _ => f.parse::<f64>(),
+            })
+            .collect();
         match values {
             Ok(v) if v.len() == header.len() && whole => rows.push(v),
             _ if !whole => {
@@ -164,6 +173,9 @@ pub fn read_csv(path: &Path, source: CsvScenario) -> Result<Recorded<2>, ReadErr
             epoch_first_t = row[t_col];
         }
         let k = ((row[t_col] - epoch_first_t) * scenario.rate_hz).round() as u64;
+        let twin = q_twin
+            .map(|c| pick(row, c))
+            .filter(|q| q.iter().all(|x| x.is_finite()));
         samples.push(Sample {
             k,
             t_s: row[t_col],
@@ -180,7 +192,8 @@ pub fn read_csv(path: &Path, source: CsvScenario) -> Result<Recorded<2>, ReadErr
             big_r: pick(row, big_r),
             w_err: pick(row, w_err),
             r: zero,
-            flags: flags::RUNNING,
+            q_twin_rad: twin.unwrap_or(zero),
+            flags: flags::RUNNING | if twin.is_some() { flags::TWIN } else { 0 },
         });
     }
     let theta_true_kg = pick(&rows[rows.len() - 1], m_true);

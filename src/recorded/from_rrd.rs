@@ -232,6 +232,8 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
             big_r: vector(&cols.big_r, i),
             w_err: vector(&cols.w_err, i),
             r: zero,
+            // The twin's rows (joint/<n>/q_twin) are not read back: replay does not use them.
+            q_twin_rad: zero,
             flags: flags::RUNNING,
         });
     }

@@ -30,6 +30,9 @@ pub enum Style {
     Demand,
     /// A chattering signal: its min/max envelope drawn lightly, its moving mean on top.
     Band,
+    /// The sim twin's prediction: dashed, and drawn only while a twin runs beside the
+    /// plant (the CAN arm; see `gui::twin_view`).
+    Twin,
 }
 
 /// One series in a plot.
@@ -105,6 +108,8 @@ pub const PLOTS: [PlotDef; 8] = [
             tr(Series::Qd2Deg, "qd2", DEMAND2, Style::Demand),
             tr(Series::Q1Deg, "q1", JOINT1, Style::Line),
             tr(Series::Q2Deg, "q2", JOINT2, Style::Line),
+            tr(Series::QTwin1Deg, "q1 twin", JOINT1, Style::Twin),
+            tr(Series::QTwin2Deg, "q2 twin", JOINT2, Style::Twin),
         ],
         extra: Extra::None,
     },

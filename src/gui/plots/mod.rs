@@ -212,11 +212,11 @@ impl PlotsPanel {
     }
 
     /// Decimates every drawn series over `[q0, q1]` into about `columns` columns.
-    fn decimate(&mut self, history: &History, (q0, q1): (f64, f64), plot_px: f32) {
+    fn decimate(&mut self, history: &History, (q0, q1): (f64, f64), plot_px: f32, twin: bool) {
         self.last_points_drawn = 0;
         let columns = |px: f32| ((plot_px / px).max(2.0)) as usize;
         for def in &PLOTS {
-            for t in def.traces {
+            for t in def.traces.iter().filter(|t| twin || t.style != Style::Twin) {
                 let k = t.series as usize;
                 // A smooth trace's line is the mean of each column.
                 let window_s = if t.style == Style::Band {
@@ -263,7 +263,12 @@ impl PlotsPanel {
         // The pixels the decimated range covers (less than the plot's width while the
         // history does not fill the view), so columns keep their width in pixels.
         let plot_px = (col_w - 40.0) * ui.pixels_per_point() * ((q1 - q0) / span).max(0.0) as f32;
-        self.decimate(history, (q0, q1), plot_px);
+        self.decimate(
+            history,
+            (q0, q1),
+            plot_px,
+            super::twin_view::twin_runs(session),
+        );
         // Up to the view's right edge: a fault at the newest sample is still marked.
         let markers = markers::collect(session, q0, x1 + 0.02 * span);
         let rows = PLOTS.len().div_ceil(2);
@@ -344,7 +349,11 @@ impl PlotsPanel {
         ui.allocate_ui_with_layout(size, layout, |ui| {
             ui.set_min_size(size);
             // The legend from the right edge, then the title in what is left.
-            let mut traces: Vec<&Trace> = def.traces.iter().collect();
+            let mut traces: Vec<&Trace> = def
+                .traces
+                .iter()
+                .filter(|t| super::twin_view::drawn(t, session))
+                .collect();
             traces.sort_by_key(|t| std::cmp::Reverse(t.series as usize));
             for t in traces {
                 let k = t.series as usize;
@@ -486,7 +495,11 @@ impl PlotsPanel {
                 pu.set_auto_bounds([false, true]);
             }
             // Envelopes first, all of them, so no line is ever under a band.
-            for t in def.traces.iter() {
+            for t in def
+                .traces
+                .iter()
+                .filter(|t| super::twin_view::drawn(t, session))
+            {
                 let k = t.series as usize;
                 let d = &self.bands[k];
                 let as_band = t.style == Style::Band || self.drawn_as_band(index, d);
@@ -540,7 +553,11 @@ impl PlotsPanel {
                 }
                 Extra::None | Extra::Log => {}
             }
-            for t in def.traces {
+            for t in def
+                .traces
+                .iter()
+                .filter(|t| super::twin_view::drawn(t, session))
+            {
                 let k = t.series as usize;
                 if self.hidden[k] {
                     continue;
@@ -573,7 +590,7 @@ impl PlotsPanel {
                             );
                         }
                     }
-                    Style::Line | Style::Demand => {
+                    Style::Line | Style::Demand | Style::Twin => {
                         if self.drawn_as_band(index, d) {
                             continue;
                         }
@@ -582,7 +599,8 @@ impl PlotsPanel {
                             pu.line(
                                 Line::new(t.name, PlotPoints::Borrowed(&d.mean[mean.clone()]))
                                     .color(colour)
-                                    .width(width),
+                                    .width(width)
+                                    .style(super::twin_view::line_style(t.style)),
                             );
                         }
                     }
