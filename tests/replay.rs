@@ -391,6 +391,14 @@ fn replay_and_compare_refuse_bad_input_naming_it() {
         );
         assert!(!err.contains("panicked"), "{err}");
     }
+    // A missing file: the OS error once, not twice.
+    let out = adaptune(&["replay", "/nonexistent/a.rrd"]);
+    let err = stderr(&out);
+    assert_eq!(
+        err.matches("No such file or directory").count(),
+        1,
+        "the OS error printed once: {err}"
+    );
 }
 
 mod gui_support;

@@ -46,9 +46,9 @@ pub fn with_gap_notes<const N: usize>(mut r: Recorded<N>) -> Recorded<N> {
 /// Reads a CSV session, its scenario from where `source` says.
 pub fn read_csv(path: &Path, source: CsvScenario) -> Result<Recorded<2>, ReadError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ReadError::Io {
+    let text = std::fs::read_to_string(path).map_err(|error| ReadError::Io {
         path: shown.clone(),
-        source,
+        error,
     })?;
     let invalid = |why: String| ReadError::Invalid {
         path: shown.clone(),

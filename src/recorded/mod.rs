@@ -72,11 +72,9 @@ pub struct Recorded<const N: usize> {
 pub enum ReadError {
     #[error(transparent)]
     Decode(#[from] rrd::DecodeError),
-    #[error("cannot read {path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    /// The OS error is in the message, not chained as a source, so it is printed once.
+    #[error("cannot read {path}: {error}")]
+    Io { path: String, error: std::io::Error },
     #[error("{path} is not an adaptune session: {why}")]
     NotASession { path: String, why: String },
     #[error("{path}: {why}")]

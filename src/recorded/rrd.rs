@@ -41,11 +41,9 @@ pub struct Decoded {
 /// Why a file could not be read as a recording at all.
 #[derive(Debug, thiserror::Error)]
 pub enum DecodeError {
-    #[error("cannot open {path}: {source}")]
-    Open {
-        path: String,
-        source: std::io::Error,
-    },
+    /// The OS error is in the message, not chained as a source, so it is printed once.
+    #[error("cannot open {path}: {error}")]
+    Open { path: String, error: std::io::Error },
     #[error("{path} is not a Rerun recording: {message}")]
     NotRrd { path: String, message: String },
 }
@@ -116,9 +114,9 @@ fn sort(series: &mut Series) {
 /// Decodes the file; a decoding error after the first message ends the file there.
 pub fn decode(path: &Path) -> Result<Decoded, DecodeError> {
     let shown = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|source| DecodeError::Open {
+    let file = std::fs::File::open(path).map_err(|error| DecodeError::Open {
         path: shown.clone(),
-        source,
+        error,
     })?;
     let mut out = Decoded::default();
     let mut arrows = Vec::new();
