@@ -26,6 +26,7 @@ pub mod plots;
 pub mod presets;
 pub mod record_panel;
 pub mod repaint;
+pub mod replay_results;
 pub mod replay_view;
 pub mod run_panel;
 pub mod scenario_panel;

@@ -7,6 +7,7 @@
 //! stalls a frame; a change made while a replay runs is replayed as soon as it ends.
 
 use super::gains_panel::{ERROR_RED, OK_GREEN, PENDING_AMBER, displayable};
+use super::replay_results::results;
 use super::session::Session;
 use crate::cli::side_by_side::metrics_of;
 use crate::control::{Algorithm, GainId, Gains, Role, Scale};
@@ -17,8 +18,7 @@ use crate::replay::{ReplayOptions, replay};
 use crate::sample::Sample;
 use crossbeam_channel::{Receiver, bounded};
 use eframe::egui;
-use egui::{Color32, RichText};
-use egui_plot::{HLine, Legend, Line, LineStyle, Plot, PlotPoints};
+use egui::RichText;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
@@ -28,18 +28,14 @@ pub const REPLAY_TITLE: &str = "Replay a recording";
 /// Points per estimate curve: each is the mean of its share of the samples, so a
 /// chattering estimate draws as its trend, not as a solid band.
 const CURVE_POINTS: usize = 800;
-const M_COLOURS: [Color32; 2] = [
-    Color32::from_rgb(80, 150, 240),
-    Color32::from_rgb(245, 150, 60),
-];
 
 /// The estimates of a run as two curves of bucket means: (t s, m̂ kg).
-type Curves = [Vec<[f64; 2]>; 2];
+pub(super) type Curves = [Vec<[f64; 2]>; 2];
 
 /// One replay's result.
 pub struct ReplayResult {
     pub metrics: Metrics,
-    curves: Curves,
+    pub(super) curves: Curves,
     /// How long the replay took (ms), shown so the user sees what a change costs.
     pub compute_ms: f64,
     /// What it replayed differently from the recording, in words ("ω1 = 4").
@@ -57,7 +53,7 @@ pub struct Loaded {
     pub gains: Gains<2>,
     pub algorithm: Algorithm,
     pub recorded_metrics: Metrics,
-    recorded_curves: Curves,
+    pub(super) recorded_curves: Curves,
     pub result: Option<Result<ReplayResult, String>>,
     job: Option<Receiver<Result<ReplayResult, String>>>,
     /// A change arrived while a replay ran.
@@ -515,100 +511,4 @@ fn estimator_controls(ui: &mut egui::Ui, l: &mut Loaded) {
     if changed {
         l.changed();
     }
-}
-
-/// How a row of the metrics table reads link i's figure.
-type MetricOf = fn(&Metrics, usize) -> Option<f64>;
-
-/// The recorded and replayed estimates, and their metrics side by side.
-fn results(ui: &mut egui::Ui, l: &Loaded) {
-    let status = match (&l.result, l.busy()) {
-        (_, true) => "replaying…".to_string(),
-        (Some(Ok(r)), false) => format!("replayed {} in {} ms", r.what, num(r.compute_ms)),
-        (Some(Err(e)), false) => format!("replay failed: {e}"),
-        (None, false) => String::new(),
-    };
-    ui.label(RichText::new(displayable(&status)).small());
-    let truth = l.rec.theta_true_kg;
-    let replayed = match &l.result {
-        Some(Ok(r)) => Some(r),
-        _ => None,
-    };
-    Plot::new("replay-estimates")
-        .height(260.0)
-        .legend(Legend::default().position(egui_plot::Corner::RightBottom))
-        .x_axis_label("t (s)")
-        .y_axis_label("mass estimate (kg)")
-        .show(ui, |plot| {
-            for i in 0..2 {
-                let c = M_COLOURS[i];
-                plot.add(
-                    Line::new(
-                        format!("m̂{} recorded", i + 1),
-                        PlotPoints::from(l.recorded_curves[i].clone()),
-                    )
-                    .color(c.gamma_multiply(0.45))
-                    .width(3.0),
-                );
-                if let Some(r) = replayed {
-                    plot.add(
-                        Line::new(
-                            format!("m̂{} replayed", i + 1),
-                            PlotPoints::from(r.curves[i].clone()),
-                        )
-                        .color(c)
-                        .width(1.5),
-                    );
-                }
-                plot.add(
-                    HLine::new(format!("M{} true", i + 1), truth[i])
-                        .color(c)
-                        .style(LineStyle::dashed_dense()),
-                );
-            }
-        });
-    let rows: [(&str, MetricOf); 3] = [
-        ("E_IAE mass (kg)", |m, i| m.iae_mass_kg.get(i).copied()),
-        ("entered 2% at (s)", |m, i| {
-            m.time_to_2pct_s.get(i).copied().flatten()
-        }),
-        ("final estimate (kg)", |m, i| {
-            m.final_theta_hat_kg.get(i).copied()
-        }),
-    ];
-    let show = |x: Option<f64>| x.map_or("not reached".to_string(), num);
-    egui::Grid::new("replay-metrics")
-        .num_columns(4)
-        .striped(true)
-        .show(ui, |ui| {
-            ui.label("");
-            ui.label(RichText::new("recorded").strong());
-            ui.label(RichText::new("replayed").strong());
-            ui.label(RichText::new("Δ").strong());
-            ui.end_row();
-            for (name, get) in rows {
-                for i in 0..2 {
-                    ui.label(format!("{name}, link {}", i + 1));
-                    let a = get(&l.recorded_metrics, i);
-                    let b = replayed.and_then(|r| get(&r.metrics, i));
-                    ui.label(show(a));
-                    ui.label(show(b));
-                    ui.label(match (a, b) {
-                        (Some(a), Some(b)) => num(b - a),
-                        _ => "—".into(),
-                    });
-                    ui.end_row();
-                }
-            }
-            ui.label("max cond(W) after 5 s");
-            let a = l.recorded_metrics.max_cond_w_after_5s;
-            let b = replayed.and_then(|r| r.metrics.max_cond_w_after_5s);
-            ui.label(show(a));
-            ui.label(show(b));
-            ui.label(match (a, b) {
-                (Some(a), Some(b)) => num(b - a),
-                _ => "—".into(),
-            });
-            ui.end_row();
-        });
 }
