@@ -297,20 +297,30 @@ pub fn line_plot(
             if let Some(&v) = live_values.first().filter(|v| v.is_finite()) {
                 plot.vline(VLine::new("live gain", axis_x(result, v)).color(LIVE));
             }
-            if let Some(i) = selected
-                && let Some(&(x, y, _)) = pts.iter().find(|p| p.2 == i)
-            {
-                plot.points(
-                    Points::new("selected", vec![[x, y]])
-                        .radius(7.0)
-                        .filled(false)
-                        .color(SELECTED),
-                );
-            }
+            ring_selected(plot, &pts, selected, 7.0);
             let pointer = plot.pointer_coordinate()?;
             nearest(plot, &pts, pointer)
         });
     pick(ui, result, response)
+}
+
+/// A ring of `radius_px` around the selected point, if it is among `pts`.
+fn ring_selected(
+    plot: &mut egui_plot::PlotUi,
+    pts: &[(f64, f64, usize)],
+    selected: Option<usize>,
+    radius_px: f32,
+) {
+    if let Some(i) = selected
+        && let Some(&(x, y, _)) = pts.iter().find(|p| p.2 == i)
+    {
+        plot.points(
+            Points::new("selected", vec![[x, y]])
+                .radius(radius_px)
+                .filled(false)
+                .color(SELECTED),
+        );
+    }
 }
 
 /// The point nearest the pointer within 12 px.
@@ -389,16 +399,7 @@ pub fn pareto_scatter(
                         .color(LIVE),
                 );
             }
-            if let Some(i) = selected
-                && let Some(&(x, y, _)) = pts.iter().find(|p| p.2 == i)
-            {
-                plot.points(
-                    Points::new("selected", vec![[x, y]])
-                        .radius(8.0)
-                        .filled(false)
-                        .color(SELECTED),
-                );
-            }
+            ring_selected(plot, &pts, selected, 8.0);
             let pointer = plot.pointer_coordinate()?;
             nearest(plot, &pts, pointer)
         });
