@@ -350,8 +350,16 @@ fn samples_leave_in_batches_on_the_interval() {
         Duration::from_millis(40),
     );
     assert_eq!(live, vec![100; 5], "one chunk per 40 ms batch");
-    // Without a viewer, a batch every 250 ms (the flush interval is 250 ms as well).
-    let file = batches_on_a_manual_clock(RecordOptions::default(), Duration::from_millis(250));
+    // Without a viewer, a batch every 250 ms: the default file interval. The flush (150 ms
+    // by default, so that a killed run loses little) also sends the batch; here it is kept
+    // out of the way so the batch interval itself is what the test sees.
+    let file = batches_on_a_manual_clock(
+        RecordOptions {
+            file_flush_interval: Duration::from_secs(3600),
+            ..RecordOptions::default()
+        },
+        Duration::from_millis(250),
+    );
     assert_eq!(file, vec![100; 5], "one chunk per 250 ms batch");
 }
 
