@@ -2,9 +2,9 @@
 //! timeline. A file that ends mid-message (a crashed session's) yields what was whole,
 //! and says where it stopped.
 //!
-//! The file is read as transport messages first (cheap), and their Arrow payloads are
-//! decompressed and decoded into chunks on every core (the costly part), then gathered in
-//! file order.
+//! One thread reads the file as transport messages (cheap) in batches, while the Arrow
+//! payloads of the batch before are decompressed and decoded into chunks on every core
+//! (the costly part) and gathered in file order.
 
 use rayon::prelude::*;
 use re_log_encoding::{DecoderTransport, ToApplication};
@@ -111,7 +111,62 @@ fn sort(series: &mut Series) {
     series.t_ns = order.iter().map(|&i| series.t_ns[i]).collect();
 }
 
+/// Messages per batch handed from the reading thread to the decoding workers.
+const BATCH_MESSAGES: usize = 128;
+
+/// What the reading thread saw of the file.
+struct ReadEnd {
+    messages: usize,
+    /// The transport error that ended the file early, if any.
+    stopped: Option<String>,
+}
+
+/// Reads transport messages and sends the recording's Arrow messages on in batches; the
+/// first message failing to decode means the file is not a recording at all.
+fn read_messages(
+    file: std::fs::File,
+    shown: &str,
+    batches: &crossbeam_channel::Sender<Vec<TransportArrow>>,
+) -> Result<ReadEnd, DecodeError> {
+    let reader = std::io::BufReader::with_capacity(1 << 20, file);
+    let mut end = ReadEnd {
+        messages: 0,
+        stopped: None,
+    };
+    let mut batch = Vec::with_capacity(BATCH_MESSAGES);
+    for msg in DecoderTransport::decode_lazy(reader) {
+        match msg {
+            Ok(Msg::ArrowMsg(arrow)) => batch.push(arrow),
+            Ok(_) => {}
+            Err(e) if end.messages == 0 => {
+                return Err(DecodeError::NotRrd {
+                    path: shown.to_string(),
+                    message: e.to_string(),
+                });
+            }
+            Err(e) => {
+                end.stopped = Some(e.to_string());
+                break;
+            }
+        }
+        end.messages += 1;
+        if batch.len() == BATCH_MESSAGES {
+            let full = std::mem::replace(&mut batch, Vec::with_capacity(BATCH_MESSAGES));
+            if batches.send(full).is_err() {
+                return Ok(end); // the decoder stopped at a bad chunk
+            }
+        }
+    }
+    if !batch.is_empty() {
+        let _ = batches.send(batch); // a closed channel means the decoder already stopped
+    }
+    Ok(end)
+}
+
 /// Decodes the file; a decoding error after the first message ends the file there.
+///
+/// One thread reads the file while the workers decode the batch before, so the whole
+/// file's payloads are never held at once.
 pub fn decode(path: &Path) -> Result<Decoded, DecodeError> {
     let shown = path.display().to_string();
     let file = std::fs::File::open(path).map_err(|error| DecodeError::Open {
@@ -119,40 +174,42 @@ pub fn decode(path: &Path) -> Result<Decoded, DecodeError> {
         error,
     })?;
     let mut out = Decoded::default();
-    let mut arrows = Vec::new();
-    for msg in DecoderTransport::decode_lazy(std::io::BufReader::new(file)) {
-        match msg {
-            Ok(Msg::ArrowMsg(arrow)) => arrows.push(arrow),
-            Ok(_) => {}
-            Err(e) if out.messages == 0 && arrows.is_empty() => {
-                return Err(DecodeError::NotRrd {
-                    path: shown,
-                    message: e.to_string(),
-                });
-            }
-            Err(e) => {
-                out.stopped = Some(e.to_string());
+    let (send, batches) = crossbeam_channel::bounded(2);
+    let read_end = std::thread::scope(|scope| {
+        let reader_shown = shown.clone();
+        let reader = scope.spawn(move || read_messages(file, &reader_shown, &send));
+        for batch in &batches {
+            let chunks: Vec<_> = batch.par_iter().map(to_chunk).collect();
+            let bad = chunks.into_iter().find_map(|chunk| match chunk {
+                Ok(Some(chunk)) => {
+                    absorb(&mut out, &chunk);
+                    None
+                }
+                Ok(None) => None,
+                Err(e) => Some(e),
+            });
+            if let Some(e) = bad {
+                out.stopped = Some(e);
                 break;
             }
         }
-        out.messages += 1;
+        drop(batches); // ends the reader if the decoder stopped early
+        reader.join().unwrap_or_else(|_| {
+            Err(DecodeError::NotRrd {
+                path: shown.clone(),
+                message: "the reading thread panicked".into(),
+            })
+        })
+    })?;
+    out.messages = read_end.messages;
+    if out.stopped.is_none() {
+        out.stopped = read_end.stopped;
     }
     if out.messages == 0 {
         return Err(DecodeError::NotRrd {
             path: shown,
             message: "it holds no messages".into(),
         });
-    }
-    let chunks: Vec<Result<Option<Chunk>, String>> = arrows.par_iter().map(to_chunk).collect();
-    for chunk in chunks {
-        match chunk {
-            Ok(Some(chunk)) => absorb(&mut out, &chunk),
-            Ok(None) => {}
-            Err(e) => {
-                out.stopped.get_or_insert(e);
-                break;
-            }
-        }
     }
     out.temporal.values_mut().for_each(sort);
     Ok(out)
