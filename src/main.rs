@@ -7,6 +7,13 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if cli.rt_priority.is_some() && cli.command.is_some() {
+        eprintln!(
+            "error: --rt-priority before a command is for the window; for `adaptune run`, give it after `run`"
+        );
+        return ExitCode::FAILURE;
+    }
+    adaptune::backend::set_default_fifo_priority(cli.rt_priority);
     if let Some(bind) = cli.rerun_bind {
         adaptune::record::set_viewer_bind(bind);
     }

@@ -40,12 +40,27 @@ pub struct ThreadTuning {
     pub fifo_priority: Option<i32>,
 }
 
+/// The `command` of the `Event::Refused` that reports a scheduling tweak the system
+/// refused (best effort: the run goes on without it).
+pub const THREAD_TUNING: &str = "thread tuning";
+
+/// The SCHED_FIFO priority `--rt-priority` asked for, for every backend this process
+/// starts (0: none).
+static DEFAULT_FIFO_PRIORITY: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
+
+/// Makes every control thread started from now on ask for SCHED_FIFO at `priority`
+/// (1–99), as `--rt-priority` does; `None` goes back to normal scheduling.
+pub fn set_default_fifo_priority(priority: Option<i32>) {
+    DEFAULT_FIFO_PRIORITY.store(priority.unwrap_or(0), std::sync::atomic::Ordering::Relaxed);
+}
+
 impl Default for ThreadTuning {
-    /// 1 µs timer slack, normal scheduling.
+    /// 1 µs timer slack; normal scheduling unless `--rt-priority` asked for SCHED_FIFO.
     fn default() -> Self {
+        let fifo = DEFAULT_FIFO_PRIORITY.load(std::sync::atomic::Ordering::Relaxed);
         Self {
             timer_slack_ns: Some(1_000),
-            fifo_priority: None,
+            fifo_priority: (fifo > 0).then_some(fifo),
         }
     }
 }

@@ -224,7 +224,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         if self.pacing == Pacing::RealTime {
             for problem in super::tuning::apply(tuning) {
                 self.emit(Event::Refused {
-                    command: "thread tuning".into(),
+                    command: super::THREAD_TUNING.into(),
                     reason: problem,
                 });
             }

@@ -42,6 +42,10 @@ pub struct Cli {
     /// interface, deliberately. Also settable as ADAPTUNE_RERUN_BIND.
     #[arg(long, value_name = "IP")]
     pub rerun_bind: Option<std::net::IpAddr>,
+    /// The GUI: run the control thread in SCHED_FIFO at this priority (1–99). Needs root
+    /// or an rtprio limit; when refused, it runs in the normal class and says so.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(i32).range(1..=99))]
+    pub rt_priority: Option<i32>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -118,6 +122,11 @@ pub struct RunArgs {
     /// or the virtual CAN arm at its SYNC rate. The real arm always runs in real time.
     #[arg(long)]
     pub real_time: bool,
+    /// In real time (--real-time or --plant can): run the control thread in SCHED_FIFO at
+    /// this priority (1–99). Needs root or an rtprio limit; when refused, the run goes on
+    /// in the normal class and says so.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(i32).range(1..=99))]
+    pub rt_priority: Option<i32>,
     /// Write one CSV row per control sample here (with several algorithms, one file each,
     /// named PATH-<algo>.csv).
     #[arg(long)]

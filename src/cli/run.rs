@@ -132,6 +132,12 @@ fn check_flags(
     origin: &str,
     several: bool,
 ) -> anyhow::Result<()> {
+    let real_time = args.real_time || args.plant == PlantChoice::Can;
+    if args.rt_priority.is_some() && !real_time {
+        anyhow::bail!(
+            "--rt-priority applies only to a run in real time (--real-time, or --plant can); as fast as possible there are no deadlines to keep"
+        );
+    }
     if args.plant == PlantChoice::Sim {
         if args.iface.is_some() {
             anyhow::bail!(
@@ -188,6 +194,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         Some(AlgoChoice::All) => Algorithm::ALL.to_vec(),
     };
     check_flags(args, &file, &origin, algorithms.len() > 1)?;
+    crate::backend::set_default_fifo_priority(args.rt_priority);
     let wall = estimated_wall_s(args, &scenario) * algorithms.len() as f64;
     if wall > LONG_RUN_WARNING_S {
         eprintln!(

@@ -277,6 +277,10 @@ pub fn run_with_config_until<P: Plant<N> + 'static, const N: usize>(
                 Ok(Event::Crashed { message }) => break Err(anyhow::anyhow!("the backend crashed: {message}")),
                 // A stop that arrives as the run ends is refused; the end event follows.
                 Ok(Event::Refused { command, .. }) if stopping && command == "stop" => {}
+                // The scheduling tweaks are best effort: the run goes on without them.
+                Ok(Event::Refused { command, reason }) if command == crate::backend::THREAD_TUNING => {
+                    eprintln!("warning: {reason}");
+                }
                 Ok(Event::Refused { command, reason }) => {
                     break Err(anyhow::anyhow!("the backend refused {command}: {reason}"))
                 }
