@@ -107,6 +107,7 @@ impl MetricsPanel {
             ui.label(format!("max cond(W) after 5 s: {}", fmt_num(c)));
         }
         super::twin_view::metrics_ui(ui, &m);
+        super::reference::panel::ui(ui, session);
 
         ui.add_space(6.0);
         ui.label(RichText::new("Loop health").strong());

@@ -25,6 +25,7 @@ pub mod plant_panel;
 pub mod plots;
 pub mod presets;
 pub mod record_panel;
+pub mod reference;
 pub mod repaint;
 pub mod replay_results;
 pub mod replay_view;
@@ -222,8 +223,15 @@ impl AdaptuneApp {
             .show(ui, |ui| {
                 let view = self.plots.view_s();
                 let rect = self.plots.plots_rect;
+                let mut pin = None;
                 self.plots.ui(ui, &self.session, |ui, session| {
                     ui.menu_button("Export", |ui| self.export.menu(ui, session, view, rect));
+                    ui.menu_button(reference::panel::MENU, |ui| {
+                        pin = reference::panel::menu(ui, session);
+                    })
+                    .response
+                    .on_hover_text("Pin a run to compare the live one against");
+                    reference::panel::legend(ui, session);
                     if ui
                         .button("Replay…")
                         .on_hover_text(
@@ -242,6 +250,9 @@ impl AdaptuneApp {
                         }
                     }
                 });
+                if let Some(action) = pin {
+                    action.apply(&mut self.session);
+                }
             });
         self.panel_rects.central = Some(central.response.rect);
         self.help.show(&ctx);

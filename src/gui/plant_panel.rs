@@ -101,6 +101,9 @@ pub struct PlantPanel {
     pub session_swaps: u64,
     /// The virtual drives' deliberate mismatches (virtual CAN arm only).
     pub mismatch: [DriveMismatch; 2],
+    /// The overrun-storm fault's limit: missed deadlines in one second (0: never);
+    /// `None` is the default, 10% of the rate.
+    pub overrun_storm_per_s: Option<u64>,
     /// The simulation to restore: its scenario and end action when Connect replaced it.
     sim: Option<(Scenario<2>, EndAction)>,
     can_loaded: bool,
@@ -118,6 +121,7 @@ impl Default for PlantPanel {
             connect_error: None,
             session_swaps: 0,
             mismatch: [DriveMismatch::default(); 2],
+            overrun_storm_per_s: None,
             sim: None,
             can_loaded: false,
         }
@@ -315,6 +319,12 @@ impl PlantPanel {
             super::virtual_can_panel::mismatch_ui(ui, &mut self.mismatch, editable);
         }
         super::virtual_can_panel::twin_ui(ui, &mut self.can, editable);
+        super::virtual_can_panel::storm_ui(
+            ui,
+            &mut self.overrun_storm_per_s,
+            session.scenario.rate_hz,
+            editable,
+        );
         let sync_ms = self.can.bus.sync_period_ms;
         let rate_ok = (session.scenario.rate_hz * sync_ms * 1e-3 - 1.0).abs() < 1e-6;
         let rate_text = format!(
@@ -444,6 +454,18 @@ impl PlantPanel {
     /// Checks the settings and the rate and opens the bus; only then replaces the
     /// simulation's backend by a CAN backend (real time, not started). The error says
     /// what stopped it; before a backend exists the simulation keeps running.
+    /// The CAN backend's configuration for `scenario`: real time, stop at the end, and
+    /// the overrun-storm limit set here.
+    pub fn backend_config(&self, scenario: Scenario<2>) -> crate::backend::BackendConfig<2> {
+        let mut config = crate::backend::BackendConfig::new(scenario)
+            .with_pacing(Pacing::RealTime)
+            .with_end_action(EndAction::Stop);
+        if let Some(limit) = self.overrun_storm_per_s {
+            config.overrun_storm_per_s = (limit > 0).then_some(limit);
+        }
+        config
+    }
+
     pub fn connect(
         &mut self,
         session: &mut Session,
@@ -488,12 +510,12 @@ impl PlantPanel {
         };
         self.sim = Some(sim);
         session.shutdown();
-        let mut config = crate::backend::BackendConfig::new(scenario)
-            .with_pacing(Pacing::RealTime)
-            .with_end_action(EndAction::Stop);
+        let mut config = self.backend_config(scenario);
         config.twin = Some(twin);
         match Session::spawn_configured(config, repaint.clone(), plant) {
-            Ok(can) => {
+            Ok(mut can) => {
+                // The A/B reference stays: a simulated run pinned to compare the arm with.
+                can.reference = session.reference.take();
                 *session = can;
                 self.session_swaps += 1;
                 self.link = CanLink::BringingUp;
@@ -534,6 +556,7 @@ impl PlantPanel {
         let mut sim = Session::spawn(scenario, self.sim_pacing, end_action, repaint)
             .map_err(|e| format!("cannot restart the simulation: {e}"))?;
         sim.command(Command::Start, "start");
+        sim.reference = session.reference.take();
         *session = sim;
         self.session_swaps += 1;
         self.link = CanLink::Off;

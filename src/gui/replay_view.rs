@@ -7,6 +7,7 @@
 //! stalls a frame; a change made while a replay runs is replayed as soon as it ends.
 
 use super::gains_panel::{ERROR_RED, OK_GREEN, PENDING_AMBER, displayable};
+use super::reference::Reference;
 use super::replay_results::results;
 use super::session::Session;
 use crate::cli::side_by_side::metrics_of;
@@ -58,23 +59,35 @@ pub struct Loaded {
     job: Option<Receiver<Result<ReplayResult, String>>>,
     /// A change arrived while a replay ran.
     dirty: bool,
+    /// The recording as an A/B reference (its last epoch), or why it cannot be one.
+    pub reference: Result<Reference, String>,
 }
 
-impl Loaded {
-    fn new(rec: Recorded<2>) -> Self {
-        let last = rec.epochs.last().expect("a session has an epoch");
-        let mut gains = last.scenario.gains;
-        let mut algorithm = last.scenario.algorithm;
-        for (i, change) in &rec.changes {
-            if *i >= last.first {
-                match *change {
-                    crate::recorded::Change::Gain { id, value } => {
-                        let _ = gains.set(id, value);
-                    }
-                    crate::recorded::Change::Algorithm(a) => algorithm = a,
+/// The gains and law in force at a recording's end (its last epoch's, with the changes
+/// made during it).
+fn end_settings(rec: &Recorded<2>) -> (Gains<2>, Algorithm) {
+    let last = rec.epochs.last().expect("a session has an epoch");
+    let mut gains = last.scenario.gains;
+    let mut algorithm = last.scenario.algorithm;
+    for (i, change) in &rec.changes {
+        if *i >= last.first {
+            match *change {
+                crate::recorded::Change::Gain { id, value } => {
+                    let _ = gains.set(id, value);
                 }
+                crate::recorded::Change::Algorithm(a) => algorithm = a,
             }
         }
+    }
+    (gains, algorithm)
+}
+
+/// What the reading thread hands over: the session and its A/B reference.
+type ReadResult = Result<(Recorded<2>, Result<Reference, String>), String>;
+
+impl Loaded {
+    fn new(rec: Recorded<2>, reference: Result<Reference, String>) -> Self {
+        let (gains, algorithm) = end_settings(&rec);
         let recorded_metrics = metrics_of(&rec, &rec.samples);
         let recorded_curves = curves(&rec.samples);
         let mut loaded = Self {
@@ -88,6 +101,7 @@ impl Loaded {
             result: None,
             job: None,
             dirty: true,
+            reference,
         };
         loaded.start_if_due();
         loaded
@@ -207,13 +221,15 @@ pub struct ReplayView {
     pub open: bool,
     /// The typed path.
     pub path: String,
-    loading: Option<Receiver<Result<Recorded<2>, String>>>,
+    loading: Option<Receiver<ReadResult>>,
     browsing: Option<Receiver<Option<PathBuf>>>,
     pub loaded: Option<Loaded>,
     /// The last thing to tell the user: (text, is an error).
     pub message: Option<(String, bool)>,
     /// "Use these gains" on the CAN arm waits for a second click.
     confirm: bool,
+    /// A recording just loaded: pin it as the A/B reference if none is pinned.
+    pin_when_free: bool,
 }
 
 impl ReplayView {
@@ -228,8 +244,14 @@ impl ReplayView {
         let spawned = std::thread::Builder::new()
             .name("adaptune-read-session".into())
             .spawn(move || {
-                let out = read_session(&path, CsvScenario::BesideOrDefaults);
-                let _ = tx.send(out.map_err(|e| e.to_string()));
+                let out = read_session(&path, CsvScenario::BesideOrDefaults)
+                    .map_err(|e| e.to_string())
+                    .map(|rec| {
+                        let (gains, algorithm) = end_settings(&rec);
+                        let reference = Reference::from_recording(&rec, gains, algorithm);
+                        (rec, reference)
+                    });
+                let _ = tx.send(out);
             });
         match spawned {
             Ok(_) => {
@@ -271,7 +293,7 @@ impl ReplayView {
         {
             self.loading = None;
             match out {
-                Ok(rec) => {
+                Ok((rec, reference)) => {
                     let mut text = format!(
                         "{}: {} samples, {} s, {} epoch(s), {} change(s)",
                         rec.path.display(),
@@ -284,7 +306,8 @@ impl ReplayView {
                         text.push_str(&format!("; truncated: {why}"));
                     }
                     self.message = Some((text, false));
-                    self.loaded = Some(Loaded::new(rec));
+                    self.loaded = Some(Loaded::new(rec, reference));
+                    self.pin_when_free = true;
                 }
                 Err(e) => self.message = Some((e, true)),
             }
@@ -353,6 +376,12 @@ impl ReplayView {
 
     pub fn show(&mut self, ctx: &egui::Context, session: &mut Session, can_arm: bool) {
         self.poll();
+        if std::mem::take(&mut self.pin_when_free)
+            && session.reference.is_none()
+            && let Some(Ok(r)) = self.loaded.as_ref().map(|l| &l.reference)
+        {
+            session.pin(r.clone());
+        }
         if !self.open {
             return;
         }
@@ -429,7 +458,47 @@ impl ReplayView {
             if self.confirm && ui.button("Cancel").clicked() {
                 self.confirm = false;
             }
+            pin_button(ui, loaded_reference(&self.loaded), session);
         });
+    }
+}
+
+fn loaded_reference(loaded: &Option<Loaded>) -> Option<&Result<Reference, String>> {
+    loaded.as_ref().map(|l| &l.reference)
+}
+
+/// "Pin as A/B reference": the recording's last epoch, to compare the live run with.
+fn pin_button(
+    ui: &mut egui::Ui,
+    reference: Option<&Result<Reference, String>>,
+    session: &mut Session,
+) {
+    match reference {
+        Some(Ok(r)) => {
+            let pinned = session
+                .reference
+                .as_ref()
+                .is_some_and(|p| p.label == r.label);
+            let text = if pinned {
+                "Pinned as A/B reference"
+            } else {
+                "Pin as A/B reference"
+            };
+            if ui
+                .add_enabled(!pinned, egui::Button::new(text))
+                .on_hover_text(
+                    "Compare the live run with this recording: ghost lines on the plots, \
+                     its figures beside the live ones under Metrics",
+                )
+                .clicked()
+            {
+                session.pin(r.clone());
+            }
+        }
+        Some(Err(e)) => {
+            ui.label(RichText::new(format!("cannot be a reference: {e}")).weak());
+        }
+        None => {}
     }
 }
 

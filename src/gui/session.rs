@@ -6,6 +6,8 @@
 //! controller state: everything it knows arrives as an event or a telemetry block.
 
 use super::history::{History, STORED_RATE_HZ};
+use super::reference::Reference;
+use super::reference::checkpoints::EpochLog;
 use super::style::ARROW;
 use crate::backend::GainChange;
 use crate::backend::{
@@ -173,6 +175,10 @@ pub struct Session {
     pending_source: Option<(Vec<(GainId, f64)>, String)>,
     /// The CAN drives' live state, as the backend last reported it (CAN arm only).
     pub drives: Option<crate::plant::can::DriveReport<2>>,
+    /// The recent epochs' metric checkpoints, for A/B comparisons at equal run time.
+    pub epoch_log: EpochLog,
+    /// The pinned A/B reference, if any (kept across a plant swap).
+    pub reference: Option<Reference>,
 }
 
 impl Session {
@@ -271,6 +277,8 @@ impl Session {
             merge_until_s: None,
             pending_source: None,
             drives: None,
+            epoch_log: EpochLog::default(),
+            reference: None,
         })
     }
 
@@ -571,6 +579,9 @@ impl Session {
         // The run state comes from StateChanged events only: a block is flushed before a
         // transition (e.g. a fault) and would otherwise bring the old state back.
         if self.metrics_epoch != Some(block.epoch) {
+            if self.metrics_epoch.is_some() {
+                self.epoch_log.close(&self.metrics);
+            }
             self.metrics =
                 MetricsAccumulator::new(self.scenario.dt_secs(), self.scenario.arm.masses_kg);
             self.metrics_epoch = Some(block.epoch);
@@ -578,8 +589,15 @@ impl Session {
         self.epoch = block.epoch;
         let dt_s = self.scenario.dt_secs();
         let stride = (self.scenario.rate_hz / STORED_RATE_HZ).round().max(1.0) as u64;
+        let settings = (
+            &self.confirmed,
+            self.scenario.algorithm,
+            self.scenario.rate_hz,
+        );
         for s in block.samples() {
             self.metrics.push(s);
+            self.epoch_log
+                .observe(block.epoch, s.t_s, &self.metrics, settings);
             if s.k.is_multiple_of(stride) {
                 self.history.push(block.epoch, dt_s * stride as f64, s);
             }
@@ -754,6 +772,31 @@ impl Session {
             }
         };
         self.log_event_at(at, text);
+    }
+
+    /// Pins an epoch of this session (the current one as it is now) as the A/B reference.
+    pub fn pin_epoch(&mut self, epoch: u32) {
+        let live = (epoch == self.epoch).then_some(&self.metrics);
+        match Reference::from_epoch(&self.history, &self.epoch_log, epoch, live) {
+            Ok(r) => self.pin(r),
+            Err(e) => self.last_error = Some(format!("cannot pin: {e}")),
+        }
+    }
+
+    /// Pins `reference` (an epoch or a recording) in place of any other.
+    pub fn pin(&mut self, reference: Reference) {
+        let text = format!(
+            "pinned {} ({:.1} s) as the A/B reference",
+            reference.label, reference.checkpoints.end_s
+        );
+        self.reference = Some(reference);
+        self.log_event(text);
+    }
+
+    pub fn unpin(&mut self) {
+        if let Some(r) = self.reference.take() {
+            self.log_event(format!("unpinned {}", r.label));
+        }
     }
 
     /// The backend handle, for consumers with streams of their own (the recorder).

@@ -54,7 +54,7 @@ pub const SERIES_COUNT: usize = 18;
 pub const LAMBDA_FLOOR: f64 = 1e-12;
 
 /// The values of every series for one sample, or `None` if any is not finite.
-fn row(s: &Sample<2>) -> Option<[f32; SERIES_COUNT]> {
+pub fn row(s: &Sample<2>) -> Option<[f32; SERIES_COUNT]> {
     let deg = |x: f64| x.to_degrees();
     let e = s.error_rad();
     let twin = match s.flags & crate::sample::flags::TWIN {

@@ -68,6 +68,10 @@ pub struct PlotsPanel {
     pub last_labels: Vec<(Rect, Vec<(String, Rect)>)>,
     /// Where the plots were on screen in the last frame (the PNG export's crop).
     pub plots_rect: Option<Rect>,
+    /// The pinned reference's ghost line per series this frame (empty: none).
+    ghosts: Vec<Vec<PlotPoint>>,
+    /// Ghost points handed to egui_plot in the last frame.
+    pub last_ghost_points: usize,
 }
 
 impl Default for PlotsPanel {
@@ -86,6 +90,8 @@ impl Default for PlotsPanel {
             mean_window_shown_s: DEFAULT_MEAN_WINDOW_S,
             last_labels: Vec::new(),
             plots_rect: None,
+            ghosts: (0..SERIES_COUNT).map(|_| Vec::new()).collect(),
+            last_ghost_points: 0,
         }
     }
 }
@@ -245,6 +251,43 @@ impl PlotsPanel {
         }
     }
 
+    /// The reference's ghost line of `series` as drawn in the last frame (plot time s, value).
+    pub fn ghost_points(&self, series: Series) -> &[PlotPoint] {
+        &self.ghosts[series as usize]
+    }
+
+    /// The pinned reference's ghost lines over `[q0, q1]`, aligned at the current
+    /// epoch's start: about one point per two pixels.
+    fn ghost_lines(&mut self, session: &Session, (q0, q1): (f64, f64), plot_px: f32) {
+        self.ghosts.iter_mut().for_each(Vec::clear);
+        self.last_ghost_points = 0;
+        let Some(reference) = &session.reference else {
+            return;
+        };
+        let Some(offset_s) = session
+            .history
+            .epochs()
+            .find(|m| m.epoch == session.epoch)
+            .map(|m| m.offset_s)
+        else {
+            return;
+        };
+        let columns = (plot_px / 2.0).max(2.0) as usize;
+        for def in &PLOTS {
+            for t in def.traces.iter().filter(|t| has_ghost(t)) {
+                let k = t.series as usize;
+                reference.ghost.points(
+                    t.series,
+                    (q0 - offset_s, q1 - offset_s),
+                    offset_s,
+                    columns,
+                    &mut self.ghosts[k],
+                );
+                self.last_ghost_points += self.ghosts[k].len();
+            }
+        }
+    }
+
     /// The toolbar (with `extra` widgets in it, e.g. the Export menu) and the plots.
     pub fn ui(
         &mut self,
@@ -269,6 +312,7 @@ impl PlotsPanel {
             plot_px,
             super::twin_view::twin_runs(session),
         );
+        self.ghost_lines(session, (q0, q1), plot_px);
         // Up to the view's right edge: a fault at the newest sample is still marked.
         let markers = markers::collect(session, q0, x1 + 0.02 * span);
         let rows = PLOTS.len().div_ceil(2);
@@ -553,6 +597,21 @@ impl PlotsPanel {
                 }
                 Extra::None | Extra::Log => {}
             }
+            // The reference's ghosts under the live lines.
+            for t in def.traces.iter().filter(|t| has_ghost(t)) {
+                let k = t.series as usize;
+                if self.hidden[k] || self.ghosts[k].is_empty() {
+                    continue;
+                }
+                pu.line(
+                    Line::new(
+                        format!("{} (reference)", t.name),
+                        PlotPoints::Borrowed(&self.ghosts[k]),
+                    )
+                    .color(ghost_colour(t.colour))
+                    .width(1.0),
+                );
+            }
             for t in def
                 .traces
                 .iter()
@@ -609,6 +668,18 @@ impl PlotsPanel {
             markers::vlines(pu, markers);
         })
     }
+}
+
+/// Whether a trace gets the reference's ghost line: the run's own signals, not the
+/// demand (the same for both) nor the twin.
+fn has_ghost(t: &Trace) -> bool {
+    matches!(t.style, Style::Line | Style::Band)
+}
+
+/// A ghost line's colour: the trace's own, pale (half way to white) and translucent.
+fn ghost_colour(c: Color32) -> Color32 {
+    let pale = |x: u8| ((u16::from(x) + 255) / 2) as u8;
+    Color32::from_rgba_unmultiplied(pale(c.r()), pale(c.g()), pale(c.b()), 190)
 }
 
 /// The series a legend entry hides (tests click legends by these names).

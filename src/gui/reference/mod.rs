@@ -1,0 +1,126 @@
+//! The A/B reference: one run pinned to compare the live one against. Pinned from the
+//! current epoch, a past epoch still in the history, or a recording opened in the replay
+//! view. Every plot draws it as a thin ghost line aligned at the current epoch's start
+//! (`ghost.rs`); the metrics panel shows it beside the live run at the same run time,
+//! with Δ coloured better/worse, and the gains that differ (`panel.rs`).
+
+pub mod checkpoints;
+pub mod ghost;
+pub mod panel;
+
+use super::history::{self, History, SERIES_COUNT};
+use crate::control::{Algorithm, GainId, Gains};
+use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::recorded::Recorded;
+use checkpoints::{EpochCheckpoints, EpochLog};
+use ghost::Ghost;
+
+/// A pinned run.
+#[derive(Debug, Clone)]
+pub struct Reference {
+    /// What it is, e.g. "epoch 2" or "bench.rrd (epoch 1)".
+    pub label: String,
+    pub ghost: Ghost,
+    pub checkpoints: EpochCheckpoints,
+}
+
+impl Reference {
+    /// An epoch of the live session: its traces from the history, its metrics from the
+    /// epoch log (the current epoch's up to its newest sample, `live`).
+    pub fn from_epoch(
+        history: &History,
+        log: &EpochLog,
+        epoch: u32,
+        live: Option<&MetricsAccumulator<2>>,
+    ) -> Result<Self, String> {
+        let mut checkpoints = log
+            .get(epoch)
+            .cloned()
+            .ok_or_else(|| format!("epoch {epoch} is no longer kept; pin a newer one"))?;
+        if let Some(acc) = live {
+            checkpoints.last = Some(acc.clone());
+        }
+        let all = (f64::NEG_INFINITY, f64::INFINITY);
+        let len = history.rows(all, Some(epoch)).count();
+        if len == 0 || checkpoints.at.is_empty() {
+            return Err(format!("epoch {epoch} has no samples yet"));
+        }
+        let rows = history
+            .rows(all, Some(epoch))
+            .map(|r| (r.t_epoch_s, r.values));
+        Ok(Self {
+            label: format!("epoch {epoch}"),
+            ghost: Ghost::from_rows(len, rows),
+            checkpoints,
+        })
+    }
+
+    /// The last epoch of a recording (the one the replay view starts from), with the
+    /// gains and law in force at its end. Its metrics are recomputed from its samples by
+    /// the same code as `adaptune run`, on its own run time.
+    pub fn from_recording(
+        rec: &Recorded<2>,
+        gains: Gains<2>,
+        algorithm: Algorithm,
+    ) -> Result<Self, String> {
+        let last = rec.epochs.last().ok_or("the recording has no epoch")?;
+        let rate_hz = last.scenario.rate_hz;
+        let dt_s = 1.0 / rate_hz;
+        let samples = &rec.samples[last.first.min(rec.samples.len())..];
+        if samples.is_empty() {
+            return Err("the recording's last epoch has no samples".into());
+        }
+        let mut acc = MetricsAccumulator::new(dt_s, rec.theta_true_kg);
+        let mut checkpoints = EpochCheckpoints::new(last.epoch, gains, algorithm, rate_hz);
+        let mut rows: Vec<(f64, [f32; SERIES_COUNT])> = Vec::with_capacity(samples.len());
+        for s in samples {
+            // Run time within the epoch, as the live session's samples carry it.
+            let mut s = *s;
+            s.t_s = s.k as f64 * dt_s;
+            acc.push(&s);
+            checkpoints.observe(s.t_s, &acc);
+            if let Some(values) = history::row(&s) {
+                rows.push((s.t_s, values));
+            }
+        }
+        checkpoints.last = Some(acc);
+        let name = rec.path.file_name().map_or_else(
+            || rec.path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let of = if rec.epochs.len() > 1 {
+            format!(" of {}", rec.epochs.len())
+        } else {
+            String::new()
+        };
+        Ok(Self {
+            label: format!("{name} (epoch {}{of})", last.epoch),
+            ghost: Ghost::from_rows(rows.len(), rows.into_iter()),
+            checkpoints,
+        })
+    }
+
+    /// The reference and the live epoch at the same run time: the latest checkpoint both
+    /// have (s), with the metrics of each there. `None` before the live epoch's first.
+    pub fn compare(&self, live: &EpochCheckpoints) -> Option<(f64, Metrics, Metrics)> {
+        let t_s = self.checkpoints.common_s(live)?;
+        Some((
+            t_s,
+            self.checkpoints.metrics_at(t_s)?,
+            live.metrics_at(t_s)?,
+        ))
+    }
+
+    /// The gain entries that differ between the reference's end and `live`:
+    /// (entry, reference value, live value).
+    pub fn gains_that_differ(&self, live: &Gains<2>) -> Vec<(GainId, f64, f64)> {
+        self.checkpoints
+            .gains
+            .entries()
+            .into_iter()
+            .zip(live.entries())
+            .filter(|((_, a), (_, b))| a != b)
+            .map(|((id, a), (_, b))| (id, a, b))
+            .collect()
+    }
+}
