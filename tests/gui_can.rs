@@ -464,3 +464,36 @@ fn the_virtual_can_arm_shows_live_drive_state_the_mismatch_and_the_twin() {
     assert_eq!(h.state().plant.link, CanLink::Off);
     assert_eq!(h.state().plant.choice, PlantChoice::Sim);
 }
+
+#[test]
+fn the_can_panel_sets_the_overrun_storm_limit_the_can_backend_gets() {
+    use adaptune::gui::virtual_can_panel::STORM_LABEL;
+    use eframe::egui;
+    let mut h = harness(app());
+    select_can(&mut h);
+    // The default: 10% of the rate (100 at 1 kHz).
+    let config = |h: &Harness<'static, AdaptuneApp>| {
+        h.state().plant.backend_config(table2()).overrun_storm_per_s
+    };
+    assert_eq!(h.state().plant.overrun_storm_per_s, None);
+    assert_eq!(config(&h), Some(100));
+    // Typed 0: the check is off for the CAN backend.
+    h.get_by_label(STORM_LABEL).focus();
+    h.run_steps(1);
+    h.key_press(egui::Key::Backspace);
+    h.key_press(egui::Key::Backspace);
+    h.key_press(egui::Key::Backspace);
+    h.event(egui::Event::Text("0".into()));
+    h.run_steps(1);
+    h.key_press(egui::Key::Enter);
+    h.run_steps(2);
+    assert_eq!(h.state().plant.overrun_storm_per_s, Some(0));
+    assert_eq!(config(&h), None, "0 turns the check off");
+    let _ = h.get_by_label("(off)");
+    // Back to the default.
+    h.get_by_label(adaptune::gui::virtual_can_panel::STORM_DEFAULT_LABEL)
+        .click();
+    h.run_steps(2);
+    assert_eq!(h.state().plant.overrun_storm_per_s, None);
+    assert_eq!(config(&h), Some(100));
+}

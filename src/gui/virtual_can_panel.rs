@@ -1,6 +1,7 @@
 //! The virtual CAN arm's and the sim twin's controls in the plant panel: per joint the
 //! virtual drive's torque scale and direction flip (deliberate mismatches to rehearse the
-//! configuration mistakes the twin must catch), and the twin's horizon and masses.
+//! configuration mistakes the twin must catch), the twin's horizon and masses, and the
+//! overrun-storm fault's limit of any CAN arm.
 
 use super::gains_panel::ERROR_RED;
 use crate::model::BERT2_JOINT_NAMES;
@@ -83,6 +84,49 @@ pub fn twin_ui(ui: &mut egui::Ui, can: &mut CanFile, editable: bool) {
                     ui.selectable_value(&mut can.twin_masses, TwinMasses::Nominal, "nominal masses");
                     ui.selectable_value(&mut can.twin_masses, TwinMasses::Estimates, "live estimates");
                 });
+        });
+    });
+}
+
+/// The accessible name of the overrun-storm limit's field (tests find it by this).
+pub const STORM_LABEL: &str = "overrun storm limit";
+/// The accessible name of its "def" button.
+pub const STORM_DEFAULT_LABEL: &str = "overrun storm limit: default";
+
+/// The overrun-storm fault's limit on a CAN arm: missed deadlines in one second before
+/// the run faults (0: never), by default 10% of the rate.
+pub fn storm_ui(ui: &mut egui::Ui, limit: &mut Option<u64>, rate_hz: f64, editable: bool) {
+    let default = (rate_hz / 10.0).ceil().max(1.0) as u64;
+    ui.add_enabled_ui(editable, |ui| {
+        ui.horizontal(|ui| {
+            ui.label("fault after");
+            let mut value = limit.unwrap_or(default);
+            let field = ui
+                .add(
+                    egui::DragValue::new(&mut value)
+                        .range(0..=100_000)
+                        .suffix(" missed deadlines in 1 s"),
+                )
+                .on_hover_text(
+                    "The overrun-storm fault: the arm is stopped when more control periods \
+                     than this miss their deadline within one second (0: never, for an \
+                     emulated machine). A simulated arm never faults for this.",
+                )
+                .accessible_name(STORM_LABEL);
+            if field.changed() {
+                *limit = Some(value);
+            }
+            let text = if value == 0 { "(off)" } else { "" };
+            ui.label(RichText::new(text).small().weak());
+            if limit.is_some()
+                && ui
+                    .small_button("def")
+                    .on_hover_text(format!("Back to the default: {default} (10% of the rate)"))
+                    .accessible_name(STORM_DEFAULT_LABEL)
+                    .clicked()
+            {
+                *limit = None;
+            }
         });
     });
 }
