@@ -359,3 +359,39 @@ fn a_virtual_can_session_replays_exactly_from_csv_and_rrd() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_virtual_can_arm_runs_in_real_time_with_real_time_but_the_real_arm_refuses_it() {
+    let out = adaptune(&[
+        "run",
+        "--plant",
+        "virtual-can",
+        "--scenario",
+        bench_preset(),
+        "--real-time",
+        "--overrun-storm-per-s",
+        "0",
+        "--duration",
+        "0.3",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("running in real time for 0.3 s"),
+        "{stderr}"
+    );
+    let out = adaptune(&[
+        "run",
+        "--plant",
+        "can",
+        "--scenario",
+        bench_preset(),
+        "--real-time",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains("--real-time is how the real arm always runs"),
+        "{stderr}"
+    );
+}

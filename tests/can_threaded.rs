@@ -46,3 +46,69 @@ fn a_threaded_bench_runs_the_closed_loop_and_the_watchdog_trips() {
     assert!(stopped);
     thread.stop().unwrap();
 }
+
+/// Ctrl-C (or SIGTERM) on a run over the CAN arm, as `adaptune run` handles it: the run
+/// stops at a period boundary and every drive gets a quick stop, then a disable (CiA 402
+/// transitions 11 and 12), before the run returns: nothing is left enabled.
+#[test]
+fn an_interrupted_can_run_stops_at_a_boundary_and_leaves_every_drive_disabled() {
+    use adaptune::backend::{BackendConfig, Pacing};
+    use adaptune::cli::interrupt::Interrupt;
+    use adaptune::cli::{RunEnd, run_with_config_until};
+    use adaptune::plant::can::pdo::Cia402State;
+    let settings = lenient_settings(2000);
+    let bus = MemoryBus::new(256);
+    let thread = threaded_bench(&settings, &bus);
+    let plant = CanPlant::new(Box::new(bus.endpoint("master")), settings);
+    let mut config = BackendConfig::new(scenario()).with_pacing(Pacing::RealTime);
+    config.overrun_storm_per_s = None; // a shared test machine misses deadlines
+    let stop = Interrupt::never();
+    let flag = stop.clone();
+    let bench = thread.bench().clone();
+    let interrupter = std::thread::Builder::new()
+        .name("interrupter".into())
+        .spawn(move || {
+            // Let the drives get enabled and the run go on for a while first.
+            let enabled = wait_until(std::time::Duration::from_secs(20), || {
+                let b = bench.lock().unwrap();
+                b.drive(0).unwrap().enabled() && b.drive(1).unwrap().enabled()
+            });
+            std::thread::sleep(std::time::Duration::from_millis(300));
+            flag.request();
+            enabled
+        })
+        .expect("spawn");
+    let mut rows = 0u64;
+    let (outcome, _) = run_with_config_until(config, plant, None, &stop, |_| {
+        rows += 1;
+        Ok(())
+    })
+    .expect("the run ends cleanly");
+    let right_after: Vec<_> = {
+        let b = thread.bench().lock().unwrap();
+        (0..2)
+            .map(|j| (b.drive(j).unwrap().state(), b.drive(j).unwrap().enabled()))
+            .collect()
+    };
+    // Disabled as the run returned, before the master's heartbeat stopped.
+    assert!(
+        right_after
+            .iter()
+            .all(|&(state, enabled)| state == Cia402State::SwitchOnDisabled && !enabled),
+        "quick stop, then disable: {right_after:?}"
+    );
+    assert!(
+        interrupter.join().unwrap(),
+        "the drives were enabled by Start"
+    );
+    assert!(
+        matches!(&outcome.end, RunEnd::Interrupted { .. }),
+        "{:?}",
+        outcome.end
+    );
+    assert!(
+        rows > 100 && rows < 10_000,
+        "stopped early, on whole samples: {rows}"
+    );
+    thread.stop().unwrap();
+}

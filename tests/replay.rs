@@ -170,7 +170,7 @@ fn a_gui_session_with_changes_mid_run_replays_exactly() {
     session.command(Command::Stop, "stop");
     session.sync(Duration::from_secs(10)).expect("sync");
     let summary = recorder.stop().expect("finalized");
-    session.shutdown();
+    session.shutdown().expect("a clean shutdown");
     assert_eq!(
         summary.samples_written, 5666,
         "every period stepped was recorded"

@@ -163,7 +163,7 @@ fn check_flags(
                 "--algo all runs one algorithm after another: on the real arm, run one at a time with --algo novel, gradient or ls"
             );
         }
-        if args.real_time {
+        if args.real_time && args.plant == PlantChoice::Can {
             anyhow::bail!(
                 "--real-time is how the real arm always runs; remove it with --plant can"
             );
@@ -332,8 +332,13 @@ fn run_all(
             _,
         )) = &run
         {
+            let arm = if args.plant == PlantChoice::Sim {
+                "the arm was stopped (zero torque)"
+            } else {
+                "the drives got a quick stop, then a disable"
+            };
             eprintln!(
-                "{algorithm}: stopped by {cause} at t = {} s, at a period boundary; the arm was stopped (zero torque)",
+                "{algorithm}: stopped by {cause} at t = {} s, at a period boundary; {arm}",
                 num(last_t)
             );
         }

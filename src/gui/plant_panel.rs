@@ -509,7 +509,7 @@ impl PlantPanel {
             }
         };
         self.sim = Some(sim);
-        session.shutdown();
+        let stopped = session.shutdown();
         let mut config = self.backend_config(scenario);
         config.twin = Some(twin);
         match Session::spawn_configured(config, repaint.clone(), plant) {
@@ -517,6 +517,11 @@ impl PlantPanel {
                 // The A/B reference stays: a simulated run pinned to compare the arm with.
                 can.reference = session.reference.take();
                 *session = can;
+                if let Err(e) = stopped {
+                    session.report_error(format!(
+                        "the simulation's backend did not shut down cleanly: {e}"
+                    ));
+                }
                 self.session_swaps += 1;
                 self.link = CanLink::BringingUp;
                 self.choice = choice;
@@ -552,12 +557,18 @@ impl PlantPanel {
             .sim
             .take()
             .unwrap_or_else(|| (session.scenario.clone(), EndAction::Continue));
-        session.shutdown();
+        let stopped = session.shutdown();
         let mut sim = Session::spawn(scenario, self.sim_pacing, end_action, repaint)
             .map_err(|e| format!("cannot restart the simulation: {e}"))?;
         sim.command(Command::Start, "start");
         sim.reference = session.reference.take();
         *session = sim;
+        if let Err(e) = stopped {
+            // The drives' quick stop and disable may not have happened: say so loudly.
+            session.report_error(format!(
+                "the CAN backend did not shut down cleanly ({e}): check that the drives are disabled"
+            ));
+        }
         self.session_swaps += 1;
         self.link = CanLink::Off;
         Ok(())

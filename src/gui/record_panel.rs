@@ -439,12 +439,21 @@ impl RecordPanel {
     }
 
     /// Stops everything (window close): the file is finalized before this returns.
+    /// Nobody may be left to read the panel then: errors also go to stderr.
     pub fn shutdown(&mut self) {
         self.streaming = false;
         if let Some(active) = &mut self.active {
-            let _ = active.handle.stop();
+            let live_only = active.file.is_none();
+            if let Err(e) = active.handle.stop()
+                && live_only
+            {
+                eprintln!("the live stream to Rerun: {e}");
+            }
         }
         self.finish_active();
+        if let Some((text, true)) = &self.message {
+            eprintln!("the recording: {text}");
+        }
     }
 
     pub fn ui(&mut self, ui: &mut egui::Ui, session: &Session) {

@@ -41,7 +41,7 @@ pub(super) fn results(ui: &mut egui::Ui, l: &Loaded) {
                 let c = M_COLOURS[i];
                 plot.add(
                     Line::new(
-                        format!("m̂{} recorded", i + 1),
+                        format!("m{} estimate, recorded", i + 1),
                         PlotPoints::from(l.recorded_curves[i].clone()),
                     )
                     .color(c.gamma_multiply(0.45))
@@ -50,7 +50,7 @@ pub(super) fn results(ui: &mut egui::Ui, l: &Loaded) {
                 if let Some(r) = replayed {
                     plot.add(
                         Line::new(
-                            format!("m̂{} replayed", i + 1),
+                            format!("m{} estimate, replayed", i + 1),
                             PlotPoints::from(r.curves[i].clone()),
                         )
                         .color(c)

@@ -804,8 +804,17 @@ impl Session {
         &self.handle
     }
 
-    /// Stops the backend thread (on window close).
-    pub fn shutdown(&mut self) {
-        let _ = self.handle.shutdown();
+    /// Stops the backend thread (a plant swap, the window's close): its plant is made
+    /// safe first (a CAN arm's drives quick-stopped and disabled). The error says how it
+    /// did not stop cleanly.
+    pub fn shutdown(&mut self) -> Result<(), String> {
+        self.handle.shutdown().map_err(|e| e.to_string())
+    }
+
+    /// An error from outside the backend's own events (e.g. the previous backend's
+    /// shutdown): to the status bar and the event log.
+    pub fn report_error(&mut self, text: String) {
+        self.last_error = Some(text.clone());
+        self.log_event(text);
     }
 }

@@ -103,16 +103,23 @@ impl WindowState {
             return;
         };
         if let Some(dir) = path.parent() {
+            // A failure shows in the write below.
             let _ = std::fs::create_dir_all(dir);
         }
-        let _ = std::fs::write(
-            path,
+        let written = std::fs::write(
+            &path,
             format!(
                 "# the adaptune window's size when it last closed (points)\nwidth = {}\nheight = {}\n",
                 size.x.round(),
                 size.y.round()
             ),
         );
+        if let Err(e) = written {
+            eprintln!(
+                "cannot remember the window's size in {}: {e}",
+                path.display()
+            );
+        }
     }
 }
 

@@ -104,18 +104,18 @@ pub fn rows(reference: &Metrics, live: &Metrics) -> Vec<AbRow> {
     };
     pair("E_IAE M# (kg)", &|m, i| m.iae_mass_kg.get(i).copied());
     pair("E_IAE q# (rad)", &|m, i| m.iae_q_rad.get(i).copied());
-    pair("|m̂# − m#| (kg)", &|m, i| {
+    pair("est. error M# (kg)", &|m, i| {
         Some((m.final_theta_hat_kg.get(i)? - m.theta_true_kg.get(i)?).abs())
     });
-    pair("m̂# within 2% at (s)", &|m, i| {
+    pair("M# within 2% at (s)", &|m, i| {
         m.time_to_2pct_s.get(i).copied().flatten()
     });
-    pair("chattering τ# (N·m/s)", &|m, i| {
+    pair("chatter τ# (N·m/s)", &|m, i| {
         m.chattering_nm_per_s.get(i).copied()
     });
     pair("peak |τ#| (N·m)", &|m, i| m.peak_tau_nm.get(i).copied());
     v.push(AbRow {
-        label: "max cond(W) after 5 s".into(),
+        label: "max cond(W) > 5 s".into(),
         reference: reference.max_cond_w_after_5s,
         live: live.max_cond_w_after_5s,
     });

@@ -414,6 +414,14 @@ pub fn disable(
                 settings,
             )
         }
+        // After a quick stop: disable voltage (transition 12).
+        Cia402State::QuickStopActive => transition(
+            bus,
+            node,
+            controlword::DISABLE_VOLTAGE,
+            Cia402State::SwitchOnDisabled,
+            settings,
+        ),
         _ => Ok(()),
     }
 }

@@ -26,6 +26,9 @@ pub struct CanPlant<const N: usize> {
     lifecycle: Lifecycle,
     cycle: Cycle<N>,
     fault: Option<String>,
+    /// A halt (quick stop) of enabled drives that the next `deactivate` follows with a
+    /// disable, unless a fault was latched (its drives may not answer).
+    disable_after_halt: bool,
 }
 
 fn hw(e: impl std::fmt::Display) -> PlantError {
@@ -41,6 +44,7 @@ impl<const N: usize> CanPlant<N> {
             lifecycle: Lifecycle::Unconfigured,
             cycle,
             fault: None,
+            disable_after_halt: false,
         }
     }
 
@@ -189,9 +193,11 @@ impl<const N: usize> Plant<N> for CanPlant<N> {
         Ok(())
     }
 
-    /// Zero command and disable operation on every drive.
+    /// Zero command and disable on every drive: disable operation from operation
+    /// enabled, disable voltage after a quick stop (a stop or Ctrl-C: `halt` then this).
     fn deactivate(&mut self) -> Result<(), PlantError> {
-        if self.lifecycle != Lifecycle::Active {
+        let after_halt = std::mem::take(&mut self.disable_after_halt) && self.fault.is_none();
+        if self.lifecycle != Lifecycle::Active && !after_halt {
             return Ok(());
         }
         self.lifecycle = Lifecycle::Inactive;
@@ -269,6 +275,7 @@ impl<const N: usize> Plant<N> for CanPlant<N> {
         }
         if self.lifecycle == Lifecycle::Active {
             self.lifecycle = Lifecycle::Inactive;
+            self.disable_after_halt = true;
         }
     }
 
