@@ -173,3 +173,35 @@ fn a_recording_opened_for_replay_is_pinned_and_the_same_run_live_has_zero_deltas
     );
     let _ = h.get_by_label_contains("A/B: bench.rrd");
 }
+
+#[test]
+fn a_recording_started_mid_run_is_compared_from_its_first_sample() {
+    use adaptune::gui::reference::Reference;
+    use adaptune::recorded::{CsvScenario, read_session};
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ab-mid-run");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let rrd = dir.join("run.rrd");
+    let mut s = gui_support::table2();
+    s.duration_s = 2.0;
+    let (_, rec) =
+        adaptune::cli::run_scenario_recorded(&s, Some(RecordOptions::to_file(&rrd)), |_| Ok(()))
+            .expect("runs");
+    rec.expect("recorded").expect("finalized");
+    let mut rec = read_session(&rrd, CsvScenario::Beside).expect("reads");
+    // As if the recording had started 1.5 s into its run.
+    rec.samples.drain(..1500);
+    let r = Reference::from_recording(&rec, s.gains, s.algorithm).expect("a reference");
+    assert!(r.label.ends_with("from 1.5 s into its run)"), "{}", r.label);
+    assert!(
+        (r.checkpoints.end_s - 0.499).abs() < 1e-9,
+        "{}",
+        r.checkpoints.end_s
+    );
+    assert_eq!(
+        r.checkpoints.at.len(),
+        5,
+        "0, 0.1, …, 0.4 s from its first sample"
+    );
+    assert!(r.ghost.end_s() < 0.5);
+}

@@ -43,11 +43,12 @@ impl EpochCheckpoints {
         }
     }
 
-    /// After `acc` took the sample at run time `t_s`: a checkpoint when one is due.
+    /// After `acc` took the sample at run time `t_s`: a checkpoint when one is due (and
+    /// copies over a gap, e.g. dropped telemetry, so index i stays at i · CHECKPOINT_S).
     pub fn observe(&mut self, t_s: f64, acc: &MetricsAccumulator<2>) {
-        let due = t_s + 1e-9 >= self.at.len() as f64 * CHECKPOINT_S;
         // Past [`CHECKPOINTS_KEPT`] an epoch stops growing: comparisons end there.
-        if due && self.at.len() < CHECKPOINTS_KEPT {
+        while t_s + 1e-9 >= self.at.len() as f64 * CHECKPOINT_S && self.at.len() < CHECKPOINTS_KEPT
+        {
             self.at.push(acc.clone());
         }
         self.end_s = t_s;
@@ -119,5 +120,26 @@ impl EpochLog {
         {
             self.epochs.pop_front();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn checkpoint_i_stays_at_i_tenths_of_a_second_across_a_gap() {
+        let acc = MetricsAccumulator::<2>::new(1e-3, crate::model::VecN::<2>::zeros());
+        let mut e = EpochCheckpoints::new(0, Gains::default(), Algorithm::Novel, 1000.0);
+        for t in [0.0, 0.001, 0.05, 0.1, 0.101] {
+            e.observe(t, &acc);
+        }
+        assert_eq!(e.at.len(), 2);
+        // 0.25 s of samples lost: the checkpoints in between repeat the last metrics.
+        e.observe(0.352, &acc);
+        assert_eq!(e.at.len(), 4);
+        assert_eq!(e.end_s, 0.352);
+        let other = e.clone();
+        assert_eq!(e.common_s(&other), Some(0.30000000000000004));
     }
 }

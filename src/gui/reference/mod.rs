@@ -73,10 +73,12 @@ impl Reference {
         let mut acc = MetricsAccumulator::new(dt_s, rec.theta_true_kg);
         let mut checkpoints = EpochCheckpoints::new(last.epoch, gains, algorithm, rate_hz);
         let mut rows: Vec<(f64, [f32; SERIES_COUNT])> = Vec::with_capacity(samples.len());
+        // Run time from the recording's first sample: a recording started mid-run holds
+        // no metrics of the part before it, so it is compared from where it starts.
+        let k0 = samples[0].k;
         for s in samples {
-            // Run time within the epoch, as the live session's samples carry it.
             let mut s = *s;
-            s.t_s = s.k as f64 * dt_s;
+            s.t_s = (s.k - k0) as f64 * dt_s;
             acc.push(&s);
             checkpoints.observe(s.t_s, &acc);
             if let Some(values) = history::row(&s) {
@@ -93,8 +95,16 @@ impl Reference {
         } else {
             String::new()
         };
+        let from = if k0 > 0 {
+            format!(
+                ", from {} s into its run",
+                crate::numfmt::num(k0 as f64 * dt_s)
+            )
+        } else {
+            String::new()
+        };
         Ok(Self {
-            label: format!("{name} (epoch {}{of})", last.epoch),
+            label: format!("{name} (epoch {}{of}{from})", last.epoch),
             ghost: Ghost::from_rows(rows.len(), rows.into_iter()),
             checkpoints,
         })

@@ -80,14 +80,16 @@ impl AbRow {
     }
 }
 
-/// Two significant digits, integers from 10 on: 1.2, 17, 600.
+/// About two significant digits, integers from 10 on: 0.012, 1.2, 17, 600.
 fn sig2(x: f64) -> String {
-    if x >= 10.0 {
-        format!("{x:.0}")
+    let s = if x >= 10.0 {
+        return format!("{x:.0}");
+    } else if x >= 1.0 {
+        format!("{x:.1}")
     } else {
-        let s = format!("{x:.1}");
-        s.trim_end_matches(".0").to_string()
-    }
+        format!("{x:.3}")
+    };
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// The compared figures, every one lower-is-better.
@@ -279,5 +281,44 @@ pub fn ui(ui: &mut egui::Ui, session: &Session) {
             "differs (reference {ARROW} now): {}",
             notes.join(", ")
         ));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(reference: Option<f64>, live: Option<f64>) -> AbRow {
+        AbRow {
+            label: String::new(),
+            reference,
+            live,
+        }
+    }
+
+    #[test]
+    fn lower_is_better_within_half_a_percent_is_the_same() {
+        let r = row(Some(0.325), Some(0.0641));
+        assert_eq!(
+            (r.verdict(), r.delta_text().as_str()),
+            (Verdict::Better, "−80%")
+        );
+        let r = row(Some(0.144), Some(0.187));
+        assert_eq!(
+            (r.verdict(), r.delta_text().as_str()),
+            (Verdict::Worse, "+30%")
+        );
+        let r = row(Some(17208.0), Some(17210.0));
+        assert_eq!(
+            (r.verdict(), r.delta_text().as_str()),
+            (Verdict::Same, "+0.012%")
+        );
+        let r = row(Some(7.2e-5), Some(0.0435));
+        assert_eq!(r.delta_text(), "×604");
+        assert_eq!(row(Some(1.0), Some(1.0)).delta_text(), "0");
+        assert_eq!(row(None, Some(24.1)).verdict(), Verdict::Better);
+        assert_eq!(row(Some(24.1), None).verdict(), Verdict::Worse);
+        assert_eq!(row(None, None).delta_text(), "-");
+        assert_eq!(row(Some(0.0), Some(0.5)).delta_text(), "+0.5");
     }
 }
