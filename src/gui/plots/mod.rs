@@ -11,6 +11,7 @@
 
 pub mod band;
 pub mod defs;
+pub mod density;
 pub mod markers;
 
 pub use defs::{JOINT1, JOINT2};
@@ -221,6 +222,7 @@ impl PlotsPanel {
     fn decimate(&mut self, history: &History, (q0, q1): (f64, f64), plot_px: f32, twin: bool) {
         self.last_points_drawn = 0;
         let columns = |px: f32| ((plot_px / px).max(2.0)) as usize;
+        let column_s = (q1 - q0) / columns(BAND_COLUMN_PX) as f64;
         for def in &PLOTS {
             for t in def.traces.iter().filter(|t| twin || t.style != Style::Twin) {
                 let k = t.series as usize;
@@ -230,12 +232,7 @@ impl PlotsPanel {
                 } else {
                     0.0
                 };
-                // Means every pixel over a chattering band, every other one for lines.
-                let per = if t.style == Style::Band {
-                    BAND_COLUMN_PX as usize
-                } else {
-                    BAND_COLUMN_PX as usize / 2
-                };
+                let per = density::mean_points_per_column(t.style, column_s, self.mean_window_s);
                 history.decimate_band(
                     t.series,
                     (q0, q1),
