@@ -7,9 +7,10 @@ use super::defs::Style;
 
 /// Mean points per envelope column: as few as keep the moving mean's window (a chattering
 /// band's) or a smooth line's shape, at most one per pixel (bands) or per two (lines).
-/// Zoomed out so far that even that many cannot keep the window, one per column: more
-/// would only cost the software renderer line segments (1.40× → 1.20× the bare window's
-/// frame, 10 minutes in view), and the label says how wide the mean then is.
+/// Zoomed out (columns over a second) so far that even that many cannot keep the window,
+/// one per column: more would only cost the software renderer line segments (1.40× →
+/// 1.19× the bare window's frame, 10 minutes in view), and the label says how wide the
+/// mean then is.
 pub fn mean_points_per_column(style: Style, column_s: f64, mean_window_s: f64) -> usize {
     let most = if style == Style::Band {
         BAND_COLUMN_PX as usize
@@ -30,10 +31,12 @@ pub fn mean_points_per_column(style: Style, column_s: f64, mean_window_s: f64) -
         };
     }
     let needed = (column_s / window_s).ceil();
-    if needed > most as f64 {
+    if needed <= most as f64 {
+        (needed as usize).clamp(1, most)
+    } else if column_s > ZOOMED_OUT_COLUMN_S {
         1
     } else {
-        (needed as usize).clamp(1, most)
+        most
     }
 }
 
@@ -49,6 +52,8 @@ mod tests {
         // 20 s over about 85 columns (0.24 s each), mean over 0.1 s: 3 points per column.
         assert_eq!(mean_points_per_column(Style::Band, 0.24, 0.1), 3);
         assert_eq!(mean_points_per_column(Style::Band, 0.05, 0.1), 1);
+        // 46 s in view (0.48 s a column): as many as a pixel allows, mean over 0.12 s.
+        assert_eq!(mean_points_per_column(Style::Band, 0.48, 0.1), 4);
         // 10 minutes in view (7 s a column): one point per column.
         assert_eq!(mean_points_per_column(Style::Band, 7.0, 0.1), 1);
         // Smooth lines: every other pixel, one per column zoomed out.
