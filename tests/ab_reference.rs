@@ -26,6 +26,22 @@ fn pin_from_menu(h: &mut H, item: &str) {
     h.run_steps(2);
 }
 
+/// `seconds` of the window's default scenario recorded headless to `name` in a fresh
+/// directory.
+fn record_table2(dir: &str, name: &str, seconds: f64) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let rrd = dir.join(name);
+    let mut s = gui_support::table2();
+    s.duration_s = seconds;
+    let (_, rec) =
+        adaptune::cli::run_scenario_recorded(&s, Some(RecordOptions::to_file(&rrd)), |_| Ok(()))
+            .expect("runs");
+    rec.expect("recorded").expect("finalized");
+    rrd
+}
+
 /// The verdicts of the live comparison, with the common run time.
 fn verdicts(h: &H) -> (f64, Vec<(String, Verdict)>) {
     let s = &h.state().session;
@@ -117,16 +133,7 @@ fn a_pinned_epoch_is_a_ghost_at_the_next_epochs_start_and_is_compared_at_equal_t
 
 #[test]
 fn a_recording_opened_for_replay_is_pinned_and_the_same_run_live_has_zero_deltas() {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ab-recording");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("dir");
-    let rrd = dir.join("bench.rrd");
-    let mut s = gui_support::table2();
-    s.duration_s = 3.0;
-    let (_, rec) =
-        adaptune::cli::run_scenario_recorded(&s, Some(RecordOptions::to_file(&rrd)), |_| Ok(()))
-            .expect("runs");
-    rec.expect("recorded").expect("finalized");
+    let rrd = record_table2("ab-recording", "bench.rrd", 3.0);
 
     // The same scenario live, 2 s in.
     let mut h = gui_support::harness(gui_support::app(false));
@@ -178,16 +185,8 @@ fn a_recording_opened_for_replay_is_pinned_and_the_same_run_live_has_zero_deltas
 fn a_recording_started_mid_run_is_compared_from_its_first_sample() {
     use adaptune::gui::reference::Reference;
     use adaptune::recorded::{CsvScenario, read_session};
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("ab-mid-run");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("dir");
-    let rrd = dir.join("run.rrd");
-    let mut s = gui_support::table2();
-    s.duration_s = 2.0;
-    let (_, rec) =
-        adaptune::cli::run_scenario_recorded(&s, Some(RecordOptions::to_file(&rrd)), |_| Ok(()))
-            .expect("runs");
-    rec.expect("recorded").expect("finalized");
+    let s = gui_support::table2();
+    let rrd = record_table2("ab-mid-run", "run.rrd", 2.0);
     let mut rec = read_session(&rrd, CsvScenario::Beside).expect("reads");
     // As if the recording had started 1.5 s into its run.
     rec.samples.drain(..1500);

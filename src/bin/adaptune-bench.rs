@@ -45,6 +45,31 @@ pub(crate) fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// The median wall time (s) of `runs` whole `adaptune ARGS` processes (the binary beside
+/// this one), output discarded; a failed run is an error.
+pub(crate) fn median_process_s<S: AsRef<std::ffi::OsStr>>(
+    args: &[S],
+    runs: usize,
+) -> anyhow::Result<f64> {
+    let bin = std::env::current_exe()?.with_file_name("adaptune");
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        let status = std::process::Command::new(&bin)
+            .args(args)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .status()?;
+        anyhow::ensure!(
+            status.success(),
+            "adaptune {:?} failed: {status}",
+            args[0].as_ref()
+        );
+        times.push(start.elapsed().as_secs_f64());
+    }
+    Ok(median(times))
+}
+
 /// The median per-item time (ns) of `batches` runs of `items` calls of `f`.
 fn per_item_ns(
     batches: usize,

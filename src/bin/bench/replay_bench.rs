@@ -55,26 +55,13 @@ pub fn bench_replay(args: &[String]) -> anyhow::Result<()> {
         median(replay_s.clone()),
         median(replay_s) * 1e9 / samples.max(1) as f64
     );
-    let bin = std::env::current_exe()?.with_file_name("adaptune");
-    let mut whole_s = Vec::new();
-    for _ in 0..3 {
-        let start = Instant::now();
-        let status = std::process::Command::new(&bin)
-            .args([
-                "replay".as_ref(),
-                path.as_os_str(),
-                "--set".as_ref(),
-                "omega1=4".as_ref(),
-            ])
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .status()?;
-        anyhow::ensure!(status.success(), "adaptune replay failed: {status}");
-        whole_s.push(start.elapsed().as_secs_f64());
-    }
-    println!(
-        "whole `adaptune replay --set omega1=4` process on it: median {:.3} s",
-        median(whole_s)
-    );
+    let args = [
+        "replay".as_ref(),
+        path.as_os_str(),
+        "--set".as_ref(),
+        "omega1=4".as_ref(),
+    ];
+    let whole_s = super::median_process_s(&args, 3)?;
+    println!("whole `adaptune replay --set omega1=4` process on it: median {whole_s:.3} s");
     Ok(())
 }

@@ -10,7 +10,6 @@ use adaptune::config::load_scenario;
 use adaptune::gui::sweep_job::{BACKGROUND, SweepJob};
 use adaptune::sweep::{RunOptions, SweepPlan, Vary, grid, run_sweep};
 use std::sync::atomic::AtomicBool;
-use std::time::Instant;
 
 const BENCH_PRESET: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/presets/table2.toml");
 
@@ -69,29 +68,20 @@ pub fn bench_sweep() -> anyhow::Result<()> {
         "scaling 1 → {cores} threads: {:.2}×",
         medians[0] / medians[1]
     );
-    let bin = std::env::current_exe()?.with_file_name("adaptune");
-    let mut times = Vec::new();
-    for _ in 0..5 {
-        let start = Instant::now();
-        let status = std::process::Command::new(&bin)
-            .args([
-                "sweep",
-                "--scenario",
-                BENCH_PRESET,
-                "--vary",
-                "omega1=1..80:8:log",
-                "--vary",
-                "kr1=1..20:8",
-            ])
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .status()?;
-        anyhow::ensure!(status.success(), "adaptune sweep failed: {status}");
-        times.push(start.elapsed().as_secs_f64());
-    }
+    let whole_s = super::median_process_s(
+        &[
+            "sweep",
+            "--scenario",
+            BENCH_PRESET,
+            "--vary",
+            "omega1=1..80:8:log",
+            "--vary",
+            "kr1=1..20:8",
+        ],
+        5,
+    )?;
     println!(
-        "whole `adaptune sweep` process, 64 points + the baseline run, all cores: median {:.3} s",
-        median(times)
+        "whole `adaptune sweep` process, 64 points + the baseline run, all cores: median {whole_s:.3} s"
     );
     loop_during_sweep()
 }
