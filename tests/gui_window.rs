@@ -262,3 +262,18 @@ fn a_simulation_behind_the_wall_clock_says_so_in_the_toolbar_and_keeps_running()
         "the CAN arm does not slip: it faults on an overrun storm instead"
     );
 }
+
+#[test]
+fn the_smooth_lines_switch_turns_the_feathering_on_and_off() {
+    use adaptune::gui::renderer::{set_smooth_lines, smooth_lines};
+    let mut h = harness(app(false));
+    // As the window starts on a software renderer.
+    set_smooth_lines(&h.ctx, false);
+    h.run_steps(1);
+    h.get_by_label("smooth lines").click();
+    h.run_steps(2);
+    assert!(smooth_lines(&h.ctx), "on after a click");
+    h.get_by_label("smooth lines").click();
+    h.run_steps(2);
+    assert!(!smooth_lines(&h.ctx), "off after another");
+}

@@ -26,6 +26,7 @@ pub mod plots;
 pub mod presets;
 pub mod record_panel;
 pub mod reference;
+pub mod renderer;
 pub mod repaint;
 pub mod replay_results;
 pub mod replay_view;
@@ -387,6 +388,9 @@ pub fn run_window() -> Result<(), String> {
         Box::new(|cc| {
             watch_signals(cc.egui_ctx.clone(), interrupt);
             style::install(&cc.egui_ctx);
+            if let Some(name) = renderer::configure(cc) {
+                eprintln!("software renderer ({name}): lines drawn without anti-aliasing, for speed (\"smooth lines\" in the plots' toolbar)");
+            }
             let session = Session::bench_default(Some(repaint::telemetry_waker(&cc.egui_ctx)))?;
             let mut app = AdaptuneApp::new(session);
             app.style_installed = true;

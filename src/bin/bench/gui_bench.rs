@@ -377,7 +377,12 @@ pub fn bench_gui_window() -> anyhow::Result<()> {
     eframe::run_native(
         "adaptune-bench",
         options,
-        Box::new(move |_cc| {
+        Box::new(move |cc| {
+            // As the window starts: no feathering on a software renderer.
+            match adaptune::gui::renderer::configure(cc) {
+                Some(name) => println!("software renderer ({name}): smooth lines off"),
+                None => println!("GPU renderer: smooth lines on"),
+            }
             Ok(Box::new(WindowBench {
                 app,
                 frame: 0,

@@ -176,6 +176,18 @@ impl PlotsPanel {
                 "The line drawn over a chattering signal is its moving mean over this \
                  window (centred); the light band is its min and max",
             );
+            let ctx = ui.ctx().clone();
+            let mut smooth = super::renderer::smooth_lines(&ctx);
+            if ui
+                .checkbox(&mut smooth, "smooth lines")
+                .on_hover_text(
+                    "Anti-aliased edges. A software renderer (llvmpipe, over VNC or in a VM) \
+                     draws the plots about 10% faster without; off there by default",
+                )
+                .changed()
+            {
+                super::renderer::set_smooth_lines(&ctx, smooth);
+            }
             let mut hz = super::repaint::max_hz();
             let l = ui.label("max frames/s");
             if ui
