@@ -4,14 +4,19 @@
 //! faults as labelled vertical markers on every plot.
 //!
 //! Chattering series are drawn as a light min/max envelope with their moving mean on top
-//! (`band.rs`); smooth ones as lines, or as their envelope where a pixel column spans
-//! more than a few pixels (zoomed out, a line would zig-zag over the whole band). Reads only the [`History`], the gain log and the
-//! fault log of the [`Session`]; each frame draws about one column per pixel per trace,
-//! so a 10-minute window costs about what a 10-second one does.
+//! (`band.rs`, the mean's point count in `density.rs`); smooth ones as lines, or as their
+//! envelope where a pixel column spans more than a few pixels (zoomed out, a line would
+//! zig-zag over the whole band); a pinned A/B reference as pale ghost lines
+//! (`ghost_lines.rs`); each plot's title and legend row in `header.rs`. Reads only the
+//! [`History`], the gain log, the fault log and the reference of the [`Session`]; each
+//! frame draws about one column per pixel per trace, so a 10-minute window costs about
+//! what a 10-second one does.
 
 pub mod band;
 pub mod defs;
 pub mod density;
+mod ghost_lines;
+mod header;
 pub mod markers;
 
 pub use defs::{JOINT1, JOINT2};
@@ -19,7 +24,7 @@ pub use defs::{JOINT1, JOINT2};
 use super::history::{Decimated, History, SERIES_COUNT, Series};
 use super::session::Session;
 use band::Band;
-use defs::{COND_OK, COND_WARN, Extra, PLOTS, PlotDef, Style, Trace};
+use defs::{COND_WARN, Extra, PLOTS, PlotDef, Style};
 use eframe::egui;
 use egui::{Color32, Rect, RichText};
 use egui_plot::{HLine, HoverPosition, Line, LineStyle, Plot, PlotPoint, PlotPoints};
@@ -260,43 +265,6 @@ impl PlotsPanel {
         }
     }
 
-    /// The reference's ghost line of `series` as drawn in the last frame (plot time s, value).
-    pub fn ghost_points(&self, series: Series) -> &[PlotPoint] {
-        &self.ghosts[series as usize]
-    }
-
-    /// The pinned reference's ghost lines over `[q0, q1]`, aligned at the current
-    /// epoch's start: about one point per two pixels.
-    fn ghost_lines(&mut self, session: &Session, (q0, q1): (f64, f64), plot_px: f32) {
-        self.ghosts.iter_mut().for_each(Vec::clear);
-        self.last_ghost_points = 0;
-        let Some(reference) = &session.reference else {
-            return;
-        };
-        let Some(offset_s) = session
-            .history
-            .epochs()
-            .find(|m| m.epoch == session.epoch)
-            .map(|m| m.offset_s)
-        else {
-            return;
-        };
-        let columns = (plot_px / 2.0).max(2.0) as usize;
-        for def in &PLOTS {
-            for t in def.traces.iter().filter(|t| has_ghost(t)) {
-                let k = t.series as usize;
-                reference.ghost.points(
-                    t.series,
-                    (q0 - offset_s, q1 - offset_s),
-                    offset_s,
-                    columns,
-                    &mut self.ghosts[k],
-                );
-                self.last_ghost_points += self.ghosts[k].len();
-            }
-        }
-    }
-
     /// The toolbar (with `extra` widgets in it, e.g. the Export menu) and the plots.
     pub fn ui(
         &mut self,
@@ -393,82 +361,6 @@ impl PlotsPanel {
         if double_clicked {
             self.follow = true;
         }
-    }
-
-    /// The title and the legend row: each trace's name in its colour, click to hide it.
-    fn header(&mut self, ui: &mut egui::Ui, def: &PlotDef, session: &Session) {
-        let size = egui::vec2(ui.available_width(), HEADER_H);
-        let layout = egui::Layout::right_to_left(egui::Align::Center);
-        ui.allocate_ui_with_layout(size, layout, |ui| {
-            ui.set_min_size(size);
-            // The legend from the right edge, then the title in what is left.
-            let mut traces: Vec<&Trace> = def
-                .traces
-                .iter()
-                .filter(|t| super::twin_view::drawn(t, session))
-                .collect();
-            traces.sort_by_key(|t| std::cmp::Reverse(t.series as usize));
-            for t in traces {
-                let k = t.series as usize;
-                let shown = !self.hidden[k];
-                let colour = if shown {
-                    t.colour
-                } else {
-                    t.colour.gamma_multiply(0.35)
-                };
-                let mut name = RichText::new(format!("▬ {}", t.name)).small().color(colour);
-                if !shown {
-                    name = name.strikethrough();
-                }
-                if ui
-                    .add(egui::Button::new(name).frame(false))
-                    .on_hover_text(if shown {
-                        "click to hide"
-                    } else {
-                        "click to show"
-                    })
-                    .clicked()
-                {
-                    self.hidden[k] = shown;
-                }
-            }
-            if def.has_band() {
-                ui.label(
-                    RichText::new(mean_label(self.mean_window_shown_s))
-                        .small()
-                        .weak(),
-                )
-                .on_hover_text("the light band is the min and max, the line the moving mean");
-            }
-            let (title, colour) = self.title(def, session);
-            let mut text = RichText::new(title).small().strong();
-            if let Some(c) = colour {
-                text = text.color(c);
-            }
-            ui.with_layout(egui::Layout::left_to_right(egui::Align::Center), |ui| {
-                ui.add(egui::Label::new(text).truncate());
-            });
-        });
-    }
-
-    fn title(&self, def: &PlotDef, session: &Session) -> (String, Option<Color32>) {
-        if def.extra == Extra::CondThreshold
-            && let Some(c) = session.latest.map(|s| s.cond_w)
-        {
-            let warn = c > COND_W_THRESHOLD;
-            let text = format!(
-                "{}: now {}{}",
-                def.title,
-                sig3(c),
-                if warn {
-                    " > 200: too little excitation"
-                } else {
-                    " (threshold 200)"
-                }
-            );
-            return (text, Some(if warn { COND_WARN } else { COND_OK }));
-        }
-        (def.title.to_string(), None)
     }
 
     /// Whether a smooth trace is drawn as its envelope: zoomed out so far that many of its
@@ -607,7 +499,7 @@ impl PlotsPanel {
                 Extra::None | Extra::Log => {}
             }
             // The reference's ghosts under the live lines.
-            for t in def.traces.iter().filter(|t| has_ghost(t)) {
+            for t in def.traces.iter().filter(|t| ghost_lines::has_ghost(t)) {
                 let k = t.series as usize;
                 if self.hidden[k] || self.ghosts[k].is_empty() {
                     continue;
@@ -617,7 +509,7 @@ impl PlotsPanel {
                         format!("{} (reference)", t.name),
                         PlotPoints::Borrowed(&self.ghosts[k]),
                     )
-                    .color(ghost_colour(t.colour))
+                    .color(ghost_lines::ghost_colour(t.colour))
                     .width(1.0),
                 );
             }
@@ -677,18 +569,6 @@ impl PlotsPanel {
             markers::vlines(pu, markers);
         })
     }
-}
-
-/// Whether a trace gets the reference's ghost line: the run's own signals, not the
-/// demand (the same for both) nor the twin.
-fn has_ghost(t: &Trace) -> bool {
-    matches!(t.style, Style::Line | Style::Band)
-}
-
-/// A ghost line's colour: the trace's own, pale (half way to white) and translucent.
-fn ghost_colour(c: Color32) -> Color32 {
-    let pale = |x: u8| ((u16::from(x) + 255) / 2) as u8;
-    Color32::from_rgba_unmultiplied(pale(c.r()), pale(c.g()), pale(c.b()), 190)
 }
 
 /// The series a legend entry hides (tests click legends by these names).
