@@ -24,13 +24,7 @@ pub struct CompareArgs {
 
 /// The gain entries whose values differ at the start of the two scenarios.
 pub fn gains_that_differ(a: &Scenario<2>, b: &Scenario<2>) -> Vec<(GainId, f64, f64)> {
-    a.gains
-        .entries()
-        .into_iter()
-        .zip(b.gains.entries())
-        .filter(|((_, x), (_, y))| x != y)
-        .map(|((id, x), (_, y))| (id, x, y))
-        .collect()
+    a.gains.differing(&b.gains)
 }
 
 fn flatten(prefix: &str, v: &toml::Value, out: &mut BTreeMap<String, String>) {

@@ -314,6 +314,16 @@ impl<const N: usize> Gains<N> {
             .collect()
     }
 
+    /// The entries whose values differ from `other`'s: (entry, this value, other value).
+    pub fn differing(&self, other: &Self) -> Vec<(GainId, f64, f64)> {
+        self.entries()
+            .into_iter()
+            .zip(other.entries())
+            .filter(|((_, a), (_, b))| a != b)
+            .map(|((id, a), (_, b))| (id, a, b))
+            .collect()
+    }
+
     /// Checks every gain against its range only (not against the rate).
     pub fn check_ranges(&self) -> Result<(), GainError> {
         for (id, value) in self.entries() {

@@ -16,12 +16,11 @@ const EPOCHS_KEPT: usize = 16;
 const CHECKPOINTS_KEPT: usize = 18_000;
 
 /// One epoch's checkpoints: index i holds the metrics after the first sample at or past
-/// i · [`CHECKPOINT_S`], and `last` the metrics after its newest sample.
+/// i · [`CHECKPOINT_S`]. Comparisons read them on that grid only.
 #[derive(Debug, Clone)]
 pub struct EpochCheckpoints {
     pub epoch: u32,
     pub at: Vec<MetricsAccumulator<2>>,
-    pub last: Option<MetricsAccumulator<2>>,
     /// Run time of the newest sample (s).
     pub end_s: f64,
     /// The gains, law and rate in force at the newest sample.
@@ -35,7 +34,6 @@ impl EpochCheckpoints {
         Self {
             epoch,
             at: Vec::new(),
-            last: None,
             end_s: 0.0,
             gains,
             algorithm,
@@ -67,11 +65,6 @@ impl EpochCheckpoints {
             .get(i.min(self.at.len().saturating_sub(1)))
             .map(|a| a.finish())
     }
-
-    /// The metrics after the newest sample.
-    pub fn final_metrics(&self) -> Option<Metrics> {
-        self.last.as_ref().or(self.at.last()).map(|a| a.finish())
-    }
 }
 
 /// The live session's recent epochs, newest last.
@@ -99,13 +92,6 @@ impl EpochLog {
             e.observe(t_s, acc);
             e.gains = *gains;
             e.algorithm = algorithm;
-        }
-    }
-
-    /// The epoch ended (a reset or a new scenario): keep its final metrics.
-    pub fn close(&mut self, acc: &MetricsAccumulator<2>) {
-        if let Some(e) = self.epochs.back_mut() {
-            e.last = Some(acc.clone());
         }
     }
 

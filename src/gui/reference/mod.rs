@@ -26,20 +26,12 @@ pub struct Reference {
 
 impl Reference {
     /// An epoch of the live session: its traces from the history, its metrics from the
-    /// epoch log (the current epoch's up to its newest sample, `live`).
-    pub fn from_epoch(
-        history: &History,
-        log: &EpochLog,
-        epoch: u32,
-        live: Option<&MetricsAccumulator<2>>,
-    ) -> Result<Self, String> {
-        let mut checkpoints = log
+    /// epoch log (the current epoch's as far as it has run).
+    pub fn from_epoch(history: &History, log: &EpochLog, epoch: u32) -> Result<Self, String> {
+        let checkpoints = log
             .get(epoch)
             .cloned()
             .ok_or_else(|| format!("epoch {epoch} is no longer kept; pin a newer one"))?;
-        if let Some(acc) = live {
-            checkpoints.last = Some(acc.clone());
-        }
         let all = (f64::NEG_INFINITY, f64::INFINITY);
         let len = history.rows(all, Some(epoch)).count();
         if len == 0 || checkpoints.at.is_empty() {
@@ -85,7 +77,6 @@ impl Reference {
                 rows.push((s.t_s, values));
             }
         }
-        checkpoints.last = Some(acc);
         let name = rec.path.file_name().map_or_else(
             || rec.path.display().to_string(),
             |n| n.to_string_lossy().into_owned(),
@@ -124,13 +115,6 @@ impl Reference {
     /// The gain entries that differ between the reference's end and `live`:
     /// (entry, reference value, live value).
     pub fn gains_that_differ(&self, live: &Gains<2>) -> Vec<(GainId, f64, f64)> {
-        self.checkpoints
-            .gains
-            .entries()
-            .into_iter()
-            .zip(live.entries())
-            .filter(|((_, a), (_, b))| a != b)
-            .map(|((id, a), (_, b))| (id, a, b))
-            .collect()
+        self.checkpoints.gains.differing(live)
     }
 }

@@ -453,9 +453,6 @@ impl Session {
         // The run state comes from StateChanged events only: a block is flushed before a
         // transition (e.g. a fault) and would otherwise bring the old state back.
         if self.metrics_epoch != Some(block.epoch) {
-            if self.metrics_epoch.is_some() {
-                self.epoch_log.close(&self.metrics);
-            }
             self.metrics =
                 MetricsAccumulator::new(self.scenario.dt_secs(), self.scenario.arm.masses_kg);
             self.metrics_epoch = Some(block.epoch);
@@ -483,8 +480,7 @@ impl Session {
 
     /// Pins an epoch of this session (the current one as it is now) as the A/B reference.
     pub fn pin_epoch(&mut self, epoch: u32) {
-        let live = (epoch == self.epoch).then_some(&self.metrics);
-        match Reference::from_epoch(&self.history, &self.epoch_log, epoch, live) {
+        match Reference::from_epoch(&self.history, &self.epoch_log, epoch) {
             Ok(r) => self.pin(r),
             Err(e) => self.last_error = Some(format!("cannot pin: {e}")),
         }
