@@ -1,14 +1,8 @@
 //! `adaptune virtual-drive` as a user runs it on a host without the interface: a clear
 //! error naming the interface and a non-zero exit; bad flags are refused.
 
-use std::process::Command;
-
-fn adaptune(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_adaptune"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+mod cli_support;
+use cli_support::adaptune;
 
 #[test]
 fn virtual_drive_on_a_missing_interface_names_it() {

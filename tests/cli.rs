@@ -1,15 +1,10 @@
 //! The `adaptune run` command as a user runs it: output, CSV/JSON, and bad input that must
 //! give an error naming the problem and a non-zero exit.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod cli_support;
+use cli_support::{adaptune, assert_fails_naming};
 
-fn adaptune(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_adaptune"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use std::path::PathBuf;
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("adaptune-cli-{name}-{}", std::process::id()));
@@ -21,17 +16,6 @@ fn write_scenario(name: &str, text: &str) -> PathBuf {
     let path = temp_dir(name).join("scenario.toml");
     std::fs::write(&path, text).expect("write");
     path
-}
-
-fn assert_fails_naming(out: &Output, needles: &[&str]) {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success(),
-        "expected failure, got success; stderr: {stderr}"
-    );
-    for n in needles {
-        assert!(stderr.contains(n), "stderr lacks {n:?}: {stderr}");
-    }
 }
 
 #[test]

@@ -4,6 +4,9 @@
 //! what the engine really does; the viewer's bind address; and the 8-simulated-hour soak
 //! (`#[ignore]`d here, run by `.ci/run`: `cargo test --release --test reliability -- --ignored`).
 
+mod cli_support;
+use cli_support::{adaptune, assert_fails_naming};
+
 use adaptune::control::{Algorithm, Gain, GainId, LS_P_MAX_FACTOR};
 use adaptune::engine::{Outcome, run_direct};
 use adaptune::scenario::Scenario;
@@ -12,13 +15,6 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-fn adaptune(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_adaptune"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("adaptune-rel-{name}-{}", std::process::id()));
@@ -33,14 +29,6 @@ fn s(p: &Path) -> &str {
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn assert_fails_naming(out: &Output, needles: &[&str]) {
-    let err = stderr(out);
-    assert!(!out.status.success(), "expected a failure; stderr: {err}");
-    for n in needles {
-        assert!(err.contains(n), "stderr lacks {n:?}: {err}");
-    }
 }
 
 const TABLE2: &str = include_str!("../assets/presets/table2.toml");

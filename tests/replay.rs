@@ -4,6 +4,9 @@
 //! with other values, tracking gains are refused; truncated and foreign files get clear
 //! answers.
 
+mod cli_support;
+use cli_support::adaptune;
+
 use adaptune::backend::{Backend, BackendConfig, Command, EndAction, Pacing};
 use adaptune::cli::run_scenario_recorded;
 use adaptune::config::load_scenario;
@@ -301,13 +304,6 @@ fn the_backend_run_is_what_replay_reads_even_when_the_torque_is_clamped() {
         .count();
     assert!(clamped > 100, "the clamp acted on {clamped} samples");
     assert!(replay_error(&rec, &ReplayOptions::default()) <= 1e-9);
-}
-
-fn adaptune(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_adaptune"))
-        .args(args)
-        .output()
-        .expect("runs")
 }
 
 fn stderr(out: &std::process::Output) -> String {

@@ -1,23 +1,10 @@
 //! `--rt-priority`: SCHED_FIFO for the control thread, asked for on the command line, and
 //! refused where it would do nothing.
 
+mod cli_support;
+use cli_support::{adaptune, assert_fails_naming};
+
 use adaptune::backend::{ThreadTuning, set_default_fifo_priority};
-use std::process::{Command, Output};
-
-fn adaptune(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_adaptune"))
-        .args(args)
-        .output()
-        .expect("spawn adaptune")
-}
-
-fn assert_fails_naming(out: &Output, words: &[&str]) {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "expected a failure: {stderr}");
-    for word in words {
-        assert!(stderr.contains(word), "{word:?} not in: {stderr}");
-    }
-}
 
 #[test]
 fn the_flag_sets_the_priority_every_later_control_thread_asks_for() {

@@ -3,19 +3,15 @@
 //! the whole sweep, ranking and the Pareto flag, rejected and faulted rows, Ctrl-C, the
 //! best preset, and (egui_kittest) a 2×2 sweep in the window applied to the live run.
 
+mod cli_support;
+use cli_support::adaptune;
+
 mod gui_support;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 const BENCH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/presets/table2.toml");
-
-fn adaptune(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_adaptune"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 fn ok(out: &Output) -> String {
     assert!(
