@@ -114,6 +114,7 @@ impl Help {
             .default_height(520.0)
             .vscroll(true)
             .collapsible(false)
+            .constrain_to(super::window::floating_area(ctx))
             .show(ctx, |ui| {
                 ui.label(RichText::new("Keyboard and mouse").strong());
                 egui::Grid::new("help-keys").num_columns(2).show(ui, |ui| {

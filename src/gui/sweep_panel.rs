@@ -189,10 +189,12 @@ impl SweepPanel {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
         let mut open = self.open;
-        let height = (ctx.content_rect().height() - 60.0).max(300.0);
+        let area = super::window::floating_area(ctx);
+        let height = (area.height() - 20.0).max(300.0);
         egui::Window::new("Sweep")
             .open(&mut open)
             .default_size([860.0, height])
+            .constrain_to(area)
             .vscroll(true)
             .show(ctx, |ui| self.ui(ui, session, on_can));
         self.open = open;

@@ -39,6 +39,25 @@ pub fn title(can_arm: bool, state: RunState, fault: Option<&FaultCause>) -> Stri
     format!("adaptune — {plant} — {state}")
 }
 
+/// Where this frame's floating windows (Help, Sweep, Replay) may be: the window below
+/// the toolbar, so that none ever covers the E-STOP, Start, Stop or Reset.
+pub fn floating_area(ctx: &egui::Context) -> egui::Rect {
+    let screen = ctx.content_rect();
+    let below = ctx
+        .data(|d| d.get_temp::<f32>(toolbar_bottom_id()))
+        .unwrap_or(screen.top() + 40.0);
+    egui::Rect::from_min_max(egui::pos2(screen.left(), below + 2.0), screen.max)
+}
+
+/// Records where the toolbar ends this frame (see [`floating_area`]).
+pub fn set_toolbar_bottom(ctx: &egui::Context, y: f32) {
+    ctx.data_mut(|d| d.insert_temp(toolbar_bottom_id(), y));
+}
+
+fn toolbar_bottom_id() -> egui::Id {
+    egui::Id::unique("adaptune-toolbar-bottom")
+}
+
 fn size_file() -> Option<PathBuf> {
     config_dir().map(|d| d.join("window.toml"))
 }
