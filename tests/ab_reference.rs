@@ -144,17 +144,25 @@ fn a_recording_opened_for_replay_is_pinned_and_the_same_run_live_has_zero_deltas
     h.get_by_label("Open").click();
     for _ in 0..400 {
         h.run_steps(1);
-        if h.state().session.reference.is_some() && !h.state().replay.busy() {
+        if h.state().replay.loaded.is_some() && !h.state().replay.busy() {
             break;
         }
         std::thread::sleep(std::time::Duration::from_millis(10));
     }
+    h.run_steps(2);
+    // Opening a recording pins nothing by itself (issue 19 §4): only the button does.
+    assert!(
+        h.state().session.reference.is_none(),
+        "nothing pinned on load"
+    );
+    h.get_by_label("Pin as A/B reference").click();
+    h.run_steps(2);
     let r = h
         .state()
         .session
         .reference
         .as_ref()
-        .expect("pinned on load");
+        .expect("pinned when asked");
     assert!(r.label.starts_with("bench.rrd (epoch"), "{}", r.label);
     let _ = h.get_by_label("Pinned as A/B reference");
     h.run_steps(2);
@@ -190,7 +198,7 @@ fn a_recording_started_mid_run_is_compared_from_its_first_sample() {
     let mut rec = read_session(&rrd, CsvScenario::Beside).expect("reads");
     // As if the recording had started 1.5 s into its run.
     rec.samples.drain(..1500);
-    let r = Reference::from_recording(&rec, s.gains, s.algorithm).expect("a reference");
+    let r = Reference::from_recording(&rec, s.algorithm).expect("a reference");
     assert!(r.label.ends_with("from 1.5 s into its run)"), "{}", r.label);
     assert!(
         (r.checkpoints.end_s - 0.499).abs() < 1e-9,
@@ -203,4 +211,45 @@ fn a_recording_started_mid_run_is_compared_from_its_first_sample() {
         "0, 0.1, …, 0.4 s from its first sample"
     );
     assert!(r.ghost.end_s() < 0.5);
+}
+
+/// Issue 19 §4: Kr1 changed partway through the pinned epoch shows in "differs", with
+/// its time, although the reference's end agrees with the live run.
+#[test]
+fn a_gain_changed_partway_through_the_reference_is_named_with_its_time() {
+    let mut h = gui_support::harness(gui_support::app(false));
+    step(&mut h, 800); // 1 s of epoch 1 with Kr1 = 10
+    let kr1 = GainId::from(Gain::Kr1);
+    h.state_mut().session.request_gains(vec![(kr1, 20.0)]);
+    step(&mut h, 1000);
+    h.state_mut().session.request_gains(vec![(kr1, 10.0)]);
+    step(&mut h, 1200);
+    pin_from_menu(&mut h, "Pin this epoch");
+    let omega1 = GainId::from(Gain::Omega1);
+    h.state_mut().session.request_gains(vec![(omega1, 4.0)]);
+    h.state_mut().session.command(Command::Reset, "reset");
+    h.state_mut().session.command(Command::Start, "start");
+    step(&mut h, 2500);
+    assert_eq!(
+        h.state().session.confirmed.kr1,
+        10.0,
+        "the live run has Kr1 = 10"
+    );
+    let _ = h.get_by_label_contains("differs (reference → now): ω1 40 → 4, ");
+    let _ = h.get_by_label_contains("Kr1 10, 20 from 1.0 s, 10 from 2.0 s → 10");
+}
+
+/// Issue 19 §4: the replay view offers the recording just saved, unless a path was typed.
+#[test]
+fn the_replay_view_offers_the_recording_just_saved() {
+    let mut view = adaptune::gui::replay_view::ReplayView::default();
+    let first = PathBuf::from("/tmp/adaptune-1.rrd");
+    view.offer(Some(&first));
+    assert_eq!(view.path, "/tmp/adaptune-1.rrd");
+    let second = PathBuf::from("/tmp/adaptune-2.rrd");
+    view.offer(Some(&second));
+    assert_eq!(view.path, "/tmp/adaptune-2.rrd", "follows the newest saved");
+    view.path = "mine.rrd".into();
+    view.offer(Some(&PathBuf::from("/tmp/adaptune-3.rrd")));
+    assert_eq!(view.path, "mine.rrd", "a typed path is kept");
 }

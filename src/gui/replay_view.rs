@@ -41,6 +41,9 @@ pub struct ReplayResult {
     pub compute_ms: f64,
     /// What it replayed differently from the recording, in words ("ω1 = 4").
     pub what: String,
+    /// The largest |m̂ replayed − m̂ recorded| over the samples (kg): 0 for an exact
+    /// replay as recorded.
+    pub max_dev_kg: f64,
 }
 
 /// A session loaded in the view.
@@ -142,6 +145,7 @@ impl Loaded {
                 let what = describe(&options);
                 let out = replay(&rec, &options).map(|r| ReplayResult {
                     what,
+                    max_dev_kg: super::replay_results::max_deviation_kg(&rec.samples, &r.samples),
                     metrics: metrics_of(&rec, &r.samples),
                     curves: curves(&r.samples),
                     compute_ms: started.elapsed().as_secs_f64() * 1e3,
@@ -228,11 +232,29 @@ pub struct ReplayView {
     pub message: Option<(String, bool)>,
     /// "Use these gains" on the CAN arm waits for a second click.
     confirm: bool,
-    /// A recording just loaded: pin it as the A/B reference if none is pinned.
-    pin_when_free: bool,
+    /// The recording last offered in the path field (the one just saved).
+    offered: Option<PathBuf>,
 }
 
 impl ReplayView {
+    /// Offers `saved` (the recording just saved) in the path field, unless the user typed
+    /// another path there since the last offer.
+    pub fn offer(&mut self, saved: Option<&PathBuf>) {
+        let Some(saved) = saved else { return };
+        if self.offered.as_ref() == Some(saved) {
+            return;
+        }
+        let untouched = self.path.trim().is_empty()
+            || self
+                .offered
+                .as_ref()
+                .is_some_and(|o| self.path.trim() == o.display().to_string());
+        if untouched {
+            self.path = saved.display().to_string();
+        }
+        self.offered = Some(saved.clone());
+    }
+
     /// Starts reading `self.path` on a thread.
     pub fn load(&mut self) {
         let path = PathBuf::from(self.path.trim());
@@ -247,8 +269,8 @@ impl ReplayView {
                 let out = read_session(&path, CsvScenario::BesideOrDefaults)
                     .map_err(|e| e.to_string())
                     .map(|rec| {
-                        let (gains, algorithm) = end_settings(&rec);
-                        let reference = Reference::from_recording(&rec, gains, algorithm);
+                        let (_, algorithm) = end_settings(&rec);
+                        let reference = Reference::from_recording(&rec, algorithm);
                         (rec, reference)
                     });
                 let _ = tx.send(out);
@@ -306,8 +328,9 @@ impl ReplayView {
                         text.push_str(&format!("; truncated: {why}"));
                     }
                     self.message = Some((text, false));
+                    // Pinned as the A/B reference only when asked ("Pin as A/B
+                    // reference"), never behind the user's back.
                     self.loaded = Some(Loaded::new(rec, reference));
-                    self.pin_when_free = true;
                 }
                 Err(e) => self.message = Some((e, true)),
             }
@@ -376,12 +399,6 @@ impl ReplayView {
 
     pub fn show(&mut self, ctx: &egui::Context, session: &mut Session, can_arm: bool) {
         self.poll();
-        if std::mem::take(&mut self.pin_when_free)
-            && session.reference.is_none()
-            && let Some(Ok(r)) = self.loaded.as_ref().map(|l| &l.reference)
-        {
-            session.pin(r.clone());
-        }
         if !self.open {
             return;
         }
@@ -392,6 +409,7 @@ impl ReplayView {
             .open(&mut open)
             .default_pos(below_toolbar)
             .default_size([760.0, 620.0])
+            .constrain_to(super::window::floating_area(ctx))
             .show(ctx, |ui| self.ui(ui, session, can_arm));
         self.open = open;
         if self.busy() {

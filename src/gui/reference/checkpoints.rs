@@ -4,7 +4,7 @@
 //!
 //! Kept for the live session's recent epochs, and built for a pinned recording.
 
-use crate::control::{Algorithm, Gains};
+use crate::control::{Algorithm, GainId, Gains};
 use crate::metrics::{Metrics, MetricsAccumulator};
 use std::collections::VecDeque;
 
@@ -25,6 +25,8 @@ pub struct EpochCheckpoints {
     pub end_s: f64,
     /// The gains, law and rate in force at the newest sample.
     pub gains: Gains<2>,
+    /// The gains in force from each run time on (s), oldest first; the first from 0.
+    pub gains_from: Vec<(f64, Gains<2>)>,
     pub algorithm: Algorithm,
     pub rate_hz: f64,
 }
@@ -36,6 +38,7 @@ impl EpochCheckpoints {
             at: Vec::new(),
             end_s: 0.0,
             gains,
+            gains_from: vec![(0.0, gains)],
             algorithm,
             rate_hz,
         }
@@ -50,6 +53,29 @@ impl EpochCheckpoints {
             self.at.push(acc.clone());
         }
         self.end_s = t_s;
+    }
+
+    /// The gains in force from run time `t_s` on (a change mid-epoch).
+    pub fn set_gains(&mut self, t_s: f64, gains: &Gains<2>) {
+        if *gains != self.gains {
+            self.gains = *gains;
+            self.gains_from.push((t_s, *gains));
+        }
+    }
+
+    /// Every value `id` had over run time `[0, until_s]`: (from when, value), oldest first.
+    pub fn values_of(&self, id: GainId, until_s: f64) -> Vec<(f64, f64)> {
+        let mut out: Vec<(f64, f64)> = Vec::new();
+        for (t_s, gains) in &self.gains_from {
+            let Some(v) = gains.get(id) else { continue };
+            if *t_s > until_s + 1e-9 {
+                break;
+            }
+            if out.last().is_none_or(|(_, last)| *last != v) {
+                out.push((*t_s, v));
+            }
+        }
+        out
     }
 
     /// The run time up to which both this and `other` have checkpoints, on the grid.
@@ -90,7 +116,7 @@ impl EpochLog {
         }
         if let Some(e) = self.epochs.back_mut() {
             e.observe(t_s, acc);
-            e.gains = *gains;
+            e.set_gains(t_s, gains);
             e.algorithm = algorithm;
         }
     }
@@ -109,9 +135,84 @@ impl EpochLog {
     }
 }
 
+/// A gain whose values differ between two runs at some time of a compared stretch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GainDifference {
+    pub id: GainId,
+    /// (from when (s), value) on each side, oldest first.
+    pub reference: Vec<(f64, f64)>,
+    pub live: Vec<(f64, f64)>,
+}
+
+/// The value in force at `t_s` in a (from when, value) list.
+fn value_at(values: &[(f64, f64)], t_s: f64) -> Option<f64> {
+    values
+        .iter()
+        .rev()
+        .find(|(from, _)| *from <= t_s + 1e-9)
+        .map(|(_, v)| *v)
+}
+
+/// Every gain that differs between `reference` and `live` at any time of run time
+/// `[0, until_s]`, on either side, with the times of their changes: a change made
+/// partway through the reference shows even when its end agrees with the live run.
+pub fn gain_differences(
+    reference: &EpochCheckpoints,
+    live: &EpochCheckpoints,
+    until_s: f64,
+) -> Vec<GainDifference> {
+    GainId::all::<2>()
+        .into_iter()
+        .filter_map(|id| {
+            let a = reference.values_of(id, until_s);
+            let b = live.values_of(id, until_s);
+            let differs = a
+                .iter()
+                .chain(&b)
+                .any(|(t_s, _)| value_at(&a, *t_s) != value_at(&b, *t_s));
+            differs.then_some(GainDifference {
+                id,
+                reference: a,
+                live: b,
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::Gain;
+
+    #[test]
+    fn a_gain_changed_inside_the_compared_stretch_differs_though_both_ends_agree() {
+        let kr1 = GainId::from(Gain::Kr1);
+        let omega1 = GainId::from(Gain::Omega1);
+        let base = Gains::<2>::default();
+        let mut reference = EpochCheckpoints::new(1, base, Algorithm::Novel, 1000.0);
+        let mut doubled = base;
+        doubled.set(kr1, 20.0).expect("kr1");
+        reference.set_gains(12.5, &doubled);
+        reference.set_gains(30.0, &base);
+        let mut live_gains = base;
+        live_gains.set(omega1, 4.0).expect("omega1");
+        let live = EpochCheckpoints::new(2, live_gains, Algorithm::Novel, 1000.0);
+        let found = gain_differences(&reference, &live, 40.0);
+        let ids: Vec<GainId> = found.iter().map(|d| d.id).collect();
+        assert_eq!(ids, vec![omega1, kr1], "{found:?}");
+        let kr1_diff = &found[1];
+        assert_eq!(
+            kr1_diff.reference,
+            vec![(0.0, 10.0), (12.5, 20.0), (30.0, 10.0)]
+        );
+        assert_eq!(kr1_diff.live, vec![(0.0, 10.0)]);
+        // Compared only up to 10 s, the Kr1 change lies outside.
+        let early: Vec<GainId> = gain_differences(&reference, &live, 10.0)
+            .iter()
+            .map(|d| d.id)
+            .collect();
+        assert_eq!(early, vec![omega1]);
+    }
 
     #[test]
     fn checkpoint_i_stays_at_i_tenths_of_a_second_across_a_gap() {

@@ -9,7 +9,7 @@ pub mod ghost;
 pub mod panel;
 
 use super::history::{self, History, SERIES_COUNT};
-use crate::control::{Algorithm, GainId, Gains};
+use crate::control::Algorithm;
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::recorded::Recorded;
 use checkpoints::{EpochCheckpoints, EpochLog};
@@ -47,14 +47,10 @@ impl Reference {
         })
     }
 
-    /// The last epoch of a recording (the one the replay view starts from), with the
-    /// gains and law in force at its end. Its metrics are recomputed from its samples by
+    /// The last epoch of a recording (the one the replay view starts from), with its
+    /// gains as they changed and the law in force at its end. Its metrics are recomputed from its samples by
     /// the same code as `adaptune run`, on its own run time.
-    pub fn from_recording(
-        rec: &Recorded<2>,
-        gains: Gains<2>,
-        algorithm: Algorithm,
-    ) -> Result<Self, String> {
+    pub fn from_recording(rec: &Recorded<2>, algorithm: Algorithm) -> Result<Self, String> {
         let last = rec.epochs.last().ok_or("the recording has no epoch")?;
         let rate_hz = last.scenario.rate_hz;
         let dt_s = 1.0 / rate_hz;
@@ -63,14 +59,29 @@ impl Reference {
             return Err("the recording's last epoch has no samples".into());
         }
         let mut acc = MetricsAccumulator::new(dt_s, rec.theta_true_kg);
-        let mut checkpoints = EpochCheckpoints::new(last.epoch, gains, algorithm, rate_hz);
+        let mut in_force = last.scenario.gains;
+        let mut checkpoints = EpochCheckpoints::new(last.epoch, in_force, algorithm, rate_hz);
         let mut rows: Vec<(f64, [f32; SERIES_COUNT])> = Vec::with_capacity(samples.len());
+        // The epoch's gain changes, by sample index, so the comparison names a change
+        // made partway through it.
+        let mut changes = rec
+            .changes
+            .iter()
+            .filter(|(i, _)| *i >= last.first)
+            .peekable();
         // Run time from the recording's first sample: a recording started mid-run holds
         // no metrics of the part before it, so it is compared from where it starts.
         let k0 = samples[0].k;
-        for s in samples {
+        for (i, s) in samples.iter().enumerate() {
             let mut s = *s;
             s.t_s = (s.k - k0) as f64 * dt_s;
+            while let Some((_, change)) = changes.next_if(|(at, _)| *at <= last.first + i) {
+                if let crate::recorded::Change::Gain { id, value } = *change {
+                    // A recorded value is one the backend accepted.
+                    let _ = in_force.set(id, value);
+                }
+            }
+            checkpoints.set_gains(s.t_s, &in_force);
             acc.push(&s);
             checkpoints.observe(s.t_s, &acc);
             if let Some(values) = history::row(&s) {
@@ -112,9 +123,13 @@ impl Reference {
         ))
     }
 
-    /// The gain entries that differ between the reference's end and `live`:
-    /// (entry, reference value, live value).
-    pub fn gains_that_differ(&self, live: &Gains<2>) -> Vec<(GainId, f64, f64)> {
-        self.checkpoints.gains.differing(live)
+    /// The gains that differ from the live epoch's at any time of their first `until_s`
+    /// seconds, on either side, with the times of their changes.
+    pub fn gains_that_differ(
+        &self,
+        live: &EpochCheckpoints,
+        until_s: f64,
+    ) -> Vec<checkpoints::GainDifference> {
+        checkpoints::gain_differences(&self.checkpoints, live, until_s)
     }
 }

@@ -254,7 +254,7 @@ pub fn ui(ui: &mut egui::Ui, session: &Session) {
                 ui.end_row();
             }
         });
-    let differ = reference.gains_that_differ(&session.confirmed);
+    let differ = reference.gains_that_differ(live, t_s);
     let mut notes = Vec::new();
     if reference.checkpoints.algorithm != session.scenario.algorithm {
         notes.push(format!(
@@ -269,11 +269,14 @@ pub fn ui(ui: &mut egui::Ui, session: &Session) {
             fmt_num(session.scenario.rate_hz)
         ));
     }
-    notes.extend(
-        differ
-            .iter()
-            .map(|(id, a, b)| format!("{} {} {ARROW} {}", id.symbol(), fmt_num(*a), fmt_num(*b))),
-    );
+    notes.extend(differ.iter().map(|d| {
+        format!(
+            "{} {} {ARROW} {}",
+            d.id.symbol(),
+            values_text(&d.reference),
+            values_text(&d.live)
+        )
+    }));
     if notes.is_empty() {
         ui.label("same gains, law and rate as the reference");
     } else {
@@ -282,6 +285,22 @@ pub fn ui(ui: &mut egui::Ui, session: &Session) {
             notes.join(", ")
         ));
     }
+}
+
+/// A gain's values over a compared stretch: "10", or "10, 20 from 12.5 s".
+fn values_text(values: &[(f64, f64)]) -> String {
+    values
+        .iter()
+        .enumerate()
+        .map(|(i, (t_s, v))| {
+            if i == 0 {
+                fmt_num(*v)
+            } else {
+                format!("{} from {:.1} s", fmt_num(*v), t_s)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 #[cfg(test)]
