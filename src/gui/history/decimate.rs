@@ -16,6 +16,19 @@ pub struct BandPoint {
     pub hi: f32,
 }
 
+/// One epoch's stretch of a [`Decimated`] series.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    /// Its columns in [`Decimated::band`].
+    pub band: Range<usize>,
+    /// Its points in [`Decimated::mean`].
+    pub mean: Range<usize>,
+    /// Whether its band holds raw samples (`lo == hi`, drawn as a thin line, not as an
+    /// area). Each epoch decides for itself: the last sample or two of an older epoch at
+    /// the view's edge never turn a newer epoch's envelope into a line at its minimum.
+    pub raw: bool,
+}
+
 /// A series decimated for drawing as a light min/max envelope with its moving mean on top.
 #[derive(Debug, Default, Clone)]
 pub struct Decimated {
@@ -24,9 +37,9 @@ pub struct Decimated {
     pub band: Vec<BandPoint>,
     /// The moving mean, one point per column (or per sample).
     pub mean: Vec<PlotPoint>,
-    /// Per epoch segment, its ranges in `band` and `mean`.
-    pub segments: Vec<(Range<usize>, Range<usize>)>,
-    /// Whether the band holds raw samples (drawn as a thin line, not as an area).
+    /// Per epoch segment, its ranges in `band` and `mean`, and how its band is drawn.
+    pub segments: Vec<Segment>,
+    /// Whether every segment holds raw samples (zoomed in throughout).
     pub raw: bool,
     /// The window the mean was taken over (s): the asked-for one, or one column when a
     /// column is wider than that.
@@ -174,9 +187,9 @@ impl History {
                 continue;
             }
             let (band_start, mean_start) = (out.band.len(), out.mean.len());
-            if i1 - i0 <= 2 * columns {
-                out.raw = true;
-                out.mean_window_s = window_s;
+            let raw = i1 - i0 <= 2 * columns;
+            if raw {
+                out.mean_window_s = out.mean_window_s.max(window_s);
                 for i in i0..i1 {
                     let p = self.phys(i);
                     let (t, v) = (self.t_s[p], self.values[k][p]);
@@ -192,7 +205,7 @@ impl History {
                 let mean_cols = columns * mean_per_column.max(1);
                 let mean_w = (x1_s - x0_s) / mean_cols as f64;
                 let half_s = 0.5 * window_s.max(mean_w);
-                out.mean_window_s = window_s.max(mean_w);
+                out.mean_window_s = out.mean_window_s.max(window_s.max(mean_w));
                 let (t_first, t_last) = (self.t_at(i0), self.t_at(i1 - 1));
                 let c0 = ((t_first - x0_s) / mean_w).floor().max(0.0) as usize;
                 let c1 = (((t_last - x0_s) / mean_w).ceil().max(0.0) as usize).min(mean_cols);
@@ -223,9 +236,13 @@ impl History {
                     i = j;
                 }
             }
-            out.segments
-                .push((band_start..out.band.len(), mean_start..out.mean.len()));
+            out.segments.push(Segment {
+                band: band_start..out.band.len(),
+                mean: mean_start..out.mean.len(),
+                raw,
+            });
         }
+        out.raw = !out.segments.is_empty() && out.segments.iter().all(|s| s.raw);
     }
 }
 
@@ -264,6 +281,65 @@ mod tests {
             assert!((m.y - 5.0).abs() < 0.02, "mean {} at {}", m.y, m.x);
         }
         assert!((out.mean_window_s - 0.1).abs() < 1e-12);
+    }
+
+    /// The samples' own min and max in `[t0, t1)` of one epoch, by brute force.
+    fn brute_min_max(h: &History, (a, b): (usize, usize), t0: f64, t1: f64) -> (f32, f32) {
+        (a..b)
+            .filter(|&i| h.t_at(i) >= t0 && h.t_at(i) < t1)
+            .map(|i| h.value(Series::Q1Deg, i))
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
+    }
+
+    #[test]
+    fn after_a_reset_the_new_epochs_envelope_is_the_samples_min_and_max_per_column() {
+        // Ten minutes of a quiet epoch, a reset, then 20 s of a signal chattering from
+        // -16 to +26 every 64 samples (the report's τ2). The view shows the new epoch and
+        // the last sample of the old one at its left edge.
+        let mut h = History::new(700_000);
+        for k in 0..600_000u64 {
+            h.push(0, 1e-3, &sample(k, 1e-3, 0.5));
+        }
+        for k in 0..20_000u64 {
+            let y = if (k / 64) % 2 == 0 { 26.0 } else { -16.0 };
+            h.push(1, 1e-3, &sample(k, 1e-3, y));
+        }
+        let t_reset = h.session_time_s(1, 0.0).expect("epoch 1");
+        let columns = 300;
+        let (x0, x1) = (t_reset - 0.0005, t_reset + 20.0);
+        let mut out = Decimated::default();
+        h.decimate_band(Series::Q1Deg, (x0, x1), (columns, 1), 0.1, &mut out);
+        assert_eq!(out.segments.len(), 2, "both epochs are in view");
+        let (old, new) = (&out.segments[0], &out.segments[1]);
+        assert!(old.raw, "the old epoch's edge sample is raw");
+        assert!(
+            !new.raw,
+            "the new epoch is an envelope from its first column"
+        );
+        assert!(!out.raw, "not every segment is raw");
+        let segs = h.segments();
+        let col_w = (x1 - x0) / columns as f64;
+        let band = &out.band[new.band.clone()];
+        assert!(band.len() >= columns - 2, "{} columns", band.len());
+        for b in band {
+            let col = ((b.t_s - x0) / col_w).floor();
+            let (t0, t1) = (x0 + col * col_w, x0 + (col + 1.0) * col_w);
+            let (lo, hi) = brute_min_max(&h, segs[1], t0, t1);
+            assert!(
+                b.lo <= lo && b.hi >= hi && b.lo >= -16.001 && b.hi <= 26.001,
+                "column at {}: drawn [{}, {}], samples [{lo}, {hi}]",
+                b.t_s,
+                b.lo,
+                b.hi
+            );
+        }
+        // A column spans 67 samples, so every one holds both levels.
+        assert!(
+            band.iter()
+                .all(|b| (b.lo + 16.0).abs() < 1e-3 && (b.hi - 26.0).abs() < 1e-3)
+        );
     }
 
     #[test]

@@ -18,6 +18,7 @@ pub mod density;
 mod ghost_lines;
 mod header;
 pub mod markers;
+pub mod ticks;
 
 pub use defs::{JOINT1, JOINT2};
 
@@ -370,12 +371,16 @@ impl PlotsPanel {
         if d.raw || d.band.is_empty() || scale <= 0.0 {
             return false;
         }
-        let thick = d
-            .band
-            .iter()
+        let columns = || {
+            d.segments
+                .iter()
+                .filter(|s| !s.raw)
+                .flat_map(|s| &d.band[s.band.clone()])
+        };
+        let thick = columns()
             .filter(|b| (b.hi - b.lo) * scale > THICK_COLUMN_PX)
             .count();
-        thick as f64 > THICK_SHARE * d.band.len() as f64
+        thick as f64 > THICK_SHARE * columns().count() as f64
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -400,8 +405,13 @@ impl PlotsPanel {
             .link_cursor(egui::Id::unique("adaptune-cursor"), [true, false])
             .show_background(false)
             .show_axes([x_axis, true])
-            .grid_spacing(egui::Rangef::new(24.0, 200.0))
+            .grid_spacing(egui::Rangef::new(ticks::GRID_MIN_PX, 200.0))
             .x_axis_formatter(|m, _| format!("{:.0} s", m.value))
+            .custom_y_axes(vec![
+                egui_plot::AxisHints::new_y()
+                    .label_spacing(ticks::LABEL_MIN_PX..=ticks::LABEL_MIN_PX + 10.0),
+            ])
+            .y_grid_spacer(if log { ticks::log10 } else { ticks::linear })
             .y_axis_min_width(36.0)
             .allow_boxed_zoom(true)
             .label_formatter(move |hp: &HoverPosition<'_>| {
@@ -426,7 +436,7 @@ impl PlotsPanel {
                 })
             });
         let plot = if log {
-            plot.y_axis_formatter(|m, _| log_label(m.value))
+            plot.y_axis_formatter(|m, _| ticks::label(10f64.powf(m.value)))
         } else {
             plot
         };
@@ -459,10 +469,10 @@ impl PlotsPanel {
                     3 * BAND_ALPHA
                 };
                 let min_px = if t.style == Style::Band { 0.0 } else { 1.5 };
-                for (band, _) in &d.segments {
+                for seg in d.segments.iter().filter(|s| !s.raw) {
                     let fill = translucent(t.colour, alpha);
                     pu.add(
-                        Band::new(t.name, &d.band[band.clone()], fill, in_bounds)
+                        Band::new(t.name, &d.band[seg.band.clone()], fill, in_bounds)
                             .min_thickness(min_px),
                     );
                 }
@@ -526,10 +536,10 @@ impl PlotsPanel {
                 let d = &self.bands[k];
                 match t.style {
                     Style::Band => {
-                        for (band, mean) in &d.segments {
-                            if d.raw {
+                        for seg in &d.segments {
+                            if seg.raw {
                                 // Zoomed in: the samples themselves, thin and light.
-                                let pts: Vec<PlotPoint> = d.band[band.clone()]
+                                let pts: Vec<PlotPoint> = d.band[seg.band.clone()]
                                     .iter()
                                     .map(|b| PlotPoint::new(b.t_s, f64::from(b.lo)))
                                     .collect();
@@ -544,20 +554,20 @@ impl PlotsPanel {
                                 );
                             }
                             pu.line(
-                                Line::new(t.name, PlotPoints::Borrowed(&d.mean[mean.clone()]))
+                                Line::new(t.name, PlotPoints::Borrowed(&d.mean[seg.mean.clone()]))
                                     .color(colour)
                                     .width(1.5),
                             );
                         }
                     }
                     Style::Line | Style::Demand | Style::Twin => {
-                        if self.drawn_as_band(index, d) {
-                            continue;
-                        }
+                        // Drawn as its envelope, only an epoch too short for one keeps
+                        // its line.
+                        let as_band = self.drawn_as_band(index, d);
                         let width = if t.style == Style::Demand { 3.0 } else { 1.5 };
-                        for (_, mean) in &d.segments {
+                        for seg in d.segments.iter().filter(|s| s.raw || !as_band) {
                             pu.line(
-                                Line::new(t.name, PlotPoints::Borrowed(&d.mean[mean.clone()]))
+                                Line::new(t.name, PlotPoints::Borrowed(&d.mean[seg.mean.clone()]))
                                     .color(colour)
                                     .width(width)
                                     .style(super::twin_view::line_style(t.style)),
