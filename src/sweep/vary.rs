@@ -164,6 +164,34 @@ pub fn spaced(lo: f64, hi: f64, n: usize, log: bool) -> Vec<f64> {
     if n == 1 {
         return vec![lo];
     }
+    let exact = spaced_exact(lo, hi, n, log);
+    // Inside points rounded to 3 significant digits (3, not 2.991), or to as few more as
+    // keep them apart on a fine grid; the ends stay as typed.
+    (GRID_DIGITS..=17)
+        .map(|digits| {
+            let mut v: Vec<f64> = exact.iter().map(|&x| round_sig(x, digits)).collect();
+            v[0] = lo;
+            v[n - 1] = hi;
+            v
+        })
+        .find(|v| v.windows(2).all(|w| w[0] != w[1]))
+        .unwrap_or(exact)
+}
+
+/// The significant digits a grid's inside points keep.
+pub const GRID_DIGITS: usize = 3;
+
+/// `x` rounded to `digits` significant decimal digits.
+pub fn round_sig(x: f64, digits: usize) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    format!("{:.*e}", digits.saturating_sub(1), x)
+        .parse()
+        .unwrap_or(x)
+}
+
+fn spaced_exact(lo: f64, hi: f64, n: usize, log: bool) -> Vec<f64> {
     let steps = (n - 1) as f64;
     (0..n)
         .map(|i| {
@@ -279,6 +307,31 @@ mod tests {
             "the middle of 1e-3..1e-1 in log: {g:?}"
         );
         assert_eq!(g[2], 0.1);
+    }
+
+    #[test]
+    fn grid_points_inside_a_range_are_rounded_to_three_significant_digits() {
+        let v = Vary::parse("kr2=0.1..1000:13:log").expect("log");
+        let g = v.grid_values().expect("grid");
+        assert_eq!(g[0], 0.1);
+        assert_eq!(g[12], 1000.0);
+        for x in &g {
+            assert_eq!(*x, round_sig(*x, 3), "{x} in {g:?}");
+        }
+        assert!(
+            g.contains(&0.215) && g.contains(&1.0) && g.contains(&4.64),
+            "{g:?}"
+        );
+        let v = Vary::parse("omega1=0..200:7").expect("lin");
+        assert_eq!(
+            v.grid_values().expect("grid"),
+            vec![0.0, 33.3, 66.7, 100.0, 133.0, 167.0, 200.0]
+        );
+        // A grid finer than 3 digits keeps as many more as keep its points apart.
+        let v = Vary::parse("kr1=1..1.01:11").expect("fine");
+        let g = v.grid_values().expect("grid");
+        assert!(g.windows(2).all(|w| w[0] < w[1]), "{g:?}");
+        assert_eq!(g[1], 1.001);
     }
 
     #[test]
