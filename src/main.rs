@@ -14,6 +14,7 @@ fn main() -> ExitCode {
         return ExitCode::FAILURE;
     }
     adaptune::backend::set_default_fifo_priority(cli.rt_priority);
+    adaptune::gui::session::echo_events_to_stderr(cli.log_events);
     if let Some(bind) = cli.rerun_bind {
         adaptune::record::set_viewer_bind(bind);
     }

@@ -167,12 +167,10 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             if let Err(e) = gains.set(id, value) {
                 return self.reject(e);
             }
-            if old != value {
-                applied.push(GainChange {
-                    id,
-                    old,
-                    new: value,
-                });
+            // What was stored ("-0" is stored as 0).
+            let new = gains.get(id).unwrap_or(value);
+            if old != new {
+                applied.push(GainChange { id, old, new });
             }
         }
         match self.engine.controller_mut().set_gains(gains) {

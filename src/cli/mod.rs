@@ -46,6 +46,10 @@ pub struct Cli {
     /// or an rtprio limit; when refused, it runs in the normal class and says so.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(i32).range(1..=99))]
     pub rt_priority: Option<i32>,
+    /// The GUI: print each line of the event log (gain changes, faults, the E-STOP) to
+    /// stderr as it is logged, with its run-clock time.
+    #[arg(long)]
+    pub log_events: bool,
 }
 
 #[derive(Debug, Subcommand)]

@@ -299,6 +299,8 @@ impl<const N: usize> Gains<N> {
     /// Sets one entry after checking it against its range; on error nothing changes.
     pub fn set(&mut self, id: GainId, value: f64) -> Result<(), GainError> {
         check_value(id, value)?;
+        // A typed "-0" is stored (and logged) as 0.
+        let value = if value == 0.0 { 0.0 } else { value };
         if self.raw_set(id, value) {
             Ok(())
         } else {

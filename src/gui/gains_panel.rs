@@ -21,6 +21,10 @@ pub const OK_GREEN: Color32 = Color32::from_rgb(90, 190, 110);
 pub const PENDING_AMBER: Color32 = Color32::from_rgb(230, 170, 40);
 pub const ERROR_RED: Color32 = Color32::from_rgb(235, 80, 70);
 
+/// The least time between two values a slider drag sends (s): about 20 a second, so a
+/// fast drag does not flood the backend (or a CAN arm) with every pixel's value.
+pub const DRAG_SEND_INTERVAL_S: f64 = 0.05;
+
 /// The slider's span: the useful bench range from the gain table (the typed field takes
 /// the gain's full range).
 pub fn slider_range(id: GainId) -> (f64, f64) {
@@ -104,6 +108,13 @@ pub fn field_name(id: GainId) -> String {
     format!("{} value", id.symbol())
 }
 
+/// The most characters a gain field holds: enough for any `f64` typed in full
+/// ("-1.2345678901234567e-300" is 24), so that no paste can grow the window's memory.
+pub const FIELD_CHAR_LIMIT: usize = 32;
+
+/// What a typed field shows after an edit that was neither sent nor discarded.
+pub const UNSENT_EDIT: &str = "typed, not sent: Enter sends it, Escape discards it";
+
 #[derive(Debug, Clone, Default)]
 struct FieldState {
     text: String,
@@ -111,6 +122,23 @@ struct FieldState {
     shown: Option<f64>,
     filled: String,
     error: Option<String>,
+    /// Enter or Tab was pressed while the field had focus: the focus it loses next sends
+    /// the text. Any other way of leaving (a click elsewhere) keeps the edit unsent.
+    send_on_leave: bool,
+}
+
+impl FieldState {
+    /// The text differs from the value it was filled with: an edit that is not sent.
+    fn unsent(&self) -> bool {
+        self.text != self.filled
+    }
+
+    /// Drops an edit in progress: the field shows the value in force again.
+    fn discard(&mut self) {
+        self.text = self.filled.clone();
+        self.send_on_leave = false;
+        self.error = None;
+    }
 }
 
 /// A change held back on a real arm until the user confirms the stability warning.
@@ -143,6 +171,8 @@ pub struct GainsPanel {
     /// The value a slider drag is at (it may run ahead of what was sent while a
     /// confirmation is pending).
     drag: Option<(GainId, f64)>,
+    /// When the running drag last sent a value (egui's input time, s).
+    last_drag_send_s: Option<f64>,
     /// A change waiting for confirmation (real arm only).
     pub confirm: Option<PendingConfirm>,
     context: Option<(ContextKey, StabilityContext<2>)>,
@@ -158,6 +188,7 @@ impl Default for GainsPanel {
             link_gamma: false,
             link_lambda: false,
             drag: None,
+            last_drag_send_s: None,
             confirm: None,
             context: None,
         }
@@ -261,6 +292,21 @@ impl GainsPanel {
                     }
                 });
             });
+    }
+
+    /// Drops every typed edit that was not sent (the E-STOP does this: nothing typed is
+    /// sent by the key that stops the arm).
+    pub fn discard_edits(&mut self) {
+        for (_, field) in &mut self.fields {
+            field.discard();
+        }
+    }
+
+    /// The text of a gain's field when it holds an edit that was not sent.
+    pub fn unsent_edit(&self, id: GainId) -> Option<&str> {
+        self.field(id)
+            .filter(|f| f.unsent())
+            .map(|f| f.text.as_str())
     }
 
     /// The typed-field error shown for a gain, if any.
@@ -381,6 +427,7 @@ impl GainsPanel {
         let spec = id.def();
         let desired = session.desired.get(id).unwrap_or(0.0);
         let pending = session.is_pending(id);
+        let edit_id = ui.make_persistent_id(("gain-field", id.key()));
         ui.horizontal(|ui| {
             // Tight gaps, so a row fits the panel at 1280 px.
             ui.spacing_mut().item_spacing.x = 4.0;
@@ -412,39 +459,54 @@ impl GainsPanel {
                 self.drag = Some((id, desired));
                 session.gain_drag_active();
             }
+            let now_s = ui.input(|i| i.time);
             if let Some(v) = input.value {
                 if input.dragging {
                     self.drag = Some((id, v));
                 }
-                if v != desired {
+                // A drag sends at most one value per DRAG_SEND_INTERVAL_S; its last value
+                // goes when it ends.
+                let due = !input.dragging
+                    || self
+                        .last_drag_send_s
+                        .is_none_or(|t| now_s - t >= DRAG_SEND_INTERVAL_S);
+                if v != desired && due {
+                    if input.dragging {
+                        self.last_drag_send_s = Some(now_s);
+                    }
                     let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
                     self.propose(session, changes);
                 }
             }
             if input.drag_stopped {
-                self.drag = None;
+                if let Some((g, v)) = self.drag.take()
+                    && g == id
+                    && v != session.desired.get(id).unwrap_or(v)
+                {
+                    let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
+                    self.propose(session, changes);
+                }
+                self.last_drag_send_s = None;
                 session.gain_drag_ended();
             }
             let Some(field) = self.field_mut(id) else {
                 return;
             };
             let focused_id = ui.memory(|m| m.focused());
-            let edit_id = ui.make_persistent_id(("gain-field", id.key()));
             if focused_id != Some(edit_id) && field.shown != Some(desired) {
                 field.text = fmt_num(desired);
                 field.filled = field.text.clone();
                 field.shown = Some(desired);
                 field.error = None;
             }
+            let colour = field.unsent().then_some(PENDING_AMBER);
             let edit = egui::TextEdit::singleline(&mut field.text)
                 .id(edit_id)
+                .char_limit(FIELD_CHAR_LIMIT)
+                .text_color_opt(colour)
                 .desired_width(FIELD_W - 8.0);
             let resp = ui.add(edit).accessible_name(field_name(id));
-            let mut commit = None;
-            // Leaving a field that was not edited sends nothing (its text may be rounded).
-            if resp.lost_focus() && field.text != field.filled {
-                commit = Some(field.text.trim().to_string());
-            }
+            let commit = Self::leave_field(ui, &resp, field);
             fixed_width(ui, UNIT_W, |ui| ui.label(RichText::new(spec.unit).small()));
             if fixed_width(ui, DEF_W, |ui| ui.small_button("def"))
                 .on_hover_text(format!("Reset {} to its default", id.symbol()))
@@ -462,6 +524,8 @@ impl GainsPanel {
         });
         if let Some(err) = self.error(id) {
             ui.colored_label(ERROR_RED, displayable(err));
+        } else if self.unsent_edit(id).is_some() && !ui.memory(|m| m.has_focus(edit_id)) {
+            ui.colored_label(PENDING_AMBER, UNSENT_EDIT);
         }
         backend_rejection(ui, session, id);
         for w in warnings.iter().filter(|w| w.id == id) {
@@ -470,6 +534,36 @@ impl GainsPanel {
                 format!("warning: {}", displayable(&w.message)),
             );
         }
+    }
+
+    /// What leaving a typed field does: the text it returns is to be sent. Only Enter or
+    /// Tab sends; Escape (the E-STOP) discards the edit; a click elsewhere keeps it unsent
+    /// (shown amber) until Enter or Escape. A field left unedited sends nothing (its text
+    /// may be rounded).
+    fn leave_field(ui: &egui::Ui, resp: &egui::Response, field: &mut FieldState) -> Option<String> {
+        let (enter, tab, escape) = ui.input(|i| {
+            (
+                i.key_pressed(egui::Key::Enter),
+                i.key_pressed(egui::Key::Tab),
+                i.key_pressed(egui::Key::Escape),
+            )
+        });
+        if escape {
+            // egui drops the focus on Escape in the same frame; the E-STOP has already
+            // discarded the text (see `discard_edits`), and this keeps it so.
+            field.discard();
+            return None;
+        }
+        let sending_key = enter || tab;
+        if resp.has_focus() && sending_key {
+            // The focus may move on only in a later frame: remember why it goes.
+            field.send_on_leave = true;
+        }
+        if !resp.lost_focus() {
+            return None;
+        }
+        let send = std::mem::take(&mut field.send_on_leave) || sending_key;
+        (send && field.unsent()).then(|| field.text.trim().to_string())
     }
 
     fn set_error(&mut self, id: GainId, error: Option<String>) {
@@ -493,7 +587,10 @@ impl GainsPanel {
             }
         };
         if value == desired {
-            self.set_error(id, None);
+            // The value in force, typed another way: nothing to send, nothing pending.
+            if let Some(f) = self.field_mut(id) {
+                f.discard();
+            }
             return;
         }
         let ids = self.linked(id);

@@ -157,6 +157,8 @@ impl AdaptuneApp {
         self.session.wake_on_events(repaint::event_waker(&ctx));
         let blocks = self.session.poll();
         if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
+            // The E-STOP, and nothing typed goes with it.
+            self.gains.discard_edits();
             self.session.estop();
         }
         self.help.handle_keys(&ctx);
@@ -172,7 +174,7 @@ impl AdaptuneApp {
             self.folded_for = Some(narrow);
         }
         let frame = panel_frame(ui.style());
-        egui::Panel::top("toolbar").frame(frame).show(ui, |ui| {
+        let toolbar = egui::Panel::top("toolbar").frame(frame).show(ui, |ui| {
             ui.horizontal(|ui| {
                 self.run.toolbar(ui, &mut self.session);
                 let can_arm = self.plant.link != plant_panel::CanLink::Off;
@@ -195,6 +197,7 @@ impl AdaptuneApp {
                 });
             });
         });
+        window::set_toolbar_bottom(&ctx, toolbar.response.rect.bottom());
         egui::Panel::bottom("status")
             .frame(frame)
             .show(ui, |ui| self.status.ui(ui, &self.session));
@@ -258,6 +261,7 @@ impl AdaptuneApp {
         self.panel_rects.central = Some(central.response.rect);
         self.help.show(&ctx);
         let can_arm = self.plant.link != plant_panel::CanLink::Off;
+        self.replay.offer(self.record.last_saved());
         self.replay.show(&ctx, &mut self.session, can_arm);
         let on_can = sweep_panel::on_can_arm(&self.plant);
         self.sweep.window(&ctx, &mut self.session, on_can);

@@ -40,6 +40,15 @@ pub const EVENT_FORWARD_CAPACITY: usize = 4096;
 /// Confirmations arriving this long after a slider drag ends still join its entry (s).
 pub const DRAG_MERGE_TAIL_S: f64 = 0.5;
 
+/// Whether every event-log line is also printed to stderr (`adaptune --log-events`).
+static ECHO_EVENTS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Prints every line of the window's event log (gain changes, faults, the E-STOP) to
+/// stderr as it is logged, with its run-clock time: a lab-notebook trace of the session.
+pub fn echo_events_to_stderr(on: bool) {
+    ECHO_EVENTS.store(on, std::sync::atomic::Ordering::Relaxed);
+}
+
 /// Faults and E-STOPs kept for the plots' markers.
 pub const FAULT_LOG_LEN: usize = 200;
 
@@ -392,6 +401,9 @@ impl Session {
     }
 
     fn log_event_at(&mut self, at: RunClock, text: String) {
+        if ECHO_EVENTS.load(std::sync::atomic::Ordering::Relaxed) {
+            eprintln!("{at}: {text}");
+        }
         self.event_log.push_back((at, text));
         while self.event_log.len() > EVENT_LOG_LEN {
             self.event_log.pop_front();
