@@ -8,6 +8,7 @@
 //! - [`config`]: TOML scenario/preset files, parsed then validated into the core's types;
 //! - [`plant`]: the `Plant` seam, the simulated arm, the safety decorator and the CAN arm;
 //! - [`engine`]: the one SPEC §7 control period under every run;
+//! - [`files`]: the output plan, atomic writes and the one input reader every command uses;
 //! - [`backend`]: the live control thread around the engine;
 //! - [`twin`]: the sim twin beside a CAN plant, and the check of the arm's model;
 //! - [`metrics`]: the paper's performance index and the extra bench figures;
@@ -23,6 +24,7 @@ pub mod cli;
 pub mod config;
 pub mod control;
 pub mod engine;
+pub mod files;
 pub mod gui;
 pub mod metrics;
 pub mod model;

@@ -13,10 +13,10 @@
 //!   again if they end up holding no samples (a failed or interrupted run).
 
 use crate::control::Algorithm;
-use crate::record::CsvWriter;
+pub use crate::files::output_plan::PlannedInput;
+use crate::files::output_plan::{OutputKind, PlannedOutput, check_plan};
 use anyhow::Context;
-use std::fs::{File, OpenOptions};
-use std::io::Read;
+use std::fs::OpenOptions;
 use std::path::{Path, PathBuf};
 
 /// What an output file holds.
@@ -28,9 +28,7 @@ pub enum Kind {
     ScenarioBeside,
 }
 
-/// The first line of a scenario written beside a CSV, by which a later run knows it may
-/// replace the file.
-pub const BESIDE_HEADER: &str = "# The scenario of an adaptune run, written beside its CSV";
+pub use crate::files::output_plan::BESIDE_HEADER;
 
 /// The text of the scenario beside `csv`.
 pub fn beside_text<const N: usize>(s: &crate::scenario::Scenario<N>, csv: &Path) -> String {
@@ -54,7 +52,7 @@ impl Kind {
         match self {
             Kind::Csv => "--csv",
             Kind::Rrd => "--rrd",
-            Kind::ScenarioBeside => "--csv (its scenario beside it)",
+            Kind::ScenarioBeside => "the scenario beside --csv",
         }
     }
 
@@ -67,27 +65,12 @@ impl Kind {
         }
     }
 
-    fn what(self) -> &'static str {
+    /// The library's kind of this output, whose rules decide what it may replace.
+    fn lib(self) -> OutputKind {
         match self {
-            Kind::Csv => "an adaptune CSV",
-            Kind::Rrd => "a Rerun recording",
-            Kind::ScenarioBeside => "a scenario an adaptune run wrote beside its CSV",
-        }
-    }
-
-    /// Whether `head` (the first bytes of an existing file) is this kind of output.
-    fn recognises(self, head: &[u8]) -> bool {
-        match self {
-            Kind::Csv => {
-                let header = CsvWriter::<std::io::Sink, 2>::header().join(",");
-                head.starts_with(b"t_s,")
-                    && header
-                        .as_bytes()
-                        .starts_with(&head[..head.len().min(header.len())])
-            }
-            // Rerun's stream header: "RRF2" (also "RRF0"/"RRF1" from older versions).
-            Kind::Rrd => head.len() >= 4 && &head[..3] == b"RRF",
-            Kind::ScenarioBeside => head.starts_with(BESIDE_HEADER.as_bytes()),
+            Kind::Csv => OutputKind::RunCsv,
+            Kind::Rrd => OutputKind::Rrd,
+            Kind::ScenarioBeside => OutputKind::ScenarioBeside,
         }
     }
 }
@@ -138,57 +121,14 @@ pub fn scenario_stem(scenario_arg: &str) -> String {
         .unwrap_or_else(|| "run".into())
 }
 
-/// (device, inode) of an existing file, to see through hard links and symlinks.
-fn identity(path: &Path) -> Option<(u64, u64)> {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt as _;
-        std::fs::metadata(path).ok().map(|m| (m.dev(), m.ino()))
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = path;
-        None
-    }
-}
-
-/// The absolute, lexically normalised form of `path` (its parent resolved where it
-/// exists), for comparing paths of files that do not exist yet.
-fn normalised(path: &Path) -> PathBuf {
-    if let Ok(p) = path.canonicalize() {
-        return p;
-    }
-    match (path.parent(), path.file_name()) {
-        (Some(parent), Some(name)) => {
-            let parent = if parent.as_os_str().is_empty() {
-                Path::new(".")
-            } else {
-                parent
-            };
-            parent
-                .canonicalize()
-                .map(|p| p.join(name))
-                .unwrap_or_else(|_| path.to_path_buf())
-        }
-        _ => path.to_path_buf(),
-    }
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (identity(a), identity(b)) {
-        (Some(x), Some(y)) => x == y,
-        _ => normalised(a) == normalised(b),
-    }
-}
-
 impl Plan {
-    /// Plans and checks every output; `inputs` are the files the run reads.
+    /// Plans and checks every output; `inputs` are the files the command reads.
     pub fn new(
         csv: Option<&Path>,
         rrd: Option<&Path>,
         algorithms: &[Algorithm],
         scenario_arg: &str,
-        inputs: &[PathBuf],
+        inputs: &[PlannedInput],
     ) -> anyhow::Result<Self> {
         let several = algorithms.len() > 1;
         let stem = scenario_stem(scenario_arg);
@@ -222,29 +162,15 @@ impl Plan {
                 });
             }
         }
-        for (i, out) in outputs.iter().enumerate() {
-            for input in inputs {
-                if same_file(&out.path, input) {
-                    anyhow::bail!(
-                        "{} {} is the scenario file this run reads; writing there would destroy it, so give another path",
-                        out.kind.flag(),
-                        out.path.display()
-                    );
-                }
-            }
-            for other in &outputs[..i] {
-                if same_file(&out.path, &other.path) {
-                    anyhow::bail!(
-                        "{} {} and {} {} are the same file; give each output its own path",
-                        other.kind.flag(),
-                        other.path.display(),
-                        out.kind.flag(),
-                        out.path.display()
-                    );
-                }
-            }
-            check_replaceable(out)?;
-        }
+        let planned: Vec<PlannedOutput> = outputs
+            .iter()
+            .map(|o| PlannedOutput {
+                flag: o.kind.flag().to_string(),
+                kind: o.kind.lib(),
+                path: o.path.clone(),
+            })
+            .collect();
+        check_plan(&planned, inputs)?;
         let mut plan = Plan { outputs };
         if let Err(e) = plan.create_all() {
             plan.remove_unwritten();
@@ -327,38 +253,4 @@ impl Plan {
         }
         notes
     }
-}
-
-/// An existing output path must be a regular file that is empty or a previous output of
-/// the same kind.
-fn check_replaceable(out: &Output) -> anyhow::Result<()> {
-    let Ok(meta) = std::fs::metadata(&out.path) else {
-        return Ok(());
-    };
-    if meta.is_dir() {
-        return Ok(());
-    }
-    if !meta.is_file() {
-        anyhow::bail!(
-            "{} {} is not a regular file (a device, FIFO or socket); give a file path",
-            out.kind.flag(),
-            out.path.display()
-        );
-    }
-    if meta.len() == 0 {
-        return Ok(());
-    }
-    let mut head = Vec::with_capacity(256);
-    File::open(&out.path)
-        .and_then(|f| f.take(256).read_to_end(&mut head))
-        .with_context(|| format!("cannot read the existing {}", out.path.display()))?;
-    if !out.kind.recognises(&head) {
-        anyhow::bail!(
-            "{} {} already exists and is not {} (it would be replaced); remove it or give another path",
-            out.kind.flag(),
-            out.path.display(),
-            out.kind.what()
-        );
-    }
-    Ok(())
 }

@@ -109,11 +109,24 @@ pub fn replay_command(args: &ReplayArgs) -> anyhow::Result<()> {
     };
     // The output is checked before any work: it may not name the session, its scenario
     // or a file that is not an earlier adaptune CSV.
-    let mut inputs = vec![args.session.clone(), scenario_beside(&args.session)];
+    let input = |path: PathBuf, role: &str| super::outputs::PlannedInput {
+        path,
+        role: role.into(),
+    };
+    let mut inputs = vec![
+        input(args.session.clone(), "the session this replay reads"),
+        input(
+            scenario_beside(&args.session),
+            "the scenario beside the session this replay reads",
+        ),
+    ];
     if let Some(name) = &args.scenario
         && crate::scenario::paper::builtin(name).is_none()
     {
-        inputs.push(PathBuf::from(name));
+        inputs.push(input(
+            PathBuf::from(name),
+            "the scenario file this replay reads",
+        ));
     }
     let mut plan = super::outputs::Plan::new(
         args.csv.as_deref(),
@@ -190,8 +203,11 @@ fn replay_and_report(
             .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
         plan.wrote(Kind::Csv, algo, replayed.samples.len() as u64);
         let beside = scenario_beside(path);
-        std::fs::write(&beside, super::outputs::beside_text(&scenario, path))
-            .with_context(|| format!("cannot write {}", beside.display()))?;
+        crate::files::atomic::write_atomic(
+            &beside,
+            super::outputs::beside_text(&scenario, path).as_bytes(),
+        )
+        .with_context(|| format!("cannot write {}", beside.display()))?;
         plan.wrote(Kind::ScenarioBeside, algo, replayed.samples.len() as u64);
         eprintln!(
             "wrote {} ({} samples) and its scenario {}",

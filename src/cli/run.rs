@@ -173,11 +173,14 @@ fn check_flags(
 }
 
 /// The input files of the run (the scenario, unless it is a built-in one).
-fn inputs(args: &RunArgs) -> Vec<PathBuf> {
+fn inputs(args: &RunArgs) -> Vec<super::outputs::PlannedInput> {
     if crate::scenario::paper::builtin(&args.scenario).is_some() {
         Vec::new()
     } else {
-        vec![PathBuf::from(&args.scenario)]
+        vec![super::outputs::PlannedInput {
+            path: PathBuf::from(&args.scenario),
+            role: "the scenario file this run reads".into(),
+        }]
     }
 }
 
@@ -353,8 +356,11 @@ fn run_all(
                     .path(Kind::ScenarioBeside, algorithm)
                     .map(|p| p.to_path_buf())
                     .unwrap_or_else(|| crate::recorded::scenario_beside(&path));
-                std::fs::write(&beside, super::outputs::beside_text(&s, &path))
-                    .with_context(|| format!("cannot write {}", beside.display()))?;
+                crate::files::atomic::write_atomic(
+                    &beside,
+                    super::outputs::beside_text(&s, &path).as_bytes(),
+                )
+                .with_context(|| format!("cannot write {}", beside.display()))?;
                 plan.wrote(Kind::ScenarioBeside, algorithm, rows);
                 eprintln!(
                     "wrote {} ({rows} rows, t = 0 to {} s) and its scenario {}",

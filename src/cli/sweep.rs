@@ -201,11 +201,11 @@ pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
     if args.jobs == Some(0) {
         bail!("--jobs 0: give at least 1 worker thread (default: all cores)");
     }
+    check_writable(args)?;
     if !args.merge.is_empty() {
         return merge_command(args, &objective);
     }
     let plan = plan_for(args)?;
-    check_writable(args)?;
     let interrupt = Interrupt::install().context("cannot install the Ctrl-C handler")?;
     let cancel = interrupt.flag();
     let total = plan.runs();
@@ -268,26 +268,41 @@ pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Refuses up front a --csv or --best-preset path that cannot be written, so no sweep is
-/// run for nothing.
+/// Checks --csv and --best-preset against the output plan's rules before any run or
+/// merge: neither may be the scenario, a shard or the other, nor replace a file that is
+/// not an earlier output of its kind.
 fn check_writable(args: &SweepArgs) -> anyhow::Result<()> {
-    for (flag, path) in [("--csv", &args.csv), ("--best-preset", &args.best_preset)] {
-        if let Some(path) = path {
-            let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
-            if let Some(dir) = dir
-                && !dir.is_dir()
-            {
-                bail!(
-                    "{flag} {}: the directory {} does not exist",
-                    path.display(),
-                    dir.display()
-                );
-            }
-            if path.is_dir() {
-                bail!("{flag} {}: is a directory", path.display());
-            }
-        }
+    use crate::files::output_plan::{OutputKind, PlannedInput, PlannedOutput, check_plan};
+    let mut inputs: Vec<PlannedInput> = args
+        .merge
+        .iter()
+        .map(|path| PlannedInput {
+            path: path.clone(),
+            role: "a shard this merge reads".into(),
+        })
+        .collect();
+    if let Some(name) = &args.scenario
+        && crate::scenario::paper::builtin(name).is_none()
+    {
+        inputs.push(PlannedInput {
+            path: PathBuf::from(name),
+            role: "the scenario file this sweep reads".into(),
+        });
     }
+    let outputs: Vec<PlannedOutput> = [
+        ("--csv", OutputKind::SweepCsv, &args.csv),
+        ("--best-preset", OutputKind::Preset, &args.best_preset),
+    ]
+    .into_iter()
+    .filter_map(|(flag, kind, path)| {
+        path.as_ref().map(|path| PlannedOutput {
+            flag: flag.into(),
+            kind,
+            path: path.clone(),
+        })
+    })
+    .collect();
+    check_plan(&outputs, &inputs)?;
     Ok(())
 }
 
@@ -304,7 +319,7 @@ fn finish(
     axes: Option<&[Vary]>,
 ) -> anyhow::Result<()> {
     if let Some(path) = &args.csv {
-        std::fs::write(path, to_csv(names, rows))
+        crate::files::atomic::write_atomic(path, to_csv(names, rows).as_bytes())
             .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
         eprintln!("wrote {} ({} rows)", path.display(), rows.len());
     }
@@ -368,7 +383,7 @@ fn write_best_preset(
     let text = format!("{header}{}", scenario_to_toml(&s));
     crate::config::scenario_from_str(&text, &path.display().to_string())
         .context("the best preset does not read back (a bug: please report it)")?;
-    std::fs::write(path, text)
+    crate::files::atomic::write_atomic(path, text.as_bytes())
         .with_context(|| format!("cannot write the preset {}", path.display()))?;
     eprintln!("wrote {} (rank 1: {})", path.display(), setting.join(", "));
     Ok(())

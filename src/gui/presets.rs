@@ -213,8 +213,8 @@ impl PresetsPanel {
         session: &mut Session,
         plant: &mut PlantPanel,
     ) -> Result<String, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", absolute(path).display()))?;
+        let text = crate::files::input::read_input(path, crate::files::input::InputKind::Scenario)
+            .map_err(|e| e.to_string())?;
         self.load_text(&text, &path.display().to_string(), session, plant)
     }
 
@@ -229,7 +229,7 @@ impl PresetsPanel {
             std::fs::create_dir_all(dir)
                 .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
         }
-        std::fs::write(path, preset_text(session, plant))
+        crate::files::atomic::write_atomic(path, preset_text(session, plant).as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         Ok(format!("saved {}", absolute(path).display()))
     }

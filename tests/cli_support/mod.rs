@@ -24,3 +24,65 @@ pub fn assert_fails_naming(out: &Output, needles: &[&str]) {
         assert!(stderr.contains(n), "stderr lacks {n:?}: {stderr}");
     }
 }
+
+/// A fresh, empty directory for one test's files.
+pub fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("adaptune-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+/// A path as an argument.
+pub fn s(p: &std::path::Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+/// Its stderr as text.
+pub fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// `adaptune ARGS`, killed if it has not ended within `secs` (then the test fails: a
+/// command that blocks, on a FIFO say, must answer at once instead).
+pub fn adaptune_within(args: &[&str], secs: f64) -> Output {
+    use std::process::Stdio;
+    use std::time::{Duration, Instant};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_adaptune"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary starts");
+    let started = Instant::now();
+    while child.try_wait().expect("waits").is_none() {
+        if started.elapsed() > Duration::from_secs_f64(secs) {
+            let _ = child.kill();
+            let out = child.wait_with_output().expect("collects");
+            panic!(
+                "adaptune {args:?} still running after {secs} s (it blocks); stderr: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().expect("collects")
+}
+
+/// A session CSV of `adaptune run --scenario table4 --duration SECS`, with its scenario
+/// beside it (`PATH.toml`).
+pub fn session_csv(dir: &std::path::Path, name: &str, secs: &str) -> std::path::PathBuf {
+    let path = dir.join(name);
+    let out = adaptune(&[
+        "run",
+        "--scenario",
+        "table4",
+        "--duration",
+        secs,
+        "--csv",
+        s(&path),
+    ]);
+    assert!(out.status.success(), "the run fails: {}", stderr(&out));
+    path
+}

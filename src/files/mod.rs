@@ -1,0 +1,11 @@
+//! The files every command reads and writes, checked in one place so that the CLI, the GUI
+//! and any later command keep the same promises:
+//! - [`output_plan`]: what may be written where (never over an input, another output, or
+//!   a file that is not an earlier adaptune output);
+//! - [`atomic`]: small files (sidecars, presets, sweep CSVs) written whole or not at all;
+//! - [`input`]: the one reader, which refuses FIFOs, devices, directories and oversized
+//!   files at once, naming the path.
+
+pub mod atomic;
+pub mod input;
+pub mod output_plan;
