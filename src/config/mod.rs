@@ -25,10 +25,6 @@ pub enum ConfigError {
         path: PathBuf,
         error: std::io::Error,
     },
-    /// Not a regular file of at most [`MAX_SCENARIO_BYTES`] (a FIFO would hang, a device
-    /// like /dev/zero would read until memory runs out).
-    #[error("{path}: {reason}")]
-    NotAScenarioFile { path: PathBuf, reason: String },
     #[error("{origin}{line}: {field}: {message}", line = line.map(|l| format!(":{l}")).unwrap_or_default(), field = if path.is_empty() { "(top level)" } else { path.as_str() })]
     Parse {
         origin: String,
@@ -43,6 +39,10 @@ pub enum ConfigError {
         field: String,
         message: String,
     },
+    /// Not a readable regular file of at most [`MAX_SCENARIO_BYTES`] (a FIFO would hang,
+    /// a device like /dev/zero would read until memory runs out).
+    #[error(transparent)]
+    Input(#[from] crate::files::input::InputError),
     #[error("unknown scenario '{0}': give one of table3, table4, table5 or a path to a .toml file")]
     UnknownScenario(String),
 }
@@ -124,48 +124,16 @@ fn section_at(text: &str, at: usize) -> Option<String> {
 /// The largest scenario or preset file read (1 MB; the shipped ones are about 2 KB).
 pub const MAX_SCENARIO_BYTES: u64 = 1_000_000;
 
-/// Reads a scenario file: it must be a regular file of at most [`MAX_SCENARIO_BYTES`].
+/// Reads a scenario file through the one input reader: it must be a regular file of at
+/// most [`MAX_SCENARIO_BYTES`], in UTF-8.
 pub fn read_scenario_text(path: &Path) -> Result<String, ConfigError> {
-    use std::io::Read as _;
-    let io = |error| ConfigError::Io {
-        path: path.to_path_buf(),
-        error,
-    };
-    let not = |reason: String| ConfigError::NotAScenarioFile {
-        path: path.to_path_buf(),
-        reason,
-    };
-    // Look before opening: opening a FIFO blocks until a writer comes.
-    let meta = std::fs::metadata(path).map_err(io)?;
-    if meta.is_dir() {
-        return Err(not("is a directory, not a scenario file".into()));
-    }
-    if !meta.is_file() {
-        return Err(not(
-            "is not a regular file (a device, FIFO or socket); give a .toml scenario file".into(),
-        ));
-    }
-    if meta.len() > MAX_SCENARIO_BYTES {
-        return Err(not(format!(
-            "is {} bytes; a scenario file is at most {MAX_SCENARIO_BYTES} bytes (1 MB)",
-            meta.len()
-        )));
-    }
-    let file = std::fs::File::open(path).map_err(io)?;
-    let mut bytes = Vec::new();
-    file.take(MAX_SCENARIO_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io)?;
-    if bytes.len() as u64 > MAX_SCENARIO_BYTES {
-        return Err(not(format!(
-            "grew past {MAX_SCENARIO_BYTES} bytes while being read"
-        )));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        not(format!(
-            "is not UTF-8 text (invalid byte at offset {}); a scenario is a TOML text file",
-            e.utf8_error().valid_up_to()
-        ))
+    use crate::files::input::{InputError, InputKind, InputProblem, read_input};
+    read_input(path, InputKind::Scenario).map_err(|e| match e {
+        InputError {
+            path,
+            problem: InputProblem::Io(error),
+        } => ConfigError::Io { path, error },
+        other => ConfigError::Input(other),
     })
 }
 

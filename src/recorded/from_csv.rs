@@ -3,8 +3,9 @@
 //! `adaptune run` saves beside it (`PATH.toml`) or from the caller. A last row cut short (a
 //! killed run's) is dropped and reported.
 
+use super::csv_checks::{Row, cell, check_times};
 use super::{CsvScenario, Epoch, Format, ReadError, Recorded};
-use crate::config::{load_scenario, scenario_from_str};
+use crate::config::scenario_from_str;
 use crate::model::VecN;
 use crate::numfmt::num;
 use crate::sample::{Sample, flags};
@@ -45,11 +46,11 @@ pub fn with_gap_notes<const N: usize>(mut r: Recorded<N>) -> Recorded<N> {
 
 /// Reads a CSV session, its scenario from where `source` says.
 pub fn read_csv(path: &Path, source: CsvScenario) -> Result<Recorded<2>, ReadError> {
+    use crate::files::input::{InputKind, read_input};
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|error| ReadError::Io {
-        path: shown.clone(),
-        error,
-    })?;
+    let text = read_input(path, InputKind::SessionCsv)?;
+    // A byte-order mark (a spreadsheet's "CSV UTF-8") is not part of the first column.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
     let invalid = |why: String| ReadError::Invalid {
         path: shown.clone(),
         why,
@@ -93,37 +94,41 @@ pub fn read_csv(path: &Path, source: CsvScenario) -> Result<Recorded<2>, ReadErr
     // The sim twin's prediction (a run beside a CAN plant); a row without it has them empty.
     let q_twin = pair("q_twin", "_rad").ok();
 
-    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let mut rows: Vec<Row> = Vec::new();
     let mut truncated = None;
     for (n, line) in lines.enumerate() {
-        let whole = line.ends_with('\n');
-        let fields: Vec<&str> = line.trim_end().split(',').collect();
+        let line_no = n + 2;
         if line.trim().is_empty() {
             continue;
         }
-        let values: Result<Vec<f64>, _> = fields
+        let whole = line.ends_with('\n');
+        let fields: Vec<&str> = line.trim_end().split(',').collect();
+        let values: Result<Vec<f64>, String> = fields
             .iter()
             .enumerate()
-            .map(|(i, f)| match q_twin {
-                Some(c) if f.is_empty() && c.contains(&i) => Ok(f64::NAN),
-                _ => f.parse::<f64>(),
+            .map(|(i, f)| {
+                let twin = q_twin.is_some_and(|c| c.contains(&i));
+                cell(f, line_no, i, header.get(i).copied().unwrap_or("?"), twin)
             })
             .collect();
         match values {
-            Ok(v) if v.len() == header.len() && whole => rows.push(v),
             _ if !whole => {
                 truncated = Some(format!(
-                    "its last row (line {}) is cut short; read up to the last whole row",
-                    n + 2
+                    "its last row (line {line_no}) is cut short; read up to the last whole row"
                 ));
             }
-            _ => {
+            Ok(v) if v.len() == header.len() => rows.push(Row {
+                line: line_no,
+                values: v,
+            }),
+            Ok(v) => {
                 return Err(invalid(format!(
-                    "line {} is not a row of {} numbers",
-                    n + 2,
+                    "line {line_no} has {} cells, not the {} of its header",
+                    v.len(),
                     header.len()
                 )));
             }
+            Err(why) => return Err(invalid(why)),
         }
     }
     if rows.is_empty() {
@@ -132,10 +137,16 @@ pub fn read_csv(path: &Path, source: CsvScenario) -> Result<Recorded<2>, ReadErr
     let beside = scenario_beside(path);
     let (scenario, scenario_known) = match source {
         CsvScenario::Given(s) => (s.clone(), true),
-        _ if beside.is_file() => (
-            load_scenario(&beside.display().to_string()).map_err(|e| invalid(e.to_string()))?,
-            true,
-        ),
+        // Anything at the sidecar's path is read (and refused if it is not a scenario):
+        // an empty or unreadable one must not pass for "no scenario".
+        _ if std::fs::symlink_metadata(&beside).is_ok() => {
+            let text = read_input(&beside, InputKind::Sidecar)?;
+            let origin = beside.display().to_string();
+            (
+                scenario_from_str(&text, &origin).map_err(|e| invalid(e.to_string()))?,
+                true,
+            )
+        }
         CsvScenario::Beside => {
             return Err(invalid(format!(
                 "a CSV holds no gains, and there is no scenario beside it ({}); give the run's scenario with --scenario FILE",
@@ -144,12 +155,22 @@ pub fn read_csv(path: &Path, source: CsvScenario) -> Result<Recorded<2>, ReadErr
         }
         CsvScenario::BesideOrDefaults => {
             let mut s = scenario_from_str("", "defaults").map_err(|e| invalid(e.to_string()))?;
-            if rows.len() > 1 {
-                s.rate_hz = 1.0 / (rows[1][t_col] - rows[0][t_col]);
+            // A first step that is not forward is refused by the time checks below.
+            if let [a, b, ..] = rows.as_slice()
+                && b.values[t_col] > a.values[t_col]
+            {
+                s.rate_hz = 1.0 / (b.values[t_col] - a.values[t_col]);
             }
             (s, false)
         }
     };
+    let rate_from = match source {
+        CsvScenario::Given(_) => "the scenario given".to_string(),
+        _ if scenario_known => beside.display().to_string(),
+        _ => "its first two rows".to_string(),
+    };
+    check_times(&rows, t_col, scenario.rate_hz, &rate_from).map_err(invalid)?;
+    let rows: Vec<Vec<f64>> = rows.into_iter().map(|r| r.values).collect();
 
     let pick = |row: &[f64], cols: [usize; 2]| VecN::<2>::new(row[cols[0]], row[cols[1]]);
     let zero = VecN::<2>::zeros();

@@ -105,6 +105,8 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
         path: shown.clone(),
         why,
     };
+    // Looked at before it is opened: a FIFO would block, a device read for ever.
+    crate::files::input::check_input(path, crate::files::input::InputKind::Recording)?;
     let d = decode(path)?;
     let scenario_toml = d
         .statics

@@ -4,6 +4,7 @@
 //! gain and law changes at their samples, and whether the file ended early. `replay` and
 //! `compare` read sessions only through this.
 
+mod csv_checks;
 mod from_csv;
 mod from_rrd;
 mod rrd;
@@ -75,6 +76,9 @@ pub enum ReadError {
     /// The OS error is in the message, not chained as a source, so it is printed once.
     #[error("cannot read {path}: {error}")]
     Io { path: String, error: std::io::Error },
+    /// Not a regular file within its size limit, or not text (from the one input reader).
+    #[error(transparent)]
+    Input(#[from] crate::files::input::InputError),
     #[error("{path} is not an adaptune session: {why}")]
     NotASession { path: String, why: String },
     #[error("{path}: {why}")]

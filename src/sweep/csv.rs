@@ -209,11 +209,12 @@ pub fn parse_csv(text: &str, origin: &str) -> Result<SweepCsv, CsvError> {
 /// Reads a sweep CSV file.
 pub fn read_csv(path: &Path) -> Result<SweepCsv, CsvError> {
     let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| CsvError {
-        origin: origin.clone(),
-        line: None,
-        message: format!("cannot read it: {e}"),
-    })?;
+    let text = crate::files::input::read_input(path, crate::files::input::InputKind::SweepCsv)
+        .map_err(|e| CsvError {
+            origin: origin.clone(),
+            line: None,
+            message: e.reason(),
+        })?;
     parse_csv(&text, &origin)
 }
 
