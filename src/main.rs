@@ -13,6 +13,9 @@ fn main() -> ExitCode {
         );
         return ExitCode::FAILURE;
     }
+    if cli.command.is_some() {
+        quiet_on_closed_stdout();
+    }
     adaptune::backend::set_default_fifo_priority(cli.rt_priority);
     if let Some(bind) = cli.rerun_bind {
         adaptune::record::set_viewer_bind(bind);
@@ -46,5 +49,17 @@ fn main() -> ExitCode {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// A headless command whose reader went away (`adaptune replay … | head -1`) ends as a
+/// Unix tool does: quietly, by SIGPIPE (the shell shows status 141). Rust ignores SIGPIPE
+/// by default, which turns every later `println!` into a panic with a backtrace. Sockets
+/// are unaffected: the standard library sends on them with MSG_NOSIGNAL.
+fn quiet_on_closed_stdout() {
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of one signal, before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
