@@ -103,13 +103,13 @@ pub struct RunArgs {
     pub iface: Option<String>,
     /// In real time (--plant can): fault when more deadlines than this are missed in one
     /// second (default: 10% of the rate; 0 turns the check off, for emulated machines).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_number::<u64>)]
     pub overrun_storm_per_s: Option<u64>,
     /// The adaptation law(s) to run; defaults to the scenario's own.
     #[arg(long, value_enum)]
     pub algo: Option<AlgoChoice>,
     /// Override the disturbance seed.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole_number::<u64>)]
     pub seed: Option<u64>,
     /// Override the controller rate (Hz).
     #[arg(long, allow_negative_numbers = true)]
@@ -150,6 +150,19 @@ pub struct RunArgs {
         default_missing_value = crate::record::DEFAULT_VIEWER_URL
     )]
     pub rerun_connect: Option<String>,
+}
+
+/// A flag's whole number (a seed, a count): a negative one reaches this check, which says
+/// the range, instead of clap's "unexpected argument '-1'".
+pub fn whole_number<T: std::str::FromStr>(text: &str) -> Result<T, String> {
+    let max = u64::MAX;
+    let range = || format!("give a whole number from 0 to {max}");
+    if text.trim_start().starts_with('-') {
+        return Err(format!("{text} is negative; {}", range()));
+    }
+    text.trim()
+        .parse::<T>()
+        .map_err(|_| format!("{text} is not a whole number; {}", range()))
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@ use crate::config::{ConfigError, load_scenario_file, scenario_to_toml};
 use crate::control::Algorithm;
 use crate::scenario::Scenario;
 use crate::sweep::csv::{read_csv, to_csv};
+use crate::sweep::run::JobsCap;
 use crate::sweep::{
     Objective, PointSummary, Row, RunOptions, Shard, SweepPlan, Vary, grid, latin_hypercube,
     point_scenario, rank, run_baseline, run_sweep,
@@ -37,32 +38,32 @@ pub struct SweepArgs {
     )]
     pub vary: Vec<String>,
     /// Draw this many Latin-hypercube points inside the ranges instead of the grid.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = super::whole_number::<usize>)]
     pub samples: Option<usize>,
     /// The seed of the Latin hypercube's draw.
-    #[arg(long, value_name = "N", default_value_t = 1)]
+    #[arg(long, value_name = "N", default_value_t = 1, allow_negative_numbers = true, value_parser = super::whole_number::<u64>)]
     pub sample_seed: u64,
     /// Disturbance seeds to repeat every point with: 1,2,3 or 1..8 (default: the
     /// scenario's own). Each seed is a row; the ranking uses the mean over seeds.
-    #[arg(long, value_name = "LIST")]
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
     pub seeds: Option<String>,
     /// Override the run length (s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Override the controller rate (Hz).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub rate_hz: Option<f64>,
     /// The adaptation law; defaults to the scenario's own.
     #[arg(long, value_enum)]
     pub algo: Option<SweepAlgo>,
     /// What to minimise: a weighted sum of metric columns.
-    #[arg(long, default_value = crate::sweep::DEFAULT_OBJECTIVE)]
+    #[arg(long, default_value = crate::sweep::DEFAULT_OBJECTIVE, allow_hyphen_values = true)]
     pub objective: String,
     /// Worker threads (default: all cores).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = super::whole_number::<usize>)]
     pub jobs: Option<usize>,
     /// Run only every N-th point, starting at K (0 <= K < N), for a cluster job array.
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
     /// Write one row per point and seed here.
     #[arg(long, value_name = "PATH")]
@@ -218,6 +219,20 @@ pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
         crate::numfmt::num(plan.base.rate_hz),
         plan.base.algorithm,
     );
+    if let (threads, Some(cap)) = crate::sweep::run::worker_threads(args.jobs, total) {
+        let why = match cap {
+            JobsCap::Runs(runs) => format!("one per run: this sweep has {runs}"),
+            JobsCap::Cores(cores) => format!(
+                "at most {} per core on this machine's {cores}",
+                crate::sweep::run::MAX_JOBS_PER_CORE
+            ),
+        };
+        eprintln!(
+            "--jobs {}: using {threads} thread{} ({why})",
+            args.jobs.unwrap_or(0),
+            if threads == 1 { "" } else { "s" }
+        );
+    }
     let progress = SweepProgress::new(total);
     let options = RunOptions {
         jobs: args.jobs,

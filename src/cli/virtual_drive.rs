@@ -20,28 +20,28 @@ pub struct VirtualDriveArgs {
     #[arg(long)]
     pub preset: Option<String>,
     /// Stop after this many seconds (0 = run until killed).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub duration_s: f64,
     /// Apply the fault flags to this node only (default: every drive).
     #[arg(long)]
     pub fault_node: Option<u8>,
     /// Drop this fraction (0..1) of TPDOs.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub drop_tpdo: f64,
     /// Send every TPDO this many ms late.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub delay_tpdo_ms: f64,
     /// Send an EMCY (and go to Fault) this many seconds after the first SYNC.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub emcy_at_s: Option<f64>,
     /// The EMCY error code, hex (default 4210: excess temperature).
     #[arg(long, value_parser = parse_hex_u16)]
     pub emcy_code: Option<u16>,
     /// Stop the drive heartbeat this many seconds after the first SYNC.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub stop_heartbeat_at_s: Option<f64>,
     /// Freeze the encoder this many seconds after the first SYNC.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub freeze_encoder_at_s: Option<f64>,
     /// Refuse SDO writes to this object index, hex (e.g. 6060).
     #[arg(long, value_parser = parse_hex_u16)]
@@ -63,6 +63,18 @@ impl VirtualDriveArgs {
         }
         if !(self.delay_tpdo_ms.is_finite() && self.delay_tpdo_ms >= 0.0) {
             anyhow::bail!("--delay-tpdo-ms {} must be 0 or more", self.delay_tpdo_ms);
+        }
+        for (flag, v) in [
+            ("--duration-s", Some(self.duration_s)),
+            ("--emcy-at-s", self.emcy_at_s),
+            ("--stop-heartbeat-at-s", self.stop_heartbeat_at_s),
+            ("--freeze-encoder-at-s", self.freeze_encoder_at_s),
+        ] {
+            if let Some(v) = v
+                && !(v.is_finite() && v >= 0.0)
+            {
+                anyhow::bail!("{flag} {v} must be 0 or more seconds");
+            }
         }
         Ok(DriveFaults {
             drop_tpdo_fraction: self.drop_tpdo,

@@ -194,7 +194,37 @@ pub fn idle_this_thread() {
     }
 }
 
-/// Runs every point of the plan with every seed on a pool of `options.jobs` threads;
+/// The most worker threads per core a sweep starts: runs are CPU-bound, so more only
+/// cost memory and make a stop slower.
+pub const MAX_JOBS_PER_CORE: usize = 4;
+
+/// Why a sweep starts fewer threads than asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JobsCap {
+    /// No more threads than runs.
+    Runs(usize),
+    /// No more than [`MAX_JOBS_PER_CORE`] per core.
+    Cores(usize),
+}
+
+/// The worker threads for `runs` runs when `requested` were asked for (all cores when
+/// `None`): at most one per run and [`MAX_JOBS_PER_CORE`] per core, and why, if fewer.
+pub fn worker_threads(requested: Option<usize>, runs: usize) -> (usize, Option<JobsCap>) {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let wanted = requested.unwrap_or(cores).max(1);
+    let by_cores = cores * MAX_JOBS_PER_CORE;
+    let by_runs = runs.max(1);
+    if wanted > by_runs && by_runs <= by_cores {
+        (by_runs, requested.map(|_| JobsCap::Runs(by_runs)))
+    } else if wanted > by_cores {
+        (by_cores, Some(JobsCap::Cores(cores)))
+    } else {
+        (wanted, None)
+    }
+}
+
+/// Runs every point of the plan with every seed on a pool of `options.jobs` threads
+/// (capped by [`worker_threads`]);
 /// `on_row` sees each row as it finishes (from the worker threads). Setting `cancel`
 /// stops the sweep: runs not started are skipped, runs under way stop within a few
 /// thousand samples, and both count as missing.
@@ -217,9 +247,8 @@ pub fn run_sweep(
                 idle_this_thread();
             }
         });
-    if let Some(jobs) = options.jobs {
-        builder = builder.num_threads(jobs);
-    }
+    let (threads, _) = worker_threads(options.jobs, plan.runs());
+    builder = builder.num_threads(threads);
     let pool = builder
         .build()
         .map_err(|e| format!("cannot start the sweep's threads: {e}"))?;
