@@ -82,7 +82,7 @@ impl CanRunArgs {
             };
             let j = joint_index(flag, j)?;
             let factor: f64 = f.trim().parse().map_err(|_| {
-                anyhow::anyhow!("{flag} {entry}: the factor {f} is not a number; give a finite factor > 0, e.g. 1.3")
+                anyhow::anyhow!("{flag} {entry}: the factor `{f}` is not a number; give a finite factor > 0, e.g. 1.3")
             })?;
             if !(factor.is_finite() && factor > 0.0) {
                 anyhow::bail!(

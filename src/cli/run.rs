@@ -76,8 +76,7 @@ fn check_override(
 ) -> anyhow::Result<()> {
     if !v.is_finite() || v <= range.0 || v > range.1 {
         anyhow::bail!(
-            "{flag} {}: out of range; {field} takes ({}, {}] {unit}",
-            num(v),
+            "{flag} {v}: out of range; {field} takes ({}, {}] {unit}",
             num(range.0),
             num(range.1)
         );

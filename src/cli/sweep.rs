@@ -110,8 +110,16 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
         };
         let lo: u64 = lo.parse().map_err(|_| bad(item))?;
         let hi: u64 = hi.parse().map_err(|_| bad(item))?;
-        if hi < lo || hi - lo >= MAX_SEEDS as u64 {
-            return Err(bad(item));
+        if hi < lo {
+            return Err(format!(
+                "--seeds {text}: the range `{item}` runs backwards; give A..B with A <= B (e.g. {hi}..{lo})"
+            ));
+        }
+        if hi - lo >= MAX_SEEDS as u64 {
+            return Err(format!(
+                "--seeds {text}: the range `{item}` holds {} seeds; at most {MAX_SEEDS}",
+                u128::from(hi - lo) + 1
+            ));
         }
         for s in lo..=hi {
             if seeds.contains(&s) {

@@ -37,15 +37,23 @@ pub fn print_summary(
     let mut o = String::new();
     let count = |s: Status| points.iter().filter(|p| p.status == s).count();
     let seeds = points.iter().map(|p| p.runs).max().unwrap_or(0);
+    let _ = if seeds == 0 {
+        writeln!(
+            o,
+            "objective: {objective} (lower is better; no run finished)"
+        )
+    } else {
+        writeln!(
+            o,
+            "objective: {objective} (lower is better; mean over {seeds} seed{})",
+            if seeds == 1 { "" } else { "s" }
+        )
+    };
     let _ = writeln!(
         o,
-        "objective: {objective} (lower is better; mean over {seeds} seed{})",
-        if seeds == 1 { "" } else { "s" }
-    );
-    let _ = writeln!(
-        o,
-        "{} points: {} ok, {} fault, {} rejected",
+        "{} point{}: {} ok, {} fault, {} rejected",
         points.len(),
+        if points.len() == 1 { "" } else { "s" },
         count(Status::Ok),
         count(Status::Fault),
         count(Status::Rejected)
@@ -114,9 +122,10 @@ pub fn print_summary(
         };
         let _ = writeln!(
             o,
-            "own gains: the scenario's ({}); {better} of {} points beat its objective{}",
+            "own gains: the scenario's ({}); {better} of {} point{} beat its objective{}",
             setting(names, &b.values),
             points.len(),
+            if points.len() == 1 { "" } else { "s" },
             if dominated {
                 ", and it is off the Pareto front"
             } else {

@@ -52,22 +52,17 @@ pub fn format_report<const N: usize>(s: &Scenario<N>, outcomes: &[RunOutcome]) -
     );
     let l = &s.limits;
     let list = |v: &[f64], deg: bool| -> String {
-        let f = |x: &f64| {
-            if deg {
-                format!("{:.0}", x.to_degrees())
-            } else {
-                format!("{x}")
-            }
-        };
+        // Short forms: a limit of 1e308 reads `1e308`, not 309 digits.
+        let f = |x: &f64| crate::numfmt::num(if deg { x.to_degrees() } else { *x });
         v.iter().map(f).collect::<Vec<_>>().join(", ")
     };
     let ranges: Vec<String> = (0..N)
         .map(|i| {
             format!(
-                "q{} in [{:.0}, {:.0}] deg",
+                "q{} in [{}, {}] deg",
                 i + 1,
-                l.q_min_rad[i].to_degrees(),
-                l.q_max_rad[i].to_degrees()
+                crate::numfmt::num(l.q_min_rad[i].to_degrees()),
+                crate::numfmt::num(l.q_max_rad[i].to_degrees())
             )
         })
         .collect();

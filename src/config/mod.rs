@@ -90,6 +90,20 @@ fn parse_error(text: &str, origin: &str, path: &str, e: toml::de::Error) -> Conf
             .trim()
             .trim_matches('"')
             .to_string();
+        let line_start = text[..span.start.min(text.len())]
+            .rfind('\n')
+            .map_or(0, |i| i + 1);
+        if text[line_start..].trim_start().starts_with('[') {
+            // A table header given twice: `[gains]` … `[gains]`.
+            return ConfigError::Parse {
+                origin: origin.to_string(),
+                path: key.clone(),
+                line,
+                message: format!(
+                    "the table [{key}] appears twice; give each table once (merge their keys)"
+                ),
+            };
+        }
         let section = section_at(text, span.start);
         path = match (&section, key.is_empty()) {
             (Some(table), false) => format!("{table}.{key}"),

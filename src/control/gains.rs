@@ -215,7 +215,8 @@ impl GainId {
     /// `value` with this gain's unit, e.g. `0.02 s`.
     pub fn value_text(self, value: f64) -> String {
         let def = self.def();
-        if def.shape == Shape::Switch {
+        // A switch reads on/off; any other number is shown as the number it is.
+        if def.shape == Shape::Switch && (value == 0.0 || value == 1.0) {
             return if value != 0.0 { "on" } else { "off" }.into();
         }
         if def.unit.is_empty() {
