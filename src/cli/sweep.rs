@@ -10,6 +10,7 @@ use crate::config::{ConfigError, load_scenario_file, scenario_to_toml};
 use crate::control::Algorithm;
 use crate::scenario::Scenario;
 use crate::sweep::csv::{read_csv, to_csv};
+use crate::sweep::run::JobsCap;
 use crate::sweep::{
     Objective, PointSummary, Row, RunOptions, Shard, SweepPlan, Vary, grid, latin_hypercube,
     point_scenario, rank, run_baseline, run_sweep,
@@ -37,32 +38,32 @@ pub struct SweepArgs {
     )]
     pub vary: Vec<String>,
     /// Draw this many Latin-hypercube points inside the ranges instead of the grid.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = super::whole_number::<usize>)]
     pub samples: Option<usize>,
     /// The seed of the Latin hypercube's draw.
-    #[arg(long, value_name = "N", default_value_t = 1)]
+    #[arg(long, value_name = "N", default_value_t = 1, allow_negative_numbers = true, value_parser = super::whole_number::<u64>)]
     pub sample_seed: u64,
     /// Disturbance seeds to repeat every point with: 1,2,3 or 1..8 (default: the
     /// scenario's own). Each seed is a row; the ranking uses the mean over seeds.
-    #[arg(long, value_name = "LIST")]
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
     pub seeds: Option<String>,
     /// Override the run length (s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Override the controller rate (Hz).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub rate_hz: Option<f64>,
     /// The adaptation law; defaults to the scenario's own.
     #[arg(long, value_enum)]
     pub algo: Option<SweepAlgo>,
     /// What to minimise: a weighted sum of metric columns.
-    #[arg(long, default_value = crate::sweep::DEFAULT_OBJECTIVE)]
+    #[arg(long, default_value = crate::sweep::DEFAULT_OBJECTIVE, allow_hyphen_values = true)]
     pub objective: String,
     /// Worker threads (default: all cores).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = super::whole_number::<usize>)]
     pub jobs: Option<usize>,
     /// Run only every N-th point, starting at K (0 <= K < N), for a cluster job array.
-    #[arg(long, value_name = "K/N")]
+    #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
     pub shard: Option<String>,
     /// Write one row per point and seed here.
     #[arg(long, value_name = "PATH")]
@@ -109,8 +110,16 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
         };
         let lo: u64 = lo.parse().map_err(|_| bad(item))?;
         let hi: u64 = hi.parse().map_err(|_| bad(item))?;
-        if hi < lo || hi - lo >= MAX_SEEDS as u64 {
-            return Err(bad(item));
+        if hi < lo {
+            return Err(format!(
+                "--seeds {text}: the range `{item}` runs backwards; give A..B with A <= B (e.g. {hi}..{lo})"
+            ));
+        }
+        if hi - lo >= MAX_SEEDS as u64 {
+            return Err(format!(
+                "--seeds {text}: the range `{item}` holds {} seeds; at most {MAX_SEEDS}",
+                u128::from(hi - lo) + 1
+            ));
         }
         for s in lo..=hi {
             if seeds.contains(&s) {
@@ -201,11 +210,11 @@ pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
     if args.jobs == Some(0) {
         bail!("--jobs 0: give at least 1 worker thread (default: all cores)");
     }
+    check_writable(args)?;
     if !args.merge.is_empty() {
         return merge_command(args, &objective);
     }
     let plan = plan_for(args)?;
-    check_writable(args)?;
     let interrupt = Interrupt::install().context("cannot install the Ctrl-C handler")?;
     let cancel = interrupt.flag();
     let total = plan.runs();
@@ -218,6 +227,20 @@ pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
         crate::numfmt::num(plan.base.rate_hz),
         plan.base.algorithm,
     );
+    if let (threads, Some(cap)) = crate::sweep::run::worker_threads(args.jobs, total) {
+        let why = match cap {
+            JobsCap::Runs(runs) => format!("one per run: this sweep has {runs}"),
+            JobsCap::Cores(cores) => format!(
+                "at most {} per core on this machine's {cores}",
+                crate::sweep::run::MAX_JOBS_PER_CORE
+            ),
+        };
+        eprintln!(
+            "--jobs {}: using {threads} thread{} ({why})",
+            args.jobs.unwrap_or(0),
+            if threads == 1 { "" } else { "s" }
+        );
+    }
     let progress = SweepProgress::new(total);
     let options = RunOptions {
         jobs: args.jobs,
@@ -268,26 +291,41 @@ pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Refuses up front a --csv or --best-preset path that cannot be written, so no sweep is
-/// run for nothing.
+/// Checks --csv and --best-preset against the output plan's rules before any run or
+/// merge: neither may be the scenario, a shard or the other, nor replace a file that is
+/// not an earlier output of its kind.
 fn check_writable(args: &SweepArgs) -> anyhow::Result<()> {
-    for (flag, path) in [("--csv", &args.csv), ("--best-preset", &args.best_preset)] {
-        if let Some(path) = path {
-            let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
-            if let Some(dir) = dir
-                && !dir.is_dir()
-            {
-                bail!(
-                    "{flag} {}: the directory {} does not exist",
-                    path.display(),
-                    dir.display()
-                );
-            }
-            if path.is_dir() {
-                bail!("{flag} {}: is a directory", path.display());
-            }
-        }
+    use crate::files::output_plan::{OutputKind, PlannedInput, PlannedOutput, check_plan};
+    let mut inputs: Vec<PlannedInput> = args
+        .merge
+        .iter()
+        .map(|path| PlannedInput {
+            path: path.clone(),
+            role: "a shard this merge reads".into(),
+        })
+        .collect();
+    if let Some(name) = &args.scenario
+        && crate::scenario::paper::builtin(name).is_none()
+    {
+        inputs.push(PlannedInput {
+            path: PathBuf::from(name),
+            role: "the scenario file this sweep reads".into(),
+        });
     }
+    let outputs: Vec<PlannedOutput> = [
+        ("--csv", OutputKind::SweepCsv, &args.csv),
+        ("--best-preset", OutputKind::Preset, &args.best_preset),
+    ]
+    .into_iter()
+    .filter_map(|(flag, kind, path)| {
+        path.as_ref().map(|path| PlannedOutput {
+            flag: flag.into(),
+            kind,
+            path: path.clone(),
+        })
+    })
+    .collect();
+    check_plan(&outputs, &inputs)?;
     Ok(())
 }
 
@@ -304,7 +342,7 @@ fn finish(
     axes: Option<&[Vary]>,
 ) -> anyhow::Result<()> {
     if let Some(path) = &args.csv {
-        std::fs::write(path, to_csv(names, rows))
+        crate::files::atomic::write_atomic(path, to_csv(names, rows).as_bytes())
             .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
         eprintln!("wrote {} ({} rows)", path.display(), rows.len());
     }
@@ -368,7 +406,7 @@ fn write_best_preset(
     let text = format!("{header}{}", scenario_to_toml(&s));
     crate::config::scenario_from_str(&text, &path.display().to_string())
         .context("the best preset does not read back (a bug: please report it)")?;
-    std::fs::write(path, text)
+    crate::files::atomic::write_atomic(path, text.as_bytes())
         .with_context(|| format!("cannot write the preset {}", path.display()))?;
     eprintln!("wrote {} (rank 1: {})", path.display(), setting.join(", "));
     Ok(())
