@@ -214,3 +214,46 @@ fn the_arm_falls_the_right_way() {
         .expect("regular");
     assert!(acc[0] < 0.0, "shoulder acceleration {}", acc[0]);
 }
+
+#[test]
+fn the_two_link_closed_form_with_joint_friction_and_rotor_inertia_equals_the_generic_model() {
+    use adaptune::model::{
+        JointFriction, JointModel, Stribeck, rk4_step_joints, rk4_step_joints_generic,
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let arm = bert2();
+    for case in 0..1000 {
+        let friction = |rng: &mut ChaCha8Rng| JointFriction {
+            viscous_nm_s_per_rad: rng.random_range(0.0..1.0),
+            coulomb_nm: rng.random_range(0.0..2.0),
+            smoothing_rad_s: rng.random_range(0.001..0.5),
+            stribeck: (case % 3 == 0).then(|| Stribeck {
+                breakaway_nm: rng.random_range(0.0..3.0),
+                velocity_rad_s: rng.random_range(0.01..1.0),
+            }),
+        };
+        let joints = JointModel {
+            friction: [friction(&mut rng), friction(&mut rng)],
+            rotor_inertia_kg_m2: [rng.random_range(0.0..0.5), rng.random_range(0.0..0.5)],
+        };
+        let state = ArmState {
+            q_rad: random_vec::<2>(&mut rng, std::f64::consts::PI),
+            qdot_rad_s: random_vec::<2>(&mut rng, 3.0),
+        };
+        let tau = random_vec::<2>(&mut rng, 40.0);
+        let td = random_vec::<2>(&mut rng, 5.0);
+        for dt in [1e-3, 1e-4] {
+            let fast = rk4_step_joints(&arm, &joints, &state, &tau, &td, dt).expect("finite");
+            let generic =
+                rk4_step_joints_generic(&arm, &joints, &state, &tau, &td, dt).expect("finite");
+            assert!(
+                rel_diff(&fast.q_rad, &generic.q_rad) < 1e-12
+                    && rel_diff(&fast.qdot_rad_s, &generic.qdot_rad_s) < 1e-12,
+                "case {case}, dt {dt}: {fast:?} vs {generic:?}"
+            );
+        }
+        // Ideal joints take the paper's step itself, bit for bit.
+        let ideal = rk4_step_joints(&arm, &JointModel::IDEAL, &state, &tau, &td, 1e-3);
+        assert_eq!(ideal, rk4_step(&arm, &state, &tau, &td, 1e-3));
+    }
+}

@@ -1,6 +1,7 @@
-//! Forward dynamics and the fixed-step RK4 integrator of the arm, with τ and Td held.
+//! Forward dynamics and the fixed-step RK4 integrator of the arm, with τ and Td held, and
+//! optionally with the joints' friction and reflected inertia ([`rk4_step_joints`]).
 
-use super::{ArmModel, LinkTerms, VecN, two_link};
+use super::{ArmModel, JointModel, LinkTerms, VecN, two_link};
 
 /// Joint positions (rad) and velocities (rad/s) of the arm.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -81,6 +82,74 @@ pub fn rk4_step_generic<const N: usize>(
     let deriv = |s: &ArmState<N>| -> Option<(VecN<N>, VecN<N>)> {
         Some((s.qdot_rad_s, arm.acceleration_generic(s, tau_nm, td_nm)?))
     };
+    let offset = |d: &(VecN<N>, VecN<N>), h: f64| ArmState {
+        q_rad: state.q_rad + d.0 * h,
+        qdot_rad_s: state.qdot_rad_s + d.1 * h,
+    };
+    let k1 = deriv(state)?;
+    let k2 = deriv(&offset(&k1, 0.5 * dt_secs))?;
+    let k3 = deriv(&offset(&k2, 0.5 * dt_secs))?;
+    let k4 = deriv(&offset(&k3, dt_secs))?;
+    let w = dt_secs / 6.0;
+    Some(ArmState {
+        q_rad: state.q_rad + (k1.0 + (k2.0 + k3.0) * 2.0 + k4.0) * w,
+        qdot_rad_s: state.qdot_rad_s + (k1.1 + (k2.1 + k3.1) * 2.0 + k4.1) * w,
+    })
+}
+
+/// [`rk4_step`] of the arm with its joints ([`JointModel`]): M(q) + diag(J) and the
+/// friction at each stage's velocity, with τ and Td held. Ideal joints take
+/// [`rk4_step`] itself, so the paper's arm steps bit for bit as without joints.
+pub fn rk4_step_joints<const N: usize>(
+    arm: &ArmModel<N>,
+    joints: &JointModel<N>,
+    state: &ArmState<N>,
+    tau_nm: &VecN<N>,
+    td_nm: &VecN<N>,
+    dt_secs: f64,
+) -> Option<ArmState<N>> {
+    if joints.is_ideal() {
+        return rk4_step(arm, state, tau_nm, td_nm, dt_secs);
+    }
+    if N == 2 {
+        let (q_rad, qdot_rad_s) = two_link::rk4_step_joints(
+            &arm.geometry,
+            &arm.masses_kg,
+            joints,
+            &state.q_rad,
+            &state.qdot_rad_s,
+            &(tau_nm - td_nm),
+            dt_secs,
+        )?;
+        return Some(ArmState { q_rad, qdot_rad_s });
+    }
+    rk4_step_joints_generic(arm, joints, state, tau_nm, td_nm, dt_secs)
+}
+
+/// [`rk4_step_joints`] from the unit link terms, for any N.
+pub fn rk4_step_joints_generic<const N: usize>(
+    arm: &ArmModel<N>,
+    joints: &JointModel<N>,
+    state: &ArmState<N>,
+    tau_nm: &VecN<N>,
+    td_nm: &VecN<N>,
+    dt_secs: f64,
+) -> Option<ArmState<N>> {
+    let accel = |s: &ArmState<N>| -> Option<VecN<N>> {
+        let terms = LinkTerms::new(&arm.geometry, &s.q_rad);
+        let mut m = terms.mass_matrix(&arm.masses_kg);
+        for i in 0..N {
+            m[(i, i)] += joints.rotor_inertia_kg_m2[i];
+        }
+        let v = terms.coriolis(&arm.masses_kg, &s.qdot_rad_s);
+        let rhs = tau_nm
+            - td_nm
+            - joints.friction_nm(&s.qdot_rad_s)
+            - v * s.qdot_rad_s
+            - terms.gravity(&arm.masses_kg);
+        m.cholesky().map(|c| c.solve(&rhs))
+    };
+    let deriv = |s: &ArmState<N>| Some((s.qdot_rad_s, accel(s)?));
     let offset = |d: &(VecN<N>, VecN<N>), h: f64| ArmState {
         q_rad: state.q_rad + d.0 * h,
         qdot_rad_s: state.qdot_rad_s + d.1 * h,

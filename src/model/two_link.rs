@@ -17,7 +17,7 @@
 //!   V₂ = [[−b s q̇2, −b s (q̇1 + q̇2)], [b s q̇1, 0]] (the Christoffel form),
 //!   Ṁ₂ = [[−2b s q̇2, −b s q̇2], [−b s q̇2, 0]].
 
-use super::{ArmGeometry, MatN, Regressors, VecN};
+use super::{ArmGeometry, JointModel, MatN, Regressors, VecN};
 
 /// The geometry's constants (per unit mass).
 struct Consts {
@@ -213,10 +213,21 @@ fn vector<const N: usize>(x: [f64; 2]) -> VecN<N> {
 
 /// q̈ from the terms at q, the masses, q̇ and τ − Td.
 fn accel(t: &Terms, theta: [f64; 2], qd: [f64; 2], rhs_nm: [f64; 2]) -> Option<[f64; 2]> {
+    accel_with(t, theta, qd, rhs_nm, [0.0, 0.0])
+}
+
+/// [`accel`] with `extra_kg_m2` on M's diagonal (adding 0.0 leaves every bit as it was).
+fn accel_with(
+    t: &Terms,
+    theta: [f64; 2],
+    qd: [f64; 2],
+    rhs_nm: [f64; 2],
+    extra_kg_m2: [f64; 2],
+) -> Option<[f64; 2]> {
     let [m1, m2] = theta;
-    let a00 = m1 * t.m1_00 + m2 * t.m2_00;
+    let a00 = m1 * t.m1_00 + m2 * t.m2_00 + extra_kg_m2[0];
     let a01 = m2 * t.m2_01;
-    let a11 = m2 * t.m2_11;
+    let a11 = m2 * t.m2_11 + extra_kg_m2[1];
     let v = t.v2(&qd, &qd);
     let r0 = rhs_nm[0] - m2 * v[0] - m1 * t.g1_0 - m2 * t.g2_0;
     let r1 = rhs_nm[1] - m2 * v[1] - m2 * t.g2_1;
@@ -241,8 +252,39 @@ pub(super) fn rk4_step<const N: usize>(
     rhs_nm: &VecN<N>,
     dt_secs: f64,
 ) -> Option<(VecN<N>, VecN<N>)> {
+    let (theta, rhs) = (pair(theta), pair(rhs_nm));
+    rk4_with(geom, q, qdot, dt_secs, |t, v| accel(t, theta, v, rhs))
+}
+
+/// [`rk4_step`] of the arm with its joints: the reflected inertia on M's diagonal and the
+/// friction at each stage's velocity subtracted from τ − Td.
+pub(super) fn rk4_step_joints<const N: usize>(
+    geom: &ArmGeometry<N>,
+    theta: &VecN<N>,
+    joints: &JointModel<N>,
+    q: &VecN<N>,
+    qdot: &VecN<N>,
+    rhs_nm: &VecN<N>,
+    dt_secs: f64,
+) -> Option<(VecN<N>, VecN<N>)> {
+    let (theta, rhs) = (pair(theta), pair(rhs_nm));
+    let (f, j) = (&joints.friction, &joints.rotor_inertia_kg_m2);
+    rk4_with(geom, q, qdot, dt_secs, |t, v| {
+        let rhs = [rhs[0] - f[0].torque_nm(v[0]), rhs[1] - f[1].torque_nm(v[1])];
+        accel_with(t, theta, v, rhs, [j[0], j[1]])
+    })
+}
+
+/// The RK4 stages of the 2-link arm with q̈ = `accel_at(terms at q, q̇)`.
+fn rk4_with<const N: usize>(
+    geom: &ArmGeometry<N>,
+    q: &VecN<N>,
+    qdot: &VecN<N>,
+    dt_secs: f64,
+    accel_at: impl Fn(&Terms, [f64; 2]) -> Option<[f64; 2]>,
+) -> Option<(VecN<N>, VecN<N>)> {
     let k = Consts::new(geom);
-    let (theta, q0, v0, rhs) = (pair(theta), pair(q), pair(qdot), pair(rhs_nm));
+    let (q0, v0) = (pair(q), pair(qdot));
     let base = Trig::new(q);
     // The derivative at q0 + dq, q̇0 + dv.
     let deriv = |dq: [f64; 2], dv: [f64; 2]| -> Option<([f64; 2], [f64; 2])> {
@@ -252,7 +294,7 @@ pub(super) fn rk4_step<const N: usize>(
             base.turned(dq[0], dq[1])
         };
         let v = [v0[0] + dv[0], v0[1] + dv[1]];
-        Some((v, accel(&Terms::new(&k, &trig), theta, v, rhs)?))
+        Some((v, accel_at(&Terms::new(&k, &trig), v)?))
     };
     let scale = |x: [f64; 2], h: f64| [x[0] * h, x[1] * h];
     let h = 0.5 * dt_secs;
