@@ -333,6 +333,8 @@ fn assert_same_scenario(got: &Scenario<2>, want: &Scenario<2>, what: &str) {
         seed,
         initial,
         limits,
+        effects,
+        compensation,
     } = want;
     assert_eq!(&got.name, name, "{what}: name");
     assert_eq!(&got.paper_table, paper_table, "{what}: paper_table");
@@ -348,6 +350,8 @@ fn assert_same_scenario(got: &Scenario<2>, want: &Scenario<2>, what: &str) {
     assert_eq!(&got.seed, seed, "{what}: seed");
     assert_eq!(&got.initial, initial, "{what}: initial");
     assert_eq!(&got.limits, limits, "{what}: limits");
+    assert_eq!(&got.effects, effects, "{what}: effects");
+    assert_eq!(&got.compensation, compensation, "{what}: compensation");
 }
 
 #[test]

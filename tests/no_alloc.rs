@@ -83,3 +83,39 @@ fn the_sim_twin_does_not_allocate() {
         );
     }
 }
+
+/// Every joint, drive and sensor effect on (`[arm_effects]`): the delay line, the lag, the
+/// encoder, the velocity filter and the noise are fixed-size state, so still none.
+#[test]
+fn a_period_with_every_arm_effect_on_does_not_allocate() {
+    let text = format!(
+        "{}\n[arm_effects]
+viscous_nm_s_per_rad = [0.1, 0.05]
+coulomb_nm = [0.2, 0.1]
+stribeck_breakaway_nm = [0.3, 0.15]
+stribeck_velocity_rad_s = [0.1, 0.1]
+rotor_inertia_kg_m2 = [0.02, 0.01]
+torque_scale = [0.9, 1.1]
+torque_quantum_nm = [0.001, 0.001]
+current_lag_s = [0.0005, 0.0005]
+delay_periods = 2
+counts_per_rev = [65536, 65536]
+velocity_cutoff_hz = 200.0
+noise_q_rad = [1e-5, 1e-5]
+noise_qdot_rad_s = [1e-3, 1e-3]
+",
+        adaptune::scenario::paper::builtin("table4").expect("table4")
+    );
+    let s = adaptune::config::scenario_from_str(&text, "effects").expect("valid");
+    let (mut sim, _) = sim_engine(&s).expect("valid");
+    sim.period().expect("warm-up");
+    let before = allocations();
+    for _ in 0..20_000 {
+        sim.period().expect("finite");
+    }
+    let during = allocations() - before;
+    assert_eq!(
+        during, 0,
+        "{during} allocations in 20,000 steps with every effect on"
+    );
+}

@@ -2,6 +2,8 @@
 //! `[gains]` table's keys come from the one gain table (`gains_file.rs`); the `[demand]`
 //! table is the pure [`DemandSpec`].
 
+pub use super::compensation_file::CompensationFile;
+pub use super::effects_file::ArmEffectsFile;
 pub use super::gains_file::GainsFile;
 use crate::control::Algorithm;
 use crate::scenario::{DemandSpec, Scenario};
@@ -49,6 +51,13 @@ pub struct ScenarioFile {
     pub initial: InitialFile,
     #[serde(default)]
     pub limits: LimitsFile,
+    /// `[arm_effects]`: the simulated arm's joint, drive and sensor effects; absent is the
+    /// paper's ideal arm.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arm_effects: Option<ArmEffectsFile>,
+    /// `[compensation]`: friction the controller adds to its command; absent is off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compensation: Option<CompensationFile>,
     /// `[can]`: the CANopen bus and drives of the real arm (see the README's CAN section).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub can: Option<crate::plant::can::CanFile>,
@@ -172,6 +181,8 @@ impl ScenarioFile {
                 ),
                 theta_hat_kg: Some(s.limits.theta_hat_max_kg.to_vec()),
             },
+            arm_effects: ArmEffectsFile::from_effects(&s.effects),
+            compensation: CompensationFile::from_compensation(&s.compensation),
             can: None,
         }
     }

@@ -4,11 +4,17 @@
 //!
 //! Owns the file format documented in the README; nothing else reads or writes it.
 
+mod compensation_file;
+mod effects_file;
 mod file;
 mod gains_file;
 mod validate;
 
-pub use file::{ArmFile, DisturbanceFile, InitialFile, LimitsFile, ScenarioFile};
+pub use effects_file::{MAX_COUNTS_PER_REV, MIN_COUNTS_PER_REV};
+pub use file::{
+    ArmEffectsFile, ArmFile, CompensationFile, DisturbanceFile, InitialFile, LimitsFile,
+    ScenarioFile,
+};
 pub use gains_file::{GainFileError, GainValue, GainsFile};
 pub use validate::{DURATION_RANGE_S, RATE_RANGE_HZ};
 

@@ -3,22 +3,26 @@
 use super::ConfigError;
 use super::file::{LimitsFile, ScenarioFile};
 use super::gains_file::GainFileError;
-use crate::control::GainError;
+use crate::control::{FrictionCompensation, GainError};
 use crate::model::{ArmGeometry, ArmModel, VecN, bert2};
 use crate::numfmt::num;
-use crate::scenario::{DisturbanceSpec, FieldError, InitialState, Limits, Scenario};
+use crate::scenario::{ArmEffects, DisturbanceSpec, FieldError, InitialState, Limits, Scenario};
 
 /// Allowed controller rates (Hz).
 pub const RATE_RANGE_HZ: (f64, f64) = (0.0, 1.0e6);
 /// Allowed run lengths (s).
 pub const DURATION_RANGE_S: (f64, f64) = (0.0, 86_400.0);
 
-struct Ctx<'a> {
-    origin: &'a str,
+pub(super) struct Ctx<'a> {
+    pub(super) origin: &'a str,
 }
 
 impl Ctx<'_> {
-    fn invalid(&self, field: impl Into<String>, message: impl Into<String>) -> ConfigError {
+    pub(super) fn invalid(
+        &self,
+        field: impl Into<String>,
+        message: impl Into<String>,
+    ) -> ConfigError {
         ConfigError::Invalid {
             origin: self.origin.to_string(),
             field: field.into(),
@@ -26,7 +30,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn finite(&self, field: &str, v: f64) -> Result<f64, ConfigError> {
+    pub(super) fn finite(&self, field: &str, v: f64) -> Result<f64, ConfigError> {
         if v.is_finite() {
             Ok(v)
         } else {
@@ -34,7 +38,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn in_range(
+    pub(super) fn in_range(
         &self,
         field: &str,
         v: f64,
@@ -58,7 +62,11 @@ impl Ctx<'_> {
         }
     }
 
-    fn array<const N: usize>(&self, field: &str, v: &[f64]) -> Result<[f64; N], ConfigError> {
+    pub(super) fn array<const N: usize>(
+        &self,
+        field: &str,
+        v: &[f64],
+    ) -> Result<[f64; N], ConfigError> {
         if v.len() != N {
             return Err(self.invalid(
                 field,
@@ -256,7 +264,17 @@ impl ScenarioFile {
                 ));
             }
         }
+        let effects = match &self.arm_effects {
+            None => ArmEffects::IDEAL,
+            Some(f) => f.validate::<N>(&ctx)?,
+        };
+        let compensation = match &self.compensation {
+            None => FrictionCompensation::OFF,
+            Some(f) => f.validate::<N>(&ctx)?,
+        };
         Ok(Scenario {
+            compensation,
+            effects,
             limits,
             name: self.name.clone(),
             paper_table: self.paper_table,

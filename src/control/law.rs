@@ -1,5 +1,6 @@
 //! The controller state and its per-sample step (SPEC §2–5, stepped as in SPEC §7).
 
+use super::compensation::FrictionCompensation;
 use super::gains::{Algorithm, GainError, GainWarning, Gains};
 use super::linalg::{condition_number, symmetric_extreme_eigenvalues, unit_or_zero};
 use crate::model::{ArmGeometry, MatN, VecN};
@@ -155,6 +156,10 @@ pub struct Controller<const N: usize> {
     state: ControllerState<N>,
     /// The next state staged by [`Controller::command`], waiting for the applied torque.
     pending: Option<ControllerState<N>>,
+    /// The friction compensation added to the command (off: the paper's law), and what it
+    /// added to the staged command (N·m), taken back off the applied torque in `adapt`.
+    compensation: FrictionCompensation<N>,
+    pending_compensation_nm: VecN<N>,
 }
 
 impl<const N: usize> Controller<N> {
@@ -176,6 +181,8 @@ impl<const N: usize> Controller<N> {
             theta_hat0,
             state: ControllerState::initial(theta_hat0, &gains),
             pending: None,
+            compensation: FrictionCompensation::OFF,
+            pending_compensation_nm: VecN::<N>::zeros(),
         };
         Ok((ctrl, warnings))
     }
@@ -200,7 +207,19 @@ impl<const N: usize> Controller<N> {
             theta_hat0,
             state: ControllerState::initial(theta_hat0, &gains),
             pending: None,
+            compensation: FrictionCompensation::OFF,
+            pending_compensation_nm: VecN::<N>::zeros(),
         })
+    }
+
+    /// This controller with `compensation` added to its command (§3 of issue #22).
+    pub fn with_compensation(mut self, compensation: FrictionCompensation<N>) -> Self {
+        self.compensation = compensation;
+        self
+    }
+
+    pub fn compensation(&self) -> &FrictionCompensation<N> {
+        &self.compensation
     }
 
     pub fn gains(&self) -> &Gains<N> {
@@ -288,7 +307,14 @@ impl<const N: usize> Controller<N> {
             .regressors(&meas.q_rad, &meas.qdot_rad_s, &u, &u_dot);
         let use_kr1 = self.algorithm == Algorithm::Novel || g.baseline_kr1;
         let kr1 = if use_kr1 { g.kr1 } else { 0.0 };
-        let tau = reg.phi * s.theta_hat + unit_or_zero(&r, g.eps_r) * kr1 + r * g.kr2;
+        let mut tau = reg.phi * s.theta_hat + unit_or_zero(&r, g.eps_r) * kr1 + r * g.kr2;
+        let compensation_nm = if self.compensation.is_off() {
+            VecN::<N>::zeros()
+        } else {
+            let c = self.compensation.torque_nm(&demand.qdot_rad_s);
+            tau += c;
+            c
+        };
 
         // §3: filtered regressor from the filter states before they are updated.
         let kappa = g.kappa_s;
@@ -354,6 +380,7 @@ impl<const N: usize> Controller<N> {
             });
         }
         self.pending = Some(next);
+        self.pending_compensation_nm = compensation_nm;
         Ok(out)
     }
 
@@ -366,7 +393,12 @@ impl<const N: usize> Controller<N> {
         };
         let s = &self.state;
         let dt_over_kappa = self.dt_secs / self.gains.kappa_s;
-        next.tau_f = s.tau_f + (tau_applied_nm - s.tau_f) * dt_over_kappa;
+        let tau_links_nm = if self.compensation.is_off() {
+            *tau_applied_nm
+        } else {
+            tau_applied_nm - self.pending_compensation_nm
+        };
+        next.tau_f = s.tau_f + (tau_links_nm - s.tau_f) * dt_over_kappa;
         if !next.tau_f.iter().all(|x| x.is_finite()) {
             return Err(NonFinite {
                 what: "applied torque",

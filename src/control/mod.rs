@@ -3,15 +3,18 @@
 //! Owns the one gain table ([`GAINS`], [`Gains`], [`GainId`]) and its validation, the
 //! controller state (filters, W, N, Θ̂, P) and the per-sample law in two halves:
 //! [`Controller::command`] (the torque from the measured state) and
-//! [`Controller::adapt`] (the estimator, fed the torque the plant really applied). No
+//! [`Controller::adapt`] (the estimator, fed the torque the plant really applied), with
+//! an optional [`FrictionCompensation`] beyond the paper. No
 //! threads, I/O or clocks; a step runs on fixed-size nalgebra types and never allocates.
 
+mod compensation;
 mod gain_table;
 mod gains;
 mod law;
 mod linalg;
 pub mod stability;
 
+pub use compensation::FrictionCompensation;
 pub use gains::{
     Algorithm, GAINS, Gain, GainDef, GainError, GainId, GainWarning, Gains, MAX_DT_OVER_KAPPA,
     Role, Scale, Shape, check_value,

@@ -3,14 +3,20 @@
 //! A plant reads the joint state at the start of a period and takes the torque for it.
 //! The simulated arm ([`SimPlant`]) and the CANopen arm implement it; [`Limited`] wraps any
 //! plant with the torque clamp, joint-range and velocity limits, and the e-stop. The
+//! simulated arm's joint, drive and sensor effects ([`SimDrive`], [`SimSensor`]) live
+//! inside it, behind `read`/`write`, where a real arm's are. The
 //! controller never knows which plant it drives. The limits themselves are the
 //! scenario's ([`crate::scenario::Limits`]).
 
 pub mod can;
+mod drive;
 mod limits;
+mod sensor;
 mod sim;
 
+pub use drive::SimDrive;
 pub use limits::{Applied, Limited};
+pub use sensor::{SimSensor, filtered_velocity, velocity_filter_alpha};
 pub use sim::{SimArm, SimError, SimPlant};
 
 use crate::control::Measurement;

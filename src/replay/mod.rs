@@ -100,6 +100,7 @@ pub fn replay<const N: usize>(
             s.initial.theta_hat_kg,
         )
         .map_err(bad)?;
+        ctrl = ctrl.with_compensation(s.compensation);
         let first = epoch.first;
         for (offset, sample) in rec.epoch_samples(e).iter().enumerate() {
             let i = first + offset;

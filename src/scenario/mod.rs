@@ -1,8 +1,8 @@
 //! Pure experiment definitions: demands, the disturbance, initial state and run length.
 //!
 //! Owns the typed [`Scenario`] (validated, in SI units and radians), its safety
-//! [`Limits`], the pure [`DemandSpec`] and the paper's shipped scenarios with their
-//! published tables ([`paper`]). Files are parsed in `config` into these types; nothing
+//! [`Limits`], its plant-side [`ArmEffects`], the pure [`DemandSpec`] and the paper's
+//! shipped scenarios with their published tables ([`paper`]). Files are parsed in `config` into these types; nothing
 //! here reads files or clocks, or imports `config`, `plant`, `backend`, `gui`, `record`
 //! or `cli` (a test greps for that).
 
@@ -10,6 +10,7 @@ mod demand;
 mod demand_spec;
 mod demand_track;
 mod disturbance;
+mod effects;
 mod limits;
 pub mod paper;
 
@@ -17,10 +18,11 @@ pub use demand::{Demand, JointDemand, SineTerm, sr_demand, steps_demand};
 pub use demand_spec::{DemandSpec, SineJointSpec, SineTermSpec};
 pub use demand_track::{ANCHOR_SAMPLES, DemandTrack};
 pub use disturbance::{BandLimitedNoise, DisturbanceSpec};
+pub use effects::{ArmEffects, DriveEffects, MAX_DELAY_PERIODS, SensorEffects};
 pub use limits::{BERT2_LIMITS_DEG, Limits};
 
 use crate::control::stability::{self, StabilityContext};
-use crate::control::{Algorithm, Controller, GainError, GainWarning, Gains};
+use crate::control::{Algorithm, Controller, FrictionCompensation, GainError, GainWarning, Gains};
 use crate::model::{ArmModel, VecN};
 
 /// A value in a scenario that cannot be used, naming the field as in a file.
@@ -71,6 +73,11 @@ pub struct Scenario<const N: usize> {
     pub initial: InitialState<N>,
     /// The safety limits of the arm (torque clamp, joint range, velocity).
     pub limits: Limits<N>,
+    /// The simulated arm's joint, drive and sensor effects (all off by default); the
+    /// controller never sees them.
+    pub effects: ArmEffects<N>,
+    /// The friction the controller compensates (`[compensation]`; off by default).
+    pub compensation: FrictionCompensation<N>,
 }
 
 impl<const N: usize> Scenario<N> {
@@ -95,6 +102,7 @@ impl<const N: usize> Scenario<N> {
             self.rate_hz,
             self.initial.theta_hat_kg,
         )?;
+        let controller = controller.with_compensation(self.compensation);
         warnings.extend(self.stability_warnings(&self.gains, None));
         Ok((controller, warnings))
     }

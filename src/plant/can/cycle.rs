@@ -133,7 +133,8 @@ fn emcy_text(code: u16) -> &'static str {
 
 impl<const N: usize> Cycle<N> {
     pub fn new(joints: [JointSettings; N], bus: BusSettings) -> Self {
-        let alpha = (-std::f64::consts::TAU * bus.velocity_cutoff_hz * bus.sync_period_secs).exp();
+        let alpha =
+            crate::plant::velocity_filter_alpha(bus.velocity_cutoff_hz, bus.sync_period_secs);
         Self {
             joints,
             bus,
@@ -314,10 +315,12 @@ impl<const N: usize> Cycle<N> {
                     let q = joint.q_rad(tpdo.position_counts);
                     let m = f64::from(fb.missed_cycles + 1);
                     fb.qdot_rad_s = match fb.position_counts {
-                        Some(_) => {
-                            let raw = (q - fb.q_rad) / (m * dt);
-                            self.alpha * fb.qdot_rad_s + (1.0 - self.alpha) * raw
-                        }
+                        Some(_) => crate::plant::filtered_velocity(
+                            self.alpha,
+                            fb.qdot_rad_s,
+                            q - fb.q_rad,
+                            m * dt,
+                        ),
                         None => 0.0,
                     };
                     if fb.position_counts == Some(tpdo.position_counts) && enabled {
