@@ -61,6 +61,10 @@ impl<const N: usize> SimDrive<N> {
     /// first), rounded to the drive's unit, through the current loop (its mean over the
     /// period, which the arm integrates exactly as a held torque), times the scale.
     pub fn torque_nm(&mut self, commanded_nm: &VecN<N>) -> VecN<N> {
+        // An ideal drive passes the command itself (the lag's arithmetic would turn −0 into 0).
+        if self.effects.is_ideal() {
+            return *commanded_nm;
+        }
         let d = self.effects.delay_periods;
         let due = if d == 0 {
             *commanded_nm
