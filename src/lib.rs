@@ -16,6 +16,8 @@
 //! - [`sweep`]: gain sweeps (grid, Latin hypercube, ranking, Pareto front) on the engine;
 //! - [`recorded`]: sessions read back from `.rrd` or CSV, for replay and compare;
 //! - [`replay`]: the estimator re-run open loop on a recorded session;
+//! - [`run`]: the run API: a scenario run on any plant, its typed outcome and errors, and
+//!   the stop request (signals) beside it; every command, sweeps and the GUI call it;
 //! - [`cli`]: the headless `adaptune run`, `sweep`, `replay` and `compare` commands;
 //! - [`gui`]: the desktop window (the default command).
 
@@ -33,6 +35,7 @@ pub mod plant;
 pub mod record;
 pub mod recorded;
 pub mod replay;
+pub mod run;
 pub mod sample;
 pub mod scenario;
 pub mod sweep;

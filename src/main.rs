@@ -1,7 +1,7 @@
 //! The adaptune binary: the GUI by default, `adaptune run ...` headless; errors become exit
 //! codes here.
 
-use adaptune::cli::{Cli, Command, Interrupted, run_command, sweep_command, virtual_drive_command};
+use adaptune::cli::{Cli, Command, exit_code, run_command, sweep_command, virtual_drive_command};
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -40,17 +40,7 @@ fn main() -> ExitCode {
         Some(Command::Compare(args)) => adaptune::cli::compare::compare_command(&args),
         None => adaptune::gui::run_window().map_err(|e| anyhow::anyhow!("the GUI: {e}")),
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        // Stopped by Ctrl-C or SIGTERM: the command said what it wrote.
-        Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
-            ExitCode::from(e.downcast_ref::<Interrupted>().map_or(130, |i| i.exit_code))
-        }
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    exit_code(result)
 }
 
 /// A headless command whose reader went away (`adaptune replay … | head -1`) ends as a

@@ -36,7 +36,7 @@ fn record_table2(dir: &str, name: &str, seconds: f64) -> PathBuf {
     let mut s = gui_support::table2();
     s.duration_s = seconds;
     let (_, rec) =
-        adaptune::cli::run_scenario_recorded(&s, Some(RecordOptions::to_file(&rrd)), |_| Ok(()))
+        adaptune::run::run_scenario_recorded(&s, Some(RecordOptions::to_file(&rrd)), |_| Ok(()))
             .expect("runs");
     rec.expect("recorded").expect("finalized");
     rrd

@@ -54,7 +54,7 @@ fn stepped_and_fast_runs_give_bit_identical_telemetry() {
     sync(&backend, 1);
     let stepped_samples = drain(&rx);
     let mut fast = Vec::new();
-    adaptune::cli::run_scenario(&s, |x| {
+    adaptune::run::run_scenario(&s, |x| {
         fast.push(*x);
         Ok(())
     })
@@ -354,7 +354,7 @@ fn fast_pacing_with_a_lossless_stream_loses_nothing() {
     let mut s = scenario_1khz();
     s.duration_s = 20.0;
     let mut n = 0u64;
-    let out = adaptune::cli::run_scenario(&s, |x| {
+    let out = adaptune::run::run_scenario(&s, |x| {
         assert_eq!(x.k, n);
         n += 1;
         Ok(())

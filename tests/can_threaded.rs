@@ -53,9 +53,9 @@ fn a_threaded_bench_runs_the_closed_loop_and_the_watchdog_trips() {
 #[test]
 fn an_interrupted_can_run_stops_at_a_boundary_and_leaves_every_drive_disabled() {
     use adaptune::backend::{BackendConfig, Pacing};
-    use adaptune::cli::interrupt::Interrupt;
-    use adaptune::cli::{RunEnd, run_with_config_until};
     use adaptune::plant::can::pdo::Cia402State;
+    use adaptune::run::Interrupt;
+    use adaptune::run::{RunEnd, run_with_config_until};
     let settings = lenient_settings(2000);
     let bus = MemoryBus::new(256);
     let thread = threaded_bench(&settings, &bus);

@@ -10,13 +10,13 @@ mod can_common;
 use adaptune::backend::{
     Backend, BackendConfig, Command, EndAction, Event, Pacing, SubscribeOptions,
 };
-use adaptune::cli::run_with_config;
 use adaptune::control::Algorithm;
 use adaptune::engine::run_direct;
 use adaptune::metrics::Metrics;
 use adaptune::plant::can::pdo::Cia402State;
 use adaptune::plant::can::settings::example_bert2;
 use adaptune::plant::can::{CanSettings, DriveMismatch, DriveReport, VirtualCanArm};
+use adaptune::run::run_with_config;
 use adaptune::sample::{Sample, flags};
 use adaptune::scenario::Scenario;
 use adaptune::twin::{TwinSettings, check};

@@ -213,7 +213,7 @@ fn after_a_gain_change_the_run_leaves_the_unchanged_one_smoothly() {
 #[test]
 fn novel_estimates_converge_within_two_percent_in_table3() {
     let s = load_scenario("table3").expect("table3");
-    let outcome = adaptune::cli::run_scenario(&s, |_| Ok(())).expect("runs");
+    let outcome = adaptune::run::run_scenario(&s, |_| Ok(())).expect("runs");
     let m = &outcome.metrics;
     for i in 0..2 {
         let t = m.time_to_2pct_s[i];

@@ -2,9 +2,9 @@
 //! mass and joint E_IAE in Tables 4 and 5, and lands near the paper's own values: within
 //! per-row bounds of the paper's, stated below with the reason for each.
 
-use adaptune::cli::{RunOutcome, run_scenario};
 use adaptune::config::load_scenario;
 use adaptune::control::Algorithm;
+use adaptune::run::{RunOutcome, run_scenario};
 use adaptune::scenario::paper;
 
 fn run_all(name: &str) -> Vec<RunOutcome> {

@@ -8,7 +8,6 @@ mod cli_support;
 use cli_support::adaptune;
 
 use adaptune::backend::{Backend, BackendConfig, Command, EndAction, Pacing};
-use adaptune::cli::run_scenario_recorded;
 use adaptune::config::load_scenario;
 use adaptune::control::{Algorithm, Gain, GainId};
 use adaptune::gui::Session;
@@ -16,6 +15,7 @@ use adaptune::plant::{Plant, SimPlant};
 use adaptune::record::{CsvWriter, RecordOptions, RecorderHandle, SessionInfo};
 use adaptune::recorded::{CsvScenario, Recorded, read_session, scenario_beside};
 use adaptune::replay::{ReplayError, ReplayOptions, replay};
+use adaptune::run::run_scenario_recorded;
 use adaptune::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use std::time::Duration;

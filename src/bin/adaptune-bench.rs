@@ -110,7 +110,11 @@ fn bench_core() -> anyhow::Result<()> {
             ctrl.reset();
             let start = Instant::now();
             for (m, d) in &inputs {
-                black_box(ctrl.step(black_box(m), black_box(d))?);
+                // The law's two halves, as the engine's period calls them, with the
+                // commanded torque as the applied one (nothing clamps here).
+                let out = ctrl.command(black_box(m), black_box(d))?;
+                ctrl.adapt(&out.tau_nm)?;
+                black_box(out);
             }
             per_step_ns.push(start.elapsed().as_nanos() as f64 / inputs.len() as f64);
         }
@@ -161,7 +165,7 @@ fn bench_core() -> anyhow::Result<()> {
         let start = Instant::now();
         let plant = adaptune::plant::SimPlant::from_scenario(&scenario);
         let pacing = adaptune::backend::Pacing::AsFastAsPossible;
-        let out = adaptune::cli::run_on_plant(&scenario, plant, pacing, None, |_| Ok(()))?;
+        let out = adaptune::run::run_on_plant(&scenario, plant, pacing, None, |_| Ok(()))?;
         backend.push(start.elapsed().as_secs_f64());
         black_box(out);
     }

@@ -5,14 +5,14 @@
 //! with deliberate drive mismatches. The report says which plant ran, the mismatches, the
 //! twin's figures and the joints the model does not predict.
 
-use super::runner::{RunOutcome, run_with_config_until};
 use super::{PlantChoice, RunArgs};
 use crate::backend::{BackendConfig, EndAction, Pacing};
 use crate::config::load_scenario_file;
 use crate::plant::can::settings::example_bert2;
 use crate::plant::can::virtual_can::{joint_label, mismatch_text};
 use crate::plant::can::{CanFile, CanPlant, DriveMismatch, SocketCanBus, VirtualCanArm};
-use crate::record::{RecordError, RecordOptions, RecordSummary};
+use crate::record::RecordOptions;
+use crate::run::{Interrupt, Recording, RunOutcome, SinkResult, run_with_config_until};
 use crate::sample::Sample;
 use crate::scenario::Scenario;
 use crate::twin::{TwinMasses, TwinSettings, check};
@@ -179,9 +179,9 @@ pub fn run(
     args: &RunArgs,
     scenario: &Scenario<JOINTS>,
     record: Option<RecordOptions>,
-    interrupt: &crate::cli::interrupt::Interrupt,
-    sink: impl FnMut(&Sample<JOINTS>) -> anyhow::Result<()>,
-) -> anyhow::Result<(RunOutcome, Option<Result<RecordSummary, RecordError>>)> {
+    interrupt: &Interrupt,
+    sink: impl FnMut(&Sample<JOINTS>) -> SinkResult,
+) -> anyhow::Result<(RunOutcome, Recording)> {
     let (mut can, origin) = can_section(args)?;
     if let Some(iface) = &args.iface {
         can.bus.interface = iface.clone();
@@ -214,7 +214,9 @@ pub fn run(
             if let Some(m) = mismatch_text(&mismatch) {
                 eprintln!("virtual CAN arm with a REHEARSAL MISMATCH (not a clean run): {m}");
             }
-            run_with_config_until(config, plant, record, interrupt, sink)
+            Ok(run_with_config_until(
+                config, plant, record, interrupt, sink,
+            )?)
         }
         _ => {
             let iface = settings.bus.interface.clone();
@@ -224,13 +226,13 @@ pub fn run(
                 "connected to {iface}; bringing up the drives (nothing is enabled until the run starts)"
             );
             config.pacing = Pacing::RealTime;
-            run_with_config_until(
+            Ok(run_with_config_until(
                 config,
                 CanPlant::new(Box::new(bus), settings),
                 record,
                 interrupt,
                 sink,
-            )
+            )?)
         }
     }
 }

@@ -2,10 +2,11 @@
 //! samples), Δ = B − A, and the gains and scenario settings that differ. A and B are
 //! adaptune `.rrd` recordings or CSV files.
 
-use super::side_by_side::{json_rows, metrics_of, table};
+use super::side_by_side::{json_rows, table};
 use crate::config::ScenarioFile;
 use crate::control::GainId;
 use crate::recorded::{CsvScenario, Recorded, read_session};
+use crate::replay::metrics_of;
 use crate::scenario::Scenario;
 use serde_json::json;
 use std::collections::BTreeMap;

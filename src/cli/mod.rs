@@ -2,16 +2,16 @@
 //! `adaptune sweep`.
 //!
 //! Owns argument parsing, the printed tables, `--csv` and `--json` output and progress on
-//! stderr. `main.rs` only dispatches; errors propagate here as `anyhow` for exit codes.
+//! stderr. It calls the library ([`crate::run`], [`crate::sweep`], [`crate::replay`]) for
+//! everything it decides; `main.rs` only dispatches, and [`exit_code`] maps every
+//! command's error to the process's status.
 
 mod can_run;
 pub mod compare;
-pub mod interrupt;
 mod outputs;
 mod progress;
 pub mod replay;
 mod run;
-mod runner;
 pub mod side_by_side;
 mod sweep;
 mod sweep_report;
@@ -19,17 +19,32 @@ mod table;
 mod virtual_drive;
 
 pub use can_run::{CanRunArgs, TwinMassesArg};
-pub use run::{Interrupted, run_command, scenario_for};
-pub use runner::{
-    RunEnd, RunOutcome, run_on_plant, run_scenario, run_scenario_recorded, run_scenario_until,
-    run_with_config, run_with_config_until,
-};
-pub use sweep::{SweepAlgo, SweepArgs, parse_seeds, plan_for, sweep_command};
+pub use run::{run_command, scenario_for};
+pub use sweep::{SweepAlgo, SweepArgs, plan_for, sweep_command};
 pub use table::format_report;
 pub use virtual_drive::{VirtualDriveArgs, virtual_drive_command};
 
+use crate::run::RunError;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// The process's status for a command's result, the one place that maps errors to exit
+/// codes: 0 on success; a stop by a signal gets the signal's conventional status (130 for
+/// Ctrl-C, 143 for SIGTERM, 129 for SIGHUP) and prints nothing more (the command said
+/// what it wrote); any other error is printed and is 1.
+pub fn exit_code(result: anyhow::Result<()>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => match e.downcast_ref::<RunError>() {
+            Some(RunError::Interrupted(cause)) => ExitCode::from(cause.exit_code()),
+            _ => {
+                eprintln!("error: {e:#}");
+                ExitCode::FAILURE
+            }
+        },
+    }
+}
 
 /// adaptune: tune the finite-time robust adaptive arm controller at the bench.
 #[derive(Debug, Parser)]

@@ -4,12 +4,13 @@
 
 use super::AlgoChoice;
 use super::compare::{describe, warnings_of};
-use super::side_by_side::{json_rows, metrics_of, table};
+use super::side_by_side::{json_rows, table};
 use crate::config::load_scenario;
 use crate::control::{Algorithm, GAINS, GainId, Role, check_value};
 use crate::record::CsvWriter;
 use crate::recorded::{CsvScenario, read_session, scenario_beside};
-use crate::replay::{ReplayOptions, replay};
+use crate::replay::{ReplayOptions, metrics_of, replay};
+use crate::run::{Interrupt, RunError};
 use anyhow::{Context, bail};
 use serde_json::json;
 use std::io::BufWriter;
@@ -135,8 +136,7 @@ pub fn replay_command(args: &ReplayArgs) -> anyhow::Result<()> {
         &args.session.to_string_lossy(),
         &inputs,
     )?;
-    let interrupt =
-        super::interrupt::Interrupt::install().context("cannot install the Ctrl-C handler")?;
+    let interrupt = Interrupt::install().context("cannot install the Ctrl-C handler")?;
     let result = replay_and_report(args, &options, source, &mut plan, &interrupt);
     for note in plan.remove_unwritten() {
         eprintln!("{note}");
@@ -149,7 +149,7 @@ fn replay_and_report(
     options: &ReplayOptions,
     source: CsvScenario,
     plan: &mut super::outputs::Plan,
-    interrupt: &super::interrupt::Interrupt,
+    interrupt: &Interrupt,
 ) -> anyhow::Result<()> {
     use super::outputs::Kind;
     let options = options.clone();
@@ -161,15 +161,7 @@ fn replay_and_report(
             "stopped by {} before anything was written",
             interrupt.cause()
         );
-        return Err(super::Interrupted {
-            cause: interrupt.cause(),
-            exit_code: if interrupt.cause() == "SIGTERM" {
-                143
-            } else {
-                130
-            },
-        }
-        .into());
+        return Err(RunError::Interrupted(interrupt.cause()).into());
     }
     let (recorded, again) = (
         metrics_of(&rec, &rec.samples),
@@ -240,7 +232,7 @@ fn replay_and_report(
             "metrics": json_rows(&recorded, &again),
         });
         println!("{}", serde_json::to_string_pretty(&doc)?);
-        return Ok(());
+        return faulted(replayed.fault);
     }
     println!("replay of {}", describe(&rec));
     for w in warnings_of(&rec) {
@@ -259,5 +251,14 @@ fn replay_and_report(
     }
     println!();
     print!("{}", table("recorded", &recorded, "replayed", &again));
-    Ok(())
+    faulted(replayed.fault)
+}
+
+/// A replay that faulted is an error naming the fault, after its samples were written and
+/// its figures printed, as `adaptune run` does.
+fn faulted(fault: Option<crate::replay::ReplayFault>) -> anyhow::Result<()> {
+    match fault {
+        Some(fault) => Err(fault.into()),
+        None => Ok(()),
+    }
 }

@@ -2,34 +2,23 @@
 //! (a fault stops only its own column), stop cleanly on Ctrl-C or SIGTERM, report, and
 //! say what was written.
 
-use super::interrupt::Interrupt;
 use super::outputs::{Kind, Plan};
 use super::progress::Progress;
-use super::runner::{RunEnd, RunOutcome, run_scenario_until, run_with_config_until};
 use super::{AlgoChoice, PlantChoice, RunArgs};
-use crate::backend::{BackendConfig, EndAction, Pacing};
+use crate::backend::Pacing;
 use crate::config::{
     ConfigError, DURATION_RANGE_S, RATE_RANGE_HZ, ScenarioFile, load_scenario_file,
 };
 use crate::control::Algorithm;
 use crate::numfmt::num;
-use crate::plant::SimPlant;
 use crate::record::{CsvWriter, RecordOptions};
+use crate::run::{Interrupt, OutputError, RunEnd, RunError, RunOutcome, run_sim_until};
 use crate::sample::Sample;
 use crate::scenario::Scenario;
 use anyhow::Context;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
-
-/// A run stopped by Ctrl-C or SIGTERM after writing what it had; `main` exits with the
-/// signal's conventional code (130, 143).
-#[derive(Debug, thiserror::Error)]
-#[error("stopped by {cause}")]
-pub struct Interrupted {
-    pub cause: &'static str,
-    pub exit_code: u8,
-}
 
 /// Above this much estimated wall time, a run prints a warning first.
 const LONG_RUN_WARNING_S: f64 = 3600.0;
@@ -245,11 +234,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         if !skipped.is_empty() {
             eprintln!("not run: {}", skipped.join(", "));
         }
-        return Err(Interrupted {
-            cause,
-            exit_code: if cause == "SIGTERM" { 143 } else { 130 },
-        }
-        .into());
+        return Err(RunError::Interrupted(cause).into());
     }
     let faults: Vec<String> = outcomes.iter().filter_map(RunOutcome::fault_text).collect();
     if let Some(first) = faults.first() {
@@ -300,28 +285,24 @@ fn run_all(
             }
             last_t = sample.t_s;
             if let Some((w, path, rows)) = csv.as_mut() {
-                w.write(sample)
-                    .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
+                w.write(sample).map_err(|error| OutputError::Csv {
+                    path: path.clone(),
+                    error,
+                })?;
                 *rows += 1;
             }
             Ok(())
         };
-        let run = match (args.plant, record) {
-            (PlantChoice::Sim, None) if !args.real_time => {
-                run_scenario_until(&s, interrupt, sink).map(|o| (o, None))
-            }
-            (PlantChoice::Sim, record) => {
+        let run = match args.plant {
+            PlantChoice::Sim => {
                 let pacing = if args.real_time {
                     Pacing::RealTime
                 } else {
                     Pacing::AsFastAsPossible
                 };
-                let config = BackendConfig::new(s.clone())
-                    .with_pacing(pacing)
-                    .with_end_action(EndAction::Stop);
-                run_with_config_until(config, SimPlant::from_scenario(&s), record, interrupt, sink)
+                run_sim_until(&s, pacing, record, interrupt, sink).map_err(anyhow::Error::from)
             }
-            (PlantChoice::Can | PlantChoice::VirtualCan, record) => {
+            PlantChoice::Can | PlantChoice::VirtualCan => {
                 super::can_run::run(args, &s, record, interrupt, sink)
             }
         };

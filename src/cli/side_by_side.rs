@@ -1,24 +1,11 @@
 //! Two runs' metrics side by side, as `compare` and `replay` print them: A, B, Δ = B − A and
 //! Δ%, per row of the run report, with the metrics recomputed from the samples by the
-//! same code as `adaptune run`.
+//! same code as `adaptune run` ([`crate::replay::metrics_of`]).
 
-use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::metrics::Metrics;
 use crate::numfmt::num;
-use crate::recorded::Recorded;
-use crate::sample::Sample;
 use serde_json::json;
 use std::fmt::Write;
-
-/// The metrics of `samples` (a recorded session's, or its replay's), as `adaptune run`
-/// computes them, at the session's first rate and with its true masses.
-pub fn metrics_of(rec: &Recorded<2>, samples: &[Sample<2>]) -> Metrics {
-    let dt = 1.0 / rec.epochs[0].scenario.rate_hz;
-    let mut acc = MetricsAccumulator::new(dt, rec.theta_true_kg);
-    for s in samples {
-        acc.push(s);
-    }
-    acc.finish()
-}
 
 /// One row: its label and how to read it from the metrics (`None`: not reached).
 type Row = (String, Box<dyn Fn(&Metrics) -> Option<f64>>);

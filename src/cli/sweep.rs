@@ -3,24 +3,21 @@
 //! front of mass E_IAE against chattering, and write the rows (CSV), the best point (a
 //! preset) and a summary; `--shard`/`--merge` split one sweep over many machines.
 
-use super::interrupt::Interrupt;
 use super::progress::SweepProgress;
 use super::sweep_report::{print_summary, summary_json};
 use crate::config::{ConfigError, load_scenario_file, scenario_to_toml};
 use crate::control::Algorithm;
+use crate::run::{Interrupt, RunError};
 use crate::scenario::Scenario;
 use crate::sweep::csv::{read_csv, to_csv};
 use crate::sweep::run::JobsCap;
 use crate::sweep::{
     Objective, PointSummary, Row, RunOptions, Shard, SweepPlan, Vary, grid, latin_hypercube,
-    point_scenario, rank, run_baseline, run_sweep,
+    parse_seeds, point_scenario, rank, run_baseline, run_sweep,
 };
 use anyhow::{Context, bail};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-
-/// The most seeds one sweep takes.
-pub const MAX_SEEDS: usize = 10_000;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct SweepArgs {
@@ -97,43 +94,6 @@ impl From<SweepAlgo> for Algorithm {
     }
 }
 
-/// Parses `--seeds`: numbers and inclusive ranges, comma separated (`1,2,5..8`).
-pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
-    let bad = |item: &str| {
-        format!("--seeds {text}: `{item}` is neither a seed nor a range A..B (e.g. 1,2,3 or 1..8)")
-    };
-    let mut seeds = Vec::new();
-    for item in text.split(',').map(str::trim) {
-        let (lo, hi) = match item.split_once("..") {
-            Some((a, b)) => (a.trim(), b.trim()),
-            None => (item, item),
-        };
-        let lo: u64 = lo.parse().map_err(|_| bad(item))?;
-        let hi: u64 = hi.parse().map_err(|_| bad(item))?;
-        if hi < lo {
-            return Err(format!(
-                "--seeds {text}: the range `{item}` runs backwards; give A..B with A <= B (e.g. {hi}..{lo})"
-            ));
-        }
-        if hi - lo >= MAX_SEEDS as u64 {
-            return Err(format!(
-                "--seeds {text}: the range `{item}` holds {} seeds; at most {MAX_SEEDS}",
-                u128::from(hi - lo) + 1
-            ));
-        }
-        for s in lo..=hi {
-            if seeds.contains(&s) {
-                return Err(format!("--seeds {text}: seed {s} is given twice"));
-            }
-            seeds.push(s);
-        }
-    }
-    if seeds.len() > MAX_SEEDS {
-        return Err(format!("--seeds {text}: at most {MAX_SEEDS} seeds"));
-    }
-    Ok(seeds)
-}
-
 /// The scenario with the command line's overrides, validated.
 fn load_base(args: &SweepArgs, name: &str) -> Result<Scenario<2>, ConfigError> {
     let (mut file, origin) = load_scenario_file(name)?;
@@ -193,7 +153,7 @@ pub fn plan_for(args: &SweepArgs) -> anyhow::Result<SweepPlan> {
         .map(|(_, p)| p)
         .collect();
     let seeds = match &args.seeds {
-        Some(text) => parse_seeds(text).map_err(anyhow::Error::msg)?,
+        Some(text) => parse_seeds(text)?,
         None => vec![base.seed],
     };
     Ok(SweepPlan {
@@ -275,11 +235,13 @@ pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
             Some(p) => format!("the {} that finished are in {}", rows.len(), p.display()),
             None => format!("{} finished (no --csv to keep them)", rows.len()),
         };
-        bail!(
+        // Said here: a stop is not an error, and its exit status is the signal's.
+        eprintln!(
             "stopped by {}: {} of {total} runs are missing; {kept}",
             interrupt.cause(),
             run.missing
         );
+        return Err(RunError::Interrupted(interrupt.cause()).into());
     }
     eprintln!(
         "ran {} runs in {:.2} s on {} threads ({:.1} runs/s)",

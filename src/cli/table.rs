@@ -1,7 +1,7 @@
 //! The printed report of a headless run: E_IAE beside the paper's values, then the extras.
 
-use super::{RunEnd, RunOutcome};
 use crate::control::Algorithm;
+use crate::run::{RunEnd, RunOutcome};
 use crate::scenario::{Scenario, paper};
 use std::fmt::Write;
 

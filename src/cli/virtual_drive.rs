@@ -6,6 +6,7 @@ use crate::config::load_scenario_file;
 use crate::plant::SimArm;
 use crate::plant::can::settings::{CanFile, example_bert2};
 use crate::plant::can::{DriveFaults, SocketCanBus, VirtualBench, VirtualDrive, spawn_bench};
+use crate::run::{Interrupt, RunError};
 use anyhow::Context;
 use std::time::{Duration, Instant};
 
@@ -143,8 +144,7 @@ pub fn virtual_drive_command(args: &VirtualDriveArgs) -> anyhow::Result<()> {
             "; stop with Ctrl-C (or SIGTERM)".into()
         }
     );
-    let interrupt =
-        super::interrupt::Interrupt::install().context("cannot install the Ctrl-C handler")?;
+    let interrupt = Interrupt::install().context("cannot install the Ctrl-C handler")?;
     let start = Instant::now();
     let mut last_syncs = 0;
     loop {
@@ -162,15 +162,7 @@ pub fn virtual_drive_command(args: &VirtualDriveArgs) -> anyhow::Result<()> {
                 interrupt.cause(),
                 crate::numfmt::num(start.elapsed().as_secs_f64())
             );
-            return Err(super::Interrupted {
-                cause: interrupt.cause(),
-                exit_code: if interrupt.cause() == "SIGTERM" {
-                    143
-                } else {
-                    130
-                },
-            }
-            .into());
+            return Err(RunError::Interrupted(interrupt.cause()).into());
         }
         if let Ok(b) = thread.bench().lock() {
             let syncs = b.syncs();

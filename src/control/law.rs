@@ -239,7 +239,8 @@ impl<const N: usize> Controller<N> {
     }
 
     /// One whole control period with the commanded torque as the applied one:
-    /// [`Self::command`] then [`Self::adapt`]. For a plant that never clamps.
+    /// [`Self::command`] then [`Self::adapt`]. For the tests of the law alone: every run
+    /// and replay steps [`crate::engine::Engine::period`] instead.
     pub fn step(
         &mut self,
         meas: &Measurement<N>,

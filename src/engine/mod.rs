@@ -1,7 +1,7 @@
 //! The one engine under every run: [`Engine::period`] is the SPEC §7 control period, and
 //! it exists only here. The live backend thread, the headless `adaptune run`, and the
-//! direct runs of sweeps and tests all step an [`Engine`]; replay feeds the same
-//! controller halves with recorded samples.
+//! direct runs of sweeps and tests all step an [`Engine`]; so does replay, over a plant
+//! that plays a recording back ([`Engine::period_at`]).
 //!
 //! A period is: measure (through the safety decorator), the demand at t_k = k / f_c (a
 //! [`DemandTrack`], within 1e-13 rad of the exact formula), the law's
@@ -16,10 +16,10 @@
 mod direct;
 mod fault;
 
-pub use direct::{DirectRun, Outcome, run_direct, sim_engine};
+pub use direct::{DirectError, DirectRun, Outcome, run_direct, sim_engine};
 pub use fault::FaultCause;
 
-use crate::control::{Controller, STATE_BOUND};
+use crate::control::{Controller, DemandPoint, STATE_BOUND};
 use crate::numfmt::num;
 use crate::plant::{Limited, Plant, PlantError};
 use crate::sample::{Sample, flags};
@@ -136,10 +136,29 @@ impl<P: Plant<N>, const N: usize> Engine<P, N> {
     /// One control period (SPEC §7 steps 1–6). On a fault nothing of the period is kept:
     /// the controller state and k are as they were, and the caller makes the plant safe.
     pub fn period(&mut self) -> Result<Sample<N>, FaultCause> {
-        let t_s = self.time_s(self.k);
+        self.period_of(self.k, None)
+    }
+
+    /// [`Self::period`] as sample `k`, following `demand` in place of the scenario's
+    /// track: how a replay feeds a recording's own sample index and demand through the one
+    /// period (its plant reads the recorded state and reports the recorded torque as
+    /// applied). The next sample is then `k + 1`.
+    pub fn period_at(&mut self, k: u64, demand: &DemandPoint<N>) -> Result<Sample<N>, FaultCause> {
+        self.period_of(k, Some(demand))
+    }
+
+    fn period_of(
+        &mut self,
+        k: u64,
+        given: Option<&DemandPoint<N>>,
+    ) -> Result<Sample<N>, FaultCause> {
+        let t_s = self.time_s(k);
         self.check_divergence(t_s)?;
         let meas = self.plant.read().map_err(FaultCause::from)?;
-        let demand = self.demand.at_sample(self.k);
+        let demand = match given {
+            Some(demand) => *demand,
+            None => self.demand.at_sample(k),
+        };
         let out = self
             .controller
             .command(&meas, &demand)
@@ -156,9 +175,9 @@ impl<P: Plant<N>, const N: usize> Engine<P, N> {
             tau_nm: applied.tau_nm,
             td_nm: self.plant.disturbance_nm(),
             flags: sample_flags,
-            ..Sample::from_step(self.k, t_s, &meas, &demand, &out)
+            ..Sample::from_step(k, t_s, &meas, &demand, &out)
         };
-        self.k += 1;
+        self.k = k + 1;
         Ok(sample)
     }
 }

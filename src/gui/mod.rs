@@ -343,13 +343,13 @@ impl eframe::App for AdaptuneApp {
     }
 }
 
-/// How often the window's signal watcher looks at the Ctrl-C/SIGTERM flag.
+/// How often the window's signal watcher looks at the Ctrl-C/SIGTERM/SIGHUP flag.
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
-/// Closes the window when Ctrl-C or SIGTERM arrives, as if the user closed it: the app is
+/// Closes the window when Ctrl-C, SIGTERM or SIGHUP arrives, as if the user closed it: the app is
 /// dropped, so the recording is finalized and the backend stops the arm (a CAN arm's
 /// drives get a quick stop, then a disable). A second signal exits at once.
-fn watch_signals(ctx: egui::Context, interrupt: crate::cli::interrupt::Interrupt) {
+fn watch_signals(ctx: egui::Context, interrupt: crate::run::Interrupt) {
     let spawned = std::thread::Builder::new()
         .name("adaptune-signals".into())
         .spawn(move || {
@@ -371,7 +371,7 @@ fn watch_signals(ctx: egui::Context, interrupt: crate::cli::interrupt::Interrupt
 /// Opens the window on the bench default (Table 2 preset, simulated arm, 1 kHz real time):
 /// at its last size, or filling the screen.
 pub fn run_window() -> Result<(), String> {
-    let interrupt = crate::cli::interrupt::Interrupt::install()
+    let interrupt = crate::run::Interrupt::install()
         .map_err(|e| format!("cannot install the Ctrl-C handler: {e}"))?;
     let mut viewport = egui::ViewportBuilder::default()
         .with_title(window::title(false, RunState::Idle, None))

@@ -10,12 +10,11 @@ use super::gains_panel::{ERROR_RED, OK_GREEN, PENDING_AMBER, displayable};
 use super::reference::Reference;
 use super::replay_results::results;
 use super::session::Session;
-use crate::cli::side_by_side::metrics_of;
 use crate::control::{Algorithm, GainId, Gains, Role, Scale};
 use crate::metrics::Metrics;
 use crate::numfmt::num;
 use crate::recorded::{CsvScenario, Recorded, read_session};
-use crate::replay::{ReplayOptions, replay};
+use crate::replay::{ReplayOptions, Replayed, metrics_of, replay};
 use crate::sample::Sample;
 use crossbeam_channel::{Receiver, bounded};
 use eframe::egui;
@@ -143,13 +142,18 @@ impl Loaded {
             .spawn(move || {
                 let started = Instant::now();
                 let what = describe(&options);
-                let out = replay(&rec, &options).map(|r| ReplayResult {
-                    what,
-                    max_dev_kg: super::replay_results::max_deviation_kg(&rec.samples, &r.samples),
-                    metrics: metrics_of(&rec, &r.samples),
-                    curves: curves(&r.samples),
-                    compute_ms: started.elapsed().as_secs_f64() * 1e3,
-                });
+                let out = replay(&rec, &options)
+                    .and_then(Replayed::whole)
+                    .map(|r| ReplayResult {
+                        what,
+                        max_dev_kg: super::replay_results::max_deviation_kg(
+                            &rec.samples,
+                            &r.samples,
+                        ),
+                        metrics: metrics_of(&rec, &r.samples),
+                        curves: curves(&r.samples),
+                        compute_ms: started.elapsed().as_secs_f64() * 1e3,
+                    });
                 let _ = tx.send(out.map_err(|e| e.to_string()));
             });
         match spawned {

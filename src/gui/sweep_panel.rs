@@ -286,7 +286,7 @@ impl SweepPanel {
         let seeds = if self.seeds_text.trim().is_empty() {
             vec![base.seed]
         } else {
-            crate::cli::parse_seeds(self.seeds_text.trim())?
+            crate::sweep::parse_seeds(self.seeds_text.trim()).map_err(|e| e.to_string())?
         };
         let grid_values = axes
             .iter()
@@ -477,7 +477,7 @@ impl SweepPanel {
             .labelled_by(l.id);
         });
         let points: usize = self.axes[..used].iter().map(|a| a.count).product();
-        let seeds = crate::cli::parse_seeds(self.seeds_text.trim()).map_or(1, |s| s.len());
+        let seeds = crate::sweep::parse_seeds(self.seeds_text.trim()).map_or(1, |s| s.len());
         ui.label(
             RichText::new(format!(
                 "{points} points × {seeds} seed(s) of {} s at {} Hz, from the live scenario and gains, on the simulated arm; the runs take the cores below the control loop's priority",

@@ -10,7 +10,7 @@ use crate::scenario::{FieldError, Limits, Scenario};
 /// What the plant really got in one period.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Applied<const N: usize> {
-    /// The torque written to the plant, after the clamp (N·m).
+    /// The torque the plant got, after the clamp, as it reports it (N·m).
     pub tau_nm: VecN<N>,
     /// Whether any joint was clamped.
     pub saturated: bool,
@@ -95,7 +95,7 @@ impl<P: Plant<N>, const N: usize> Limited<P, N> {
         self.saturated = clamped != *tau_nm;
         self.inner.write(&clamped)?;
         Ok(Applied {
-            tau_nm: clamped,
+            tau_nm: self.inner.applied_torque_nm(&clamped),
             saturated: self.saturated,
         })
     }
@@ -172,6 +172,9 @@ impl<P: Plant<N>, const N: usize> Plant<N> for Limited<P, N> {
     }
     fn reset(&mut self) -> Result<(), PlantError> {
         self.inner.reset()
+    }
+    fn applied_torque_nm(&self, written_nm: &VecN<N>) -> VecN<N> {
+        self.inner.applied_torque_nm(written_nm)
     }
     fn disturbance_nm(&self) -> VecN<N> {
         self.inner.disturbance_nm()

@@ -73,6 +73,12 @@ pub trait Plant<const N: usize>: Send {
     /// Back to the initial state, where the plant can (the simulated arm can; a real one
     /// cannot).
     fn reset(&mut self) -> Result<(), PlantError>;
+    /// The torque the plant really applied over the period just written, given what was
+    /// written: that torque for every live plant; a recording played back reports the
+    /// recorded torque, so the estimator adapts with what the arm got then.
+    fn applied_torque_nm(&self, written_nm: &VecN<N>) -> VecN<N> {
+        *written_nm
+    }
     /// The disturbance the plant applied over the last period, where it knows it.
     fn disturbance_nm(&self) -> VecN<N> {
         VecN::<N>::zeros()
@@ -130,6 +136,9 @@ impl<const N: usize> Plant<N> for Box<dyn Plant<N>> {
     }
     fn reset(&mut self) -> Result<(), PlantError> {
         (**self).reset()
+    }
+    fn applied_torque_nm(&self, written_nm: &VecN<N>) -> VecN<N> {
+        (**self).applied_torque_nm(written_nm)
     }
     fn disturbance_nm(&self) -> VecN<N> {
         (**self).disturbance_nm()

@@ -2,16 +2,37 @@
 //! each sample (the recording's, changes included at their samples) except the ones the
 //! caller overrides, or another law's estimator.
 //!
-//! Each sample feeds the law's two halves exactly as the live period did: `command` with
-//! the recorded measurement and demand (its torque is discarded: the arm's motion is the
-//! recording's), then `adapt` with the recorded applied torque. So without overrides the
-//! replayed estimates equal the recorded ones. Gains that change the torque (the tracking
-//! gains) would change the arm's motion, which an open-loop replay cannot show: they are
-//! refused.
+//! Each sample is one period of the one [`Engine`] over a [`RecordedPlant`]: it reads the
+//! recorded measurement, follows the recorded demand, and reports the recorded torque as
+//! applied (the replayed law's own torque is discarded: the arm's motion is the
+//! recording's), so `adapt` sees what the live period's did. Without overrides the
+//! replayed estimates equal the recorded ones; with them, a diverging estimator faults and
+//! is named exactly as in `adaptune run`, and the samples before the fault are kept. Gains
+//! that change the torque (the tracking gains) would change the arm's motion, which an
+//! open-loop replay cannot show: they are refused.
+
+mod plant;
+
+pub use plant::RecordedPlant;
 
 use crate::control::{Algorithm, Controller, GainError, GainId, Role};
-use crate::recorded::{Change, Recorded};
+use crate::engine::{Engine, FaultCause};
+use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::plant::{Limited, Plant};
+use crate::recorded::{Change, Epoch, Recorded};
 use crate::sample::Sample;
+use std::iter::Peekable;
+
+/// The metrics of `samples` (a recorded session's, or its replay's), as `adaptune run`
+/// computes them, at the session's first rate and with its true masses.
+pub fn metrics_of(rec: &Recorded<2>, samples: &[Sample<2>]) -> Metrics {
+    let dt = 1.0 / rec.epochs[0].scenario.rate_hz;
+    let mut acc = MetricsAccumulator::new(dt, rec.theta_true_kg);
+    for s in samples {
+        acc.push(s);
+    }
+    acc.finish()
+}
 
 /// What to replay differently from the recording.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -37,19 +58,48 @@ pub enum ReplayError {
     NoScenario { path: String },
     #[error("epoch {epoch}: {source}")]
     Gains { epoch: u32, source: GainError },
-    #[error("epoch {epoch}, sample {k}: the replayed estimator met a non-finite {what}")]
-    NonFinite {
+    #[error("epoch {epoch}: the recording cannot be played back: {source}")]
+    Plant {
         epoch: u32,
-        k: u64,
-        what: &'static str,
+        source: crate::plant::PlantError,
     },
+    #[error(transparent)]
+    Fault(#[from] ReplayFault),
+}
+
+/// Where and why a replay faulted, as `adaptune run` names a run's fault.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "{algorithm} replay faulted at sample {k} (t = {} s){}: {cause}",
+    crate::numfmt::num(*.t_s),
+    if *.epoch > 0 { format!(" of epoch {}", .epoch) } else { String::new() }
+)]
+pub struct ReplayFault {
+    pub algorithm: Algorithm,
+    pub epoch: u32,
+    /// The sample's index within its epoch, and its run time k / f_c.
+    pub k: u64,
+    pub t_s: f64,
+    pub cause: FaultCause,
 }
 
 /// The replayed session: the recorded samples with the replayed estimator's figures
-/// (Θ̂, R, WΘ̂ − N, cond(W), λmin(W), r) in place of the recorded ones.
+/// (Θ̂, R, WΘ̂ − N, cond(W), λmin(W), r) in place of the recorded ones, up to the fault if
+/// the replay faulted.
 #[derive(Debug, Clone)]
 pub struct Replayed<const N: usize> {
     pub samples: Vec<Sample<N>>,
+    pub fault: Option<ReplayFault>,
+}
+
+impl<const N: usize> Replayed<N> {
+    /// The whole replay, or its fault as an error, for callers that show no partial one.
+    pub fn whole(self) -> Result<Self, ReplayError> {
+        match self.fault {
+            Some(fault) => Err(fault.into()),
+            None => Ok(self),
+        }
+    }
 }
 
 /// Checks the options: only estimator gains may be overridden.
@@ -65,7 +115,7 @@ pub fn check_options(options: &ReplayOptions) -> Result<(), ReplayError> {
     Ok(())
 }
 
-/// Replays every epoch of `rec`.
+/// Replays every epoch of `rec`, up to the first fault.
 pub fn replay<const N: usize>(
     rec: &Recorded<N>,
     options: &ReplayOptions,
@@ -78,66 +128,96 @@ pub fn replay<const N: usize>(
     if !rec.scenario_known {
         return Err(ReplayError::NoScenario { path });
     }
-    let overridden = |id: GainId| options.overrides.iter().any(|(o, _)| *o == id);
-    let mut out = Vec::with_capacity(rec.samples.len());
+    let mut out = Replayed {
+        samples: Vec::with_capacity(rec.samples.len()),
+        fault: None,
+    };
     let mut changes = rec.changes.iter().peekable();
     for (e, epoch) in rec.epochs.iter().enumerate() {
-        let s = &epoch.scenario;
-        let bad = |source| ReplayError::Gains {
-            epoch: epoch.epoch,
-            source,
-        };
-        let mut gains = s.gains;
-        for (id, v) in &options.overrides {
-            gains.set(*id, *v).map_err(bad)?;
+        let samples = rec.epoch_samples(e);
+        out.fault = replay_epoch(epoch, samples, &mut changes, options, &mut out.samples)?;
+        if out.fault.is_some() {
+            break;
         }
-        let algorithm = options.algorithm.unwrap_or(s.algorithm);
-        let (mut ctrl, _) = Controller::new(
-            s.arm.geometry,
-            gains,
-            algorithm,
-            s.rate_hz,
-            s.initial.theta_hat_kg,
-        )
-        .map_err(bad)?;
-        let first = epoch.first;
-        for (offset, sample) in rec.epoch_samples(e).iter().enumerate() {
-            let i = first + offset;
-            let mut changed = None;
-            while let Some((_, change)) = changes.next_if(|(at, _)| *at <= i) {
-                match *change {
-                    Change::Gain { id, value } if !overridden(id) => {
-                        let mut g = changed.unwrap_or(*ctrl.gains());
-                        g.set(id, value).map_err(bad)?;
-                        changed = Some(g);
-                    }
-                    Change::Algorithm(a) if options.algorithm.is_none() => ctrl.set_algorithm(a),
-                    _ => {}
+    }
+    Ok(out)
+}
+
+/// Replays one epoch's `samples` (the first at index `epoch.first` of the session) into
+/// `out`, applying the recorded changes as they come; its fault, if it faulted.
+fn replay_epoch<'a, const N: usize>(
+    epoch: &Epoch<N>,
+    samples: &[Sample<N>],
+    changes: &mut Peekable<impl Iterator<Item = &'a (usize, Change)>>,
+    options: &ReplayOptions,
+    out: &mut Vec<Sample<N>>,
+) -> Result<Option<ReplayFault>, ReplayError> {
+    let s = &epoch.scenario;
+    let bad = |source| ReplayError::Gains {
+        epoch: epoch.epoch,
+        source,
+    };
+    let overridden = |id: GainId| options.overrides.iter().any(|(o, _)| *o == id);
+    let mut gains = s.gains;
+    for (id, v) in &options.overrides {
+        gains.set(*id, *v).map_err(bad)?;
+    }
+    let algorithm = options.algorithm.unwrap_or(s.algorithm);
+    let (ctrl, _) = Controller::new(
+        s.arm.geometry,
+        gains,
+        algorithm,
+        s.rate_hz,
+        s.initial.theta_hat_kg,
+    )
+    .map_err(bad)?;
+    let mut plant = Limited::new(RecordedPlant::new(samples), s.limits);
+    let not_playable = |source| ReplayError::Plant {
+        epoch: epoch.epoch,
+        source,
+    };
+    plant.configure().map_err(not_playable)?;
+    plant.activate().map_err(not_playable)?;
+    let mut engine = Engine::new(plant, ctrl, s.demand.clone());
+    for (offset, sample) in samples.iter().enumerate() {
+        let i = epoch.first + offset;
+        let mut changed = None;
+        while let Some((_, change)) = changes.next_if(|(at, _)| *at <= i) {
+            match *change {
+                Change::Gain { id, value } if !overridden(id) => {
+                    let mut g = changed.unwrap_or(*engine.controller().gains());
+                    g.set(id, value).map_err(bad)?;
+                    changed = Some(g);
                 }
+                Change::Algorithm(a) if options.algorithm.is_none() => {
+                    engine.controller_mut().set_algorithm(a)
+                }
+                _ => {}
             }
-            if let Some(g) = changed {
-                ctrl.set_gains(g).map_err(bad)?;
-            }
-            let non_finite = |what| ReplayError::NonFinite {
-                epoch: epoch.epoch,
-                k: sample.k,
-                what,
-            };
-            let step = ctrl
-                .command(&sample.measurement(), &sample.demand())
-                .map_err(|nf| non_finite(nf.what))?;
-            ctrl.adapt(&sample.tau_nm)
-                .map_err(|nf| non_finite(nf.what))?;
-            out.push(Sample {
-                theta_hat_kg: step.theta_hat,
+        }
+        if let Some(g) = changed {
+            engine.controller_mut().set_gains(g).map_err(bad)?;
+        }
+        match engine.period_at(sample.k, &sample.demand()) {
+            Ok(step) => out.push(Sample {
+                theta_hat_kg: step.theta_hat_kg,
                 cond_w: step.cond_w,
                 lambda_min_w: step.lambda_min_w,
                 big_r: step.big_r,
                 w_err: step.w_err,
                 r: step.r,
                 ..*sample
-            });
+            }),
+            Err(cause) => {
+                return Ok(Some(ReplayFault {
+                    algorithm: engine.controller().algorithm(),
+                    epoch: epoch.epoch,
+                    k: sample.k,
+                    t_s: engine.time_s(sample.k),
+                    cause,
+                }));
+            }
         }
     }
-    Ok(Replayed { samples: out })
+    Ok(None)
 }

@@ -2,8 +2,9 @@
 //!
 //! Owns the sweep's axes (`--vary NAME=VALUES`, [`vary`]), its points (grid, Latin
 //! hypercube, shards: [`points`]), the objective ([`objective`]), ranking and the Pareto
-//! front ([`rank`]), the CSV and its reader for `--merge` ([`csv`]), and the runner that
-//! runs each point as one headless run of the one engine on a rayon pool ([`run`]). The
+//! front ([`rank`]), the CSV and its reader for `--merge` ([`csv`]), the seeds ([`seeds`]),
+//! and the runner that runs each point as one headless run of the one engine on a rayon
+//! pool ([`run`], through [`crate::run`] like `adaptune run`). The
 //! command line is `cli::sweep`; the GUI's panel is `gui::sweep_panel`. Everything but
 //! [`run`] is pure.
 
@@ -13,6 +14,7 @@ pub mod points;
 pub mod rank;
 pub mod row;
 pub mod run;
+pub mod seeds;
 pub mod vary;
 
 pub use objective::{DEFAULT_OBJECTIVE, Objective, ObjectiveError};
@@ -23,4 +25,5 @@ pub use run::{
     RunOptions, SweepPlan, SweepRun, idle_this_thread, nice_this_thread, point_scenario,
     run_baseline, run_point, run_sweep,
 };
+pub use seeds::{MAX_SEEDS, SeedsError, parse_seeds};
 pub use vary::{Values, Vary, VaryError};

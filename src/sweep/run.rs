@@ -1,5 +1,5 @@
 //! Running a sweep: every (point, seed) is one headless run of the one engine, through
-//! the same [`crate::cli::run_scenario`] as `adaptune run`, so a row's metrics are bit for
+//! the same [`crate::run::run_scenario`] as `adaptune run`, so a row's metrics are bit for
 //! bit that command's. The runs go to a rayon pool (named threads, optionally niced below
 //! the control thread); a cancel flag stops it between runs and inside a run, and what
 //! finished is kept.
@@ -7,7 +7,7 @@
 use super::points::Point;
 use super::row::{Row, Status};
 use super::vary::Vary;
-use crate::cli::run_scenario;
+use crate::run::{OutputError, RunError, run_scenario};
 use crate::scenario::Scenario;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -96,11 +96,6 @@ pub fn point_scenario(
     Ok(s)
 }
 
-/// The marker a cancelled run's sink returns.
-#[derive(Debug, thiserror::Error)]
-#[error("cancelled")]
-struct Cancelled;
-
 /// Runs one scenario to its end like `adaptune run` and makes its row (`values` only label
 /// it); `None` when cancelled before it finished.
 pub fn run_row(scenario: &Scenario<2>, values: &[f64], cancel: &AtomicBool) -> Option<Row> {
@@ -108,9 +103,9 @@ pub fn run_row(scenario: &Scenario<2>, values: &[f64], cancel: &AtomicBool) -> O
     if cancel.load(Ordering::Relaxed) {
         return None;
     }
-    let sink = |sample: &crate::sample::Sample<2>| -> anyhow::Result<()> {
+    let sink = |sample: &crate::sample::Sample<2>| {
         if sample.k.is_multiple_of(CANCEL_POLL_SAMPLES) && cancel.load(Ordering::Relaxed) {
-            return Err(Cancelled.into());
+            return Err(OutputError::Cancelled);
         }
         Ok(())
     };
@@ -133,8 +128,12 @@ pub fn run_row(scenario: &Scenario<2>, values: &[f64], cancel: &AtomicBool) -> O
             };
             Row::ok(values.to_vec(), seed, &run.metrics, message)
         }
-        Ok(Err(e)) if e.is::<Cancelled>() => return None,
-        Ok(Err(e)) => row(Status::Fault, format!("{e:#}")),
+        Ok(Err(RunError::Output(OutputError::Cancelled))) => return None,
+        // Checked above, but the run's own refusal is the same rejection.
+        Ok(Err(RunError::Gains(e))) => {
+            row(Status::Rejected, format!("gains.{}: {e}", e.id().key()))
+        }
+        Ok(Err(e)) => row(Status::Fault, e.to_string()),
         Err(panic) => {
             let what = panic
                 .downcast_ref::<&str>()

@@ -2,13 +2,14 @@
 
 use super::median;
 use adaptune::config::load_scenario;
-use adaptune::plant::Plant;
+use adaptune::engine::Engine;
 use adaptune::plant::SimArm;
 use adaptune::plant::can::settings::example_bert2;
 use adaptune::plant::can::{
     BusError, CanBus, CanFrame, CanPlant, DriveFaults, MemoryBus, VirtualBench, VirtualDrive,
     spawn_bench,
 };
+use adaptune::plant::{Limited, Plant};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -85,15 +86,15 @@ fn run(threaded: bool, cycles: u64) -> anyhow::Result<Vec<f64>> {
         sync_at: None,
         latencies_ns: Arc::clone(&latencies_ns),
     };
-    let mut plant = CanPlant::new(Box::new(timed), settings);
+    let mut plant = Limited::new(CanPlant::new(Box::new(timed), settings), s.limits);
     plant.configure()?;
     plant.activate()?;
-    let (mut ctrl, _) = s.controller()?;
+    let (ctrl, _) = s.controller()?;
+    // The one period of every run: read, demand, command, clamp and write, adapt.
+    let mut engine = Engine::new(plant, ctrl, s.demand.clone());
     let mut next = Instant::now();
-    for k in 0..cycles {
-        let m = plant.read()?;
-        let out = ctrl.step(&m, &s.demand.at(k as f64 * s.dt_secs()))?;
-        plant.write(&out.tau_nm)?;
+    for _ in 0..cycles {
+        engine.period()?;
         if threaded {
             // Paced at 1 kHz like the backend (the drives' heartbeats are real time).
             next += Duration::from_millis(1);
@@ -171,7 +172,7 @@ fn virtual_can_run(seconds: f64, twin: bool) -> anyhow::Result<f64> {
         .with_end_action(EndAction::Stop);
     config.twin = twin.then(adaptune::twin::TwinSettings::default);
     let start = Instant::now();
-    let (outcome, _) = adaptune::cli::run_with_config(config, plant, None, |_| Ok(()))?;
+    let (outcome, _) = adaptune::run::run_with_config(config, plant, None, |_| Ok(()))?;
     let elapsed = start.elapsed().as_secs_f64();
     anyhow::ensure!(
         outcome.metrics.twin_rms_rad.is_some() == twin,

@@ -16,7 +16,7 @@ fn timed_run(
 ) -> anyhow::Result<(f64, u64)> {
     let options = path.map(RecordOptions::to_file);
     let start = Instant::now();
-    let (_, recording) = adaptune::cli::run_scenario_recorded(scenario, options, |_| Ok(()))?;
+    let (_, recording) = adaptune::run::run_scenario_recorded(scenario, options, |_| Ok(()))?;
     let wall = start.elapsed().as_secs_f64();
     let bytes = match recording {
         Some(r) => r?.file_bytes,
@@ -136,7 +136,7 @@ pub fn bench_record() -> anyhow::Result<()> {
             ..RecordOptions::to_file(&file)
         };
         let (_, recording) =
-            adaptune::cli::run_scenario_recorded(&scenario, Some(options), |_| Ok(()))?;
+            adaptune::run::run_scenario_recorded(&scenario, Some(options), |_| Ok(()))?;
         let bytes = recording.map_or(Ok(0), |r| r.map(|s| s.file_bytes))?;
         sizes.push(format!("{rows} rows: {:.1} MB", bytes as f64 / 1e6));
     }

@@ -13,7 +13,7 @@ fn record_ten_minutes(path: &std::path::Path) -> anyhow::Result<()> {
     s.rate_hz = 1000.0;
     s.duration_s = 600.0;
     let options = adaptune::record::RecordOptions::to_file(path);
-    let (_, rec) = adaptune::cli::run_scenario_recorded(&s, Some(options), |_| Ok(()))?;
+    let (_, rec) = adaptune::run::run_scenario_recorded(&s, Some(options), |_| Ok(()))?;
     rec.ok_or_else(|| anyhow::anyhow!("not recorded"))??;
     Ok(())
 }

@@ -1,4 +1,4 @@
-//! One algorithm's run of a scenario, to its end, a fault or a stop request (Ctrl-C): on
+//! One algorithm's run of a scenario, to its end, a fault or a stop request (a signal): on
 //! the direct engine (the simulated arm, nothing recorded) or through the backend thread
 //! (recorded, or a real arm), with its metrics and how it ended.
 //!
@@ -7,73 +7,27 @@
 //! get a quick stop) and deactivates it (the drives are disabled), and the recorder then
 //! finalizes its file with the footer.
 
+use super::error::{OutputError, RunError};
 use super::interrupt::Interrupt;
+use super::outcome::{RunEnd, RunOutcome};
 use crate::backend::{
     Backend, BackendConfig, Command, EndAction, Event, Pacing, RunState, SubscribeOptions,
     TelemetryBlock,
 };
-use crate::control::{Algorithm, GainWarning};
 use crate::engine::{Outcome, run_direct};
-use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::metrics::MetricsAccumulator;
 use crate::plant::{Plant, SimPlant};
 use crate::record::{
     LiveState, RecordError, RecordOptions, RecordSummary, RecorderHandle, SessionInfo,
 };
 use crate::sample::Sample;
 use crate::scenario::Scenario;
-use serde::Serialize;
 use std::ops::ControlFlow;
 use std::time::Duration;
 
-/// How a run ended.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "end", rename_all = "lowercase")]
-pub enum RunEnd {
-    /// Every sample of the scenario's duration ran.
-    Complete,
-    /// Stopped cleanly at a period boundary by Ctrl-C, SIGTERM or a stop request.
-    Interrupted { cause: String },
-    /// Sample `k` (at `t_s`) faulted with zero torque; the samples before it were kept.
-    Fault { k: u64, t_s: f64, cause: String },
-}
-
-/// One algorithm's run of a scenario.
-#[derive(Debug, Clone, Serialize)]
-pub struct RunOutcome {
-    pub algorithm: Algorithm,
-    /// The figures of the samples that ran (up to a fault or stop).
-    pub metrics: Metrics,
-    #[serde(serialize_with = "warnings_as_text")]
-    pub warnings: Vec<GainWarning>,
-    #[serde(flatten)]
-    pub end: RunEnd,
-}
-
-impl RunOutcome {
-    pub fn fault(&self) -> Option<&str> {
-        match &self.end {
-            RunEnd::Fault { cause, .. } => Some(cause),
-            _ => None,
-        }
-    }
-
-    /// The run's fault as the error `adaptune run` reports, e.g. "ls run faulted at
-    /// sample 410 (t = 0.41 s): estimate diverged: …".
-    pub fn fault_text(&self) -> Option<String> {
-        match &self.end {
-            RunEnd::Fault { k, t_s, cause } => Some(format!(
-                "{} run faulted at sample {k} (t = {} s): {cause}",
-                self.algorithm,
-                crate::numfmt::num(*t_s)
-            )),
-            _ => None,
-        }
-    }
-}
-
-fn warnings_as_text<S: serde::Serializer>(w: &[GainWarning], s: S) -> Result<S::Ok, S::Error> {
-    s.collect_seq(w.iter().map(|w| w.to_string()))
-}
+/// What a run hands each sample to: a CSV writer, a buffer, a cancel check. An error ends
+/// the run with [`RunError::Output`].
+pub type SinkResult = Result<(), OutputError>;
 
 /// The recording's outcome beside a run's: `None` when nothing was recorded; a failed
 /// recording does not fail the run.
@@ -84,13 +38,9 @@ pub type Recording = Option<Result<RecordSummary, RecordError>>;
 /// The samples are bit for bit the backend's. A fault is an error.
 pub fn run_scenario<const N: usize>(
     scenario: &Scenario<N>,
-    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
-) -> anyhow::Result<RunOutcome> {
-    let outcome = run_scenario_until(scenario, &Interrupt::never(), sink)?;
-    match outcome.fault_text() {
-        Some(text) => Err(anyhow::anyhow!(text)),
-        None => Ok(outcome),
-    }
+    sink: impl FnMut(&Sample<N>) -> SinkResult,
+) -> Result<RunOutcome, RunError> {
+    run_scenario_until(scenario, &Interrupt::never(), sink)?.fault_as_error(None)
 }
 
 /// [`run_scenario`] that ends early, at a period boundary, once `stop` is requested; a
@@ -98,8 +48,8 @@ pub fn run_scenario<const N: usize>(
 pub fn run_scenario_until<const N: usize>(
     scenario: &Scenario<N>,
     stop: &Interrupt,
-    mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
-) -> anyhow::Result<RunOutcome> {
+    mut sink: impl FnMut(&Sample<N>) -> SinkResult,
+) -> Result<RunOutcome, RunError> {
     let mut acc = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
     let mut failed = None;
     let run = run_direct(scenario, |sample| {
@@ -115,17 +65,17 @@ pub fn run_scenario_until<const N: usize>(
         }
     })?;
     if let Some(e) = failed {
-        return Err(e);
+        return Err(e.into());
     }
     let end = match run.outcome {
         Outcome::Complete => RunEnd::Complete,
         Outcome::Stopped => RunEnd::Interrupted {
-            cause: stop.cause().to_string(),
+            cause: stop.cause(),
         },
         Outcome::Fault { k, cause } => RunEnd::Fault {
             k,
             t_s: k as f64 / scenario.rate_hz,
-            cause: cause.to_string(),
+            cause,
         },
     };
     Ok(RunOutcome {
@@ -143,8 +93,8 @@ pub fn run_scenario_until<const N: usize>(
 pub fn run_scenario_recorded<const N: usize>(
     scenario: &Scenario<N>,
     record: Option<RecordOptions>,
-    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
-) -> anyhow::Result<(RunOutcome, Recording)> {
+    sink: impl FnMut(&Sample<N>) -> SinkResult,
+) -> Result<(RunOutcome, Recording), RunError> {
     match record {
         None => run_scenario(scenario, sink).map(|outcome| (outcome, None)),
         Some(record) => {
@@ -160,6 +110,26 @@ pub fn run_scenario_recorded<const N: usize>(
     }
 }
 
+/// A scenario on the simulated arm with `pacing`, recorded when `record` is given, until
+/// its end, a fault or `stop`: the direct engine when nothing is recorded as fast as
+/// possible (the samples are bit for bit the backend's), else the backend thread.
+pub fn run_sim_until<const N: usize>(
+    scenario: &Scenario<N>,
+    pacing: Pacing,
+    record: Option<RecordOptions>,
+    stop: &Interrupt,
+    sink: impl FnMut(&Sample<N>) -> SinkResult,
+) -> Result<(RunOutcome, Recording), RunError> {
+    if record.is_none() && pacing == Pacing::AsFastAsPossible {
+        return run_scenario_until(scenario, stop, sink).map(|o| (o, None));
+    }
+    let config = BackendConfig::new(scenario.clone())
+        .with_pacing(pacing)
+        .with_end_action(EndAction::Stop);
+    let plant = SimPlant::from_scenario(scenario);
+    run_with_config_until(config, plant, record, stop, sink)
+}
+
 /// Runs a scenario to its end on any plant through the backend thread, with the given
 /// pacing (real time for a real arm), recorded when `record` is given.
 pub fn run_on_plant<P: Plant<N> + 'static, const N: usize>(
@@ -167,8 +137,8 @@ pub fn run_on_plant<P: Plant<N> + 'static, const N: usize>(
     plant: P,
     pacing: Pacing,
     record: Option<RecordOptions>,
-    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
-) -> anyhow::Result<(RunOutcome, Recording)> {
+    sink: impl FnMut(&Sample<N>) -> SinkResult,
+) -> Result<(RunOutcome, Recording), RunError> {
     let config = BackendConfig::new(scenario.clone())
         .with_pacing(pacing)
         .with_end_action(EndAction::Stop);
@@ -181,25 +151,17 @@ pub fn run_with_config<P: Plant<N> + 'static, const N: usize>(
     config: BackendConfig<N>,
     plant: P,
     record: Option<RecordOptions>,
-    sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
-) -> anyhow::Result<(RunOutcome, Recording)> {
+    sink: impl FnMut(&Sample<N>) -> SinkResult,
+) -> Result<(RunOutcome, Recording), RunError> {
     let (outcome, recording) =
         run_with_config_until(config, plant, record, &Interrupt::never(), sink)?;
-    match outcome.fault_text() {
-        None => Ok((outcome, recording)),
-        Some(text) => {
-            let e = anyhow::anyhow!(text);
-            Err(match &recording {
-                Some(Ok(RecordSummary {
-                    file: Some(path), ..
-                })) => e.context(format!(
-                    "the recording up to the end is in {}",
-                    path.display()
-                )),
-                _ => e,
-            })
-        }
-    }
+    let file = match &recording {
+        Some(Ok(RecordSummary {
+            file: Some(path), ..
+        })) => Some(path.clone()),
+        _ => None,
+    };
+    Ok((outcome.fault_as_error(file)?, recording))
 }
 
 /// How often the loop below looks at the stop request while no telemetry arrives.
@@ -212,8 +174,8 @@ pub fn run_with_config_until<P: Plant<N> + 'static, const N: usize>(
     plant: P,
     record: Option<RecordOptions>,
     stop: &Interrupt,
-    mut sink: impl FnMut(&Sample<N>) -> anyhow::Result<()>,
-) -> anyhow::Result<(RunOutcome, Recording)> {
+    mut sink: impl FnMut(&Sample<N>) -> SinkResult,
+) -> Result<(RunOutcome, Recording), RunError> {
     let scenario = &config.scenario.clone();
     let real_time = config.pacing == Pacing::RealTime;
     // Validate first, so bad gains are reported as such rather than as a refused spawn.
@@ -244,7 +206,7 @@ pub fn run_with_config_until<P: Plant<N> + 'static, const N: usize>(
     }
     backend.send(Command::Start)?;
     let mut acc = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
-    let mut take = |block: &TelemetryBlock<N>| -> anyhow::Result<()> {
+    let mut take = |block: &TelemetryBlock<N>| -> SinkResult {
         for sample in block.samples() {
             acc.push(sample);
             sink(sample)?;
@@ -252,7 +214,7 @@ pub fn run_with_config_until<P: Plant<N> + 'static, const N: usize>(
         Ok(())
     };
     let mut stopping = false;
-    let ended: anyhow::Result<RunEnd> = loop {
+    let ended: Result<RunEnd, RunError> = loop {
         if stop.requested() && !stopping {
             // Stop at the next period boundary: the backend sends its last block, halts
             // and deactivates the plant, and reports the state change.
@@ -262,19 +224,19 @@ pub fn run_with_config_until<P: Plant<N> + 'static, const N: usize>(
         crossbeam_channel::select! {
             recv(telemetry) -> block => match block {
                 Ok(block) => take(&block)?,
-                Err(_) => break Err(anyhow::anyhow!("the backend closed the telemetry stream")),
+                Err(_) => break Err(RunError::Disconnected("closed the telemetry stream")),
             },
             recv(backend.events()) -> event => match event {
                 Ok(Event::RunComplete { .. }) => break Ok(RunEnd::Complete),
                 Ok(Event::Fault { k, cause }) => break Ok(RunEnd::Fault {
                     k,
                     t_s: k as f64 / scenario.rate_hz,
-                    cause: cause.to_string(),
+                    cause,
                 }),
                 Ok(Event::StateChanged { to: RunState::Stopped, .. }) if stopping => {
-                    break Ok(RunEnd::Interrupted { cause: stop.cause().to_string() })
+                    break Ok(RunEnd::Interrupted { cause: stop.cause() })
                 }
-                Ok(Event::Crashed { message }) => break Err(anyhow::anyhow!("the backend crashed: {message}")),
+                Ok(Event::Crashed { message }) => break Err(RunError::Crashed { message }),
                 // A stop that arrives as the run ends is refused; the end event follows.
                 Ok(Event::Refused { command, .. }) if stopping && command == "stop" => {}
                 // The scheduling tweaks are best effort: the run goes on without them.
@@ -282,10 +244,10 @@ pub fn run_with_config_until<P: Plant<N> + 'static, const N: usize>(
                     eprintln!("warning: {reason}");
                 }
                 Ok(Event::Refused { command, reason }) => {
-                    break Err(anyhow::anyhow!("the backend refused {command}: {reason}"))
+                    break Err(RunError::Refused { command, reason })
                 }
                 Ok(_) => {}
-                Err(_) => break Err(anyhow::anyhow!("the backend stopped unexpectedly")),
+                Err(_) => break Err(RunError::Disconnected("stopped unexpectedly")),
             },
             default(STOP_POLL) => {}
         }
