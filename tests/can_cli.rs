@@ -222,7 +222,7 @@ fn bad_virtual_can_and_twin_flags_are_clear_errors() {
         (&["--virtual-torque-scale", "2"], "give J=F"),
         (
             &["--virtual-torque-scale", "2=x"],
-            "the factor x is not a number",
+            "the factor `x` is not a number",
         ),
         (
             &["--virtual-sign-flip", "3"],

@@ -88,6 +88,21 @@ fn assert_nothing_sent(h: &Harness<'static, AdaptuneApp>, id: GainId, log_before
     );
 }
 
+/// Exactly one change, of `id` alone, to `typed`, was applied.
+fn assert_sent_once(h: &Harness<'static, AdaptuneApp>, id: GainId, log_before: usize, typed: f64) {
+    let session = &h.state().session;
+    assert_eq!(
+        session.gain_log.len(),
+        log_before + 1,
+        "{}: sent once",
+        id.key()
+    );
+    let entry = session.gain_log.back().expect("entry");
+    assert_eq!(entry.changes.len(), 1, "{}", entry.summary());
+    assert_eq!(entry.changes[0].id, id);
+    assert_eq!(session.confirmed.get(id), Some(typed), "{}", id.key());
+}
+
 #[test]
 fn escape_in_every_gain_field_estops_and_sends_nothing_typed() {
     let mut h = harness(app(false));
@@ -148,17 +163,7 @@ fn a_click_elsewhere_keeps_every_field_unsent_until_enter() {
         h.run_steps(1);
         h.key_press(egui::Key::Enter);
         settle(&mut h);
-        let session = &h.state().session;
-        assert_eq!(
-            session.gain_log.len(),
-            log_before + 1,
-            "{}: sent once",
-            id.key()
-        );
-        let entry = session.gain_log.back().expect("entry");
-        assert_eq!(entry.changes.len(), 1, "{}", entry.summary());
-        assert_eq!(entry.changes[0].id, id);
-        assert_eq!(session.confirmed.get(id), Some(typed), "{}", id.key());
+        assert_sent_once(&h, id, log_before, typed);
         assert_eq!(h.state().gains.unsent_edit(id), None, "{}", id.key());
         assert!(h.query_by_label(UNSENT_EDIT).is_none(), "{}", id.key());
     }
@@ -174,14 +179,7 @@ fn tab_sends_the_typed_value_of_every_field() {
         type_without_enter(&mut h, id, &typed.to_string());
         h.key_press(egui::Key::Tab);
         settle(&mut h);
-        let session = &h.state().session;
-        assert_eq!(
-            session.gain_log.len(),
-            log_before + 1,
-            "{}: sent once",
-            id.key()
-        );
-        assert_eq!(session.confirmed.get(id), Some(typed), "{}", id.key());
+        assert_sent_once(&h, id, log_before, typed);
     }
 }
 

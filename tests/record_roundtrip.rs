@@ -187,11 +187,16 @@ fn an_unwritable_path_is_a_clear_error_before_the_run() {
     ]);
     assert!(!out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
+    // The output plan refuses it before the run, naming the flag, the file and why.
     assert!(
-        stderr.contains("cannot create the Rerun recording /nonexistent-dir/adaptune/x.rrd"),
+        stderr.contains("--rrd /nonexistent-dir/adaptune/x.rrd"),
         "names the path: {stderr}"
     );
-    assert!(stderr.contains("No such file or directory"), "{stderr}");
+    assert!(
+        stderr.contains("the directory /nonexistent-dir/adaptune does not exist"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("samples"), "refused before the run: {stderr}");
 }
 
 #[test]
