@@ -76,3 +76,25 @@ fn a_fast_drag_sends_at_most_twenty_values_a_second_and_its_last_value() {
     );
     assert_eq!(s.gain_log.len(), 1, "one entry for the drag");
 }
+
+/// Every gain's slider rail is at least 120 px long at the bench sizes (at 1280×800 it
+/// takes a line of its own), so a pixel is never a big step.
+#[test]
+fn every_slider_track_is_at_least_120_px_at_the_bench_sizes() {
+    for size in [[1280.0, 800.0], [1600.0, 1000.0]] {
+        let mut h = gui_support::harness_sized(app(false), size);
+        h.run_steps(3);
+        for id in adaptune::control::GainId::all::<2>()
+            .into_iter()
+            .filter(|id| id.def().shape != adaptune::control::Shape::Switch)
+        {
+            let rect = h.get_by_role_and_label(Role::Slider, &id.symbol()).rect();
+            assert!(
+                rect.width() >= adaptune::gui::gains_panel::MIN_RAIL_PX - 0.5,
+                "{size:?}: the {} slider is {} px",
+                id.key(),
+                rect.width()
+            );
+        }
+    }
+}

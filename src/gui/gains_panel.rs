@@ -21,6 +21,9 @@ pub const OK_GREEN: Color32 = Color32::from_rgb(90, 190, 110);
 pub const PENDING_AMBER: Color32 = Color32::from_rgb(230, 170, 40);
 pub const ERROR_RED: Color32 = Color32::from_rgb(235, 80, 70);
 
+/// The shortest slider rail (px): shorter, a pixel is too big a step for a hand.
+pub const MIN_RAIL_PX: f32 = 120.0;
+
 /// The least time between two values a slider drag sends (s): about 20 a second, so a
 /// fast drag does not flood the backend (or a CAN arm) with every pixel's value.
 pub const DRAG_SEND_INTERVAL_S: f64 = 0.05;
@@ -428,100 +431,44 @@ impl GainsPanel {
         let desired = session.desired.get(id).unwrap_or(0.0);
         let pending = session.is_pending(id);
         let edit_id = ui.make_persistent_id(("gain-field", id.key()));
-        ui.horizontal(|ui| {
-            // Tight gaps, so a row fits the panel at 1280 px.
-            ui.spacing_mut().item_spacing.x = 4.0;
-            let label = if spec.unit.is_empty() {
-                id.symbol()
-            } else {
-                format!("{} ({})", id.symbol(), spec.unit)
-            };
-            let hover = format!(
-                "{}: {} {} (drag: a decade per 100 px on a log scale; hold Shift for fine control)",
-                label,
-                spec.doc_line(),
-                spec.range_text()
-            );
-            let shown = match self.drag {
-                Some((g, v)) if g == id => v,
-                _ => desired,
-            };
-            // The rail takes what the fixed columns leave, within reason.
-            let gaps = 5.0 * ui.spacing().item_spacing.x + 14.0;
-            let rail = (ui.available_width() - SYMBOL_W - FIELD_W - UNIT_W - DEF_W - gaps)
-                .clamp(50.0, 180.0);
-            let input = fixed_width(ui, rail + SYMBOL_W, |ui| {
-                ui.spacing_mut().slider_width = rail;
-                gain_slider(ui, id, shown, &hover)
-            });
-            // Live while dragging; the steps of one drag make one gain-history entry.
-            if input.drag_started {
-                self.drag = Some((id, desired));
-                session.gain_drag_active();
-            }
-            let now_s = ui.input(|i| i.time);
-            if let Some(v) = input.value {
-                if input.dragging {
-                    self.drag = Some((id, v));
-                }
-                // A drag sends at most one value per DRAG_SEND_INTERVAL_S; its last value
-                // goes when it ends.
-                let due = !input.dragging
-                    || self
-                        .last_drag_send_s
-                        .is_none_or(|t| now_s - t >= DRAG_SEND_INTERVAL_S);
-                if v != desired && due {
-                    if input.dragging {
-                        self.last_drag_send_s = Some(now_s);
-                    }
-                    let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
-                    self.propose(session, changes);
-                }
-            }
-            if input.drag_stopped {
-                if let Some((g, v)) = self.drag.take()
-                    && g == id
-                    && v != session.desired.get(id).unwrap_or(v)
-                {
-                    let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
-                    self.propose(session, changes);
-                }
-                self.last_drag_send_s = None;
-                session.gain_drag_ended();
-            }
-            let Some(field) = self.field_mut(id) else {
-                return;
-            };
-            let focused_id = ui.memory(|m| m.focused());
-            if focused_id != Some(edit_id) && field.shown != Some(desired) {
-                field.text = fmt_num(desired);
-                field.filled = field.text.clone();
-                field.shown = Some(desired);
-                field.error = None;
-            }
-            let colour = field.unsent().then_some(PENDING_AMBER);
-            let edit = egui::TextEdit::singleline(&mut field.text)
-                .id(edit_id)
-                .char_limit(FIELD_CHAR_LIMIT)
-                .text_color_opt(colour)
-                .desired_width(FIELD_W - 8.0);
-            let resp = ui.add(edit).accessible_name(field_name(id));
-            let commit = Self::leave_field(ui, &resp, field);
-            fixed_width(ui, UNIT_W, |ui| ui.label(RichText::new(spec.unit).small()));
-            if fixed_width(ui, DEF_W, |ui| ui.small_button("def"))
-                .on_hover_text(format!("Reset {} to its default", id.symbol()))
-                .clicked()
-            {
-                let default = Gains::<2>::default().get(id).unwrap_or(desired);
-                let changes = vec![(id, default)];
-                self.set_error(id, None);
-                self.propose(session, changes);
-            }
+        let label = if spec.unit.is_empty() {
+            id.symbol()
+        } else {
+            format!("{} ({})", id.symbol(), spec.unit)
+        };
+        let hover = format!(
+            "{}: {} {} (drag: a decade per 100 px on a log scale; hold Shift for fine control)",
+            label,
+            spec.doc_line(),
+            spec.range_text()
+        );
+        // Tight gaps, so a row fits the panel at 1280 px; where the fixed columns would
+        // leave the rail under MIN_RAIL_PX, the slider takes a line of its own.
+        let gap = 4.0;
+        let fixed = SYMBOL_W + FIELD_W + UNIT_W + DEF_W + 5.0 * gap + 14.0;
+        let cells = |ui: &mut egui::Ui, this: &mut Self, session: &mut Session| {
+            this.field_cells(ui, session, id, desired, edit_id);
             applied_dot(ui, pending);
-            if let Some(text) = commit {
-                self.commit(session, id, &text, desired);
-            }
-        });
+        };
+        if ui.available_width() - fixed >= MIN_RAIL_PX {
+            ui.horizontal(|ui| {
+                ui.spacing_mut().item_spacing.x = gap;
+                let rail = (ui.available_width() - fixed).clamp(MIN_RAIL_PX, 180.0);
+                self.slider_cell(ui, session, id, desired, rail, &hover);
+                cells(ui, self, session);
+            });
+        } else {
+            ui.horizontal(|ui| {
+                ui.spacing_mut().item_spacing.x = gap;
+                let rail = (ui.available_width() - SYMBOL_W - 14.0).clamp(MIN_RAIL_PX, 320.0);
+                self.slider_cell(ui, session, id, desired, rail, &hover);
+            });
+            ui.horizontal(|ui| {
+                ui.spacing_mut().item_spacing.x = gap;
+                ui.add_space(SYMBOL_W);
+                cells(ui, self, session);
+            });
+        }
         if let Some(err) = self.error(id) {
             ui.colored_label(ERROR_RED, displayable(err));
         } else if self.unsent_edit(id).is_some() && !ui.memory(|m| m.has_focus(edit_id)) {
@@ -533,6 +480,103 @@ impl GainsPanel {
                 PENDING_AMBER,
                 format!("warning: {}", displayable(&w.message)),
             );
+        }
+    }
+
+    /// A gain's slider, `rail` px long, and what a drag on it sends: live, at most one
+    /// value per [`DRAG_SEND_INTERVAL_S`], the last one when it ends, and one
+    /// gain-history entry for the whole drag.
+    fn slider_cell(
+        &mut self,
+        ui: &mut egui::Ui,
+        session: &mut Session,
+        id: GainId,
+        desired: f64,
+        rail: f32,
+        hover: &str,
+    ) {
+        let shown = match self.drag {
+            Some((g, v)) if g == id => v,
+            _ => desired,
+        };
+        let input = fixed_width(ui, rail + SYMBOL_W, |ui| {
+            ui.spacing_mut().slider_width = rail;
+            gain_slider(ui, id, shown, hover)
+        });
+        if input.drag_started {
+            self.drag = Some((id, desired));
+            session.gain_drag_active();
+        }
+        let now_s = ui.input(|i| i.time);
+        if let Some(v) = input.value {
+            if input.dragging {
+                self.drag = Some((id, v));
+            }
+            let due = !input.dragging
+                || self
+                    .last_drag_send_s
+                    .is_none_or(|t| now_s - t >= DRAG_SEND_INTERVAL_S);
+            if v != desired && due {
+                if input.dragging {
+                    self.last_drag_send_s = Some(now_s);
+                }
+                let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
+                self.propose(session, changes);
+            }
+        }
+        if input.drag_stopped {
+            if let Some((g, v)) = self.drag.take()
+                && g == id
+                && v != session.desired.get(id).unwrap_or(v)
+            {
+                let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
+                self.propose(session, changes);
+            }
+            self.last_drag_send_s = None;
+            session.gain_drag_ended();
+        }
+    }
+
+    /// A gain's typed field, its unit and its `def` button.
+    fn field_cells(
+        &mut self,
+        ui: &mut egui::Ui,
+        session: &mut Session,
+        id: GainId,
+        desired: f64,
+        edit_id: egui::Id,
+    ) {
+        let Some(field) = self.field_mut(id) else {
+            return;
+        };
+        let focused_id = ui.memory(|m| m.focused());
+        if focused_id != Some(edit_id) && field.shown != Some(desired) {
+            field.text = fmt_num(desired);
+            field.filled = field.text.clone();
+            field.shown = Some(desired);
+            field.error = None;
+        }
+        let colour = field.unsent().then_some(PENDING_AMBER);
+        let edit = egui::TextEdit::singleline(&mut field.text)
+            .id(edit_id)
+            .char_limit(FIELD_CHAR_LIMIT)
+            .text_color_opt(colour)
+            .desired_width(FIELD_W - 8.0);
+        let resp = ui.add(edit).accessible_name(field_name(id));
+        let commit = Self::leave_field(ui, &resp, field);
+        fixed_width(ui, UNIT_W, |ui| {
+            ui.label(RichText::new(id.def().unit).small())
+        });
+        if fixed_width(ui, DEF_W, |ui| ui.small_button("def"))
+            .on_hover_text(format!("Reset {} to its default", id.symbol()))
+            .clicked()
+        {
+            let default = Gains::<2>::default().get(id).unwrap_or(desired);
+            self.set_error(id, None);
+            self.propose(session, vec![(id, default)]);
+        }
+        if let Some(text) = commit {
+            self.commit(session, id, &text, desired);
         }
     }
 
