@@ -196,7 +196,10 @@ fn an_unwritable_path_is_a_clear_error_before_the_run() {
         stderr.contains("the directory /nonexistent-dir/adaptune does not exist"),
         "{stderr}"
     );
-    assert!(!stderr.contains("samples"), "refused before the run: {stderr}");
+    assert!(
+        !stderr.contains("samples"),
+        "refused before the run: {stderr}"
+    );
 }
 
 #[test]
