@@ -79,9 +79,19 @@ pub fn rk4_step_generic<const N: usize>(
     td_nm: &VecN<N>,
     dt_secs: f64,
 ) -> Option<ArmState<N>> {
-    let deriv = |s: &ArmState<N>| -> Option<(VecN<N>, VecN<N>)> {
-        Some((s.qdot_rad_s, arm.acceleration_generic(s, tau_nm, td_nm)?))
-    };
+    rk4(state, dt_secs, |s| {
+        arm.acceleration_generic(s, tau_nm, td_nm)
+    })
+}
+
+/// One classical RK4 step of `dt_secs` from `state` with the accelerations `accel` gives
+/// (`None` stops the step): the one integrator under both generic steps.
+fn rk4<const N: usize>(
+    state: &ArmState<N>,
+    dt_secs: f64,
+    accel: impl Fn(&ArmState<N>) -> Option<VecN<N>>,
+) -> Option<ArmState<N>> {
+    let deriv = |s: &ArmState<N>| Some((s.qdot_rad_s, accel(s)?));
     let offset = |d: &(VecN<N>, VecN<N>), h: f64| ArmState {
         q_rad: state.q_rad + d.0 * h,
         qdot_rad_s: state.qdot_rad_s + d.1 * h,
@@ -149,18 +159,5 @@ pub fn rk4_step_joints_generic<const N: usize>(
             - terms.gravity(&arm.masses_kg);
         m.cholesky().map(|c| c.solve(&rhs))
     };
-    let deriv = |s: &ArmState<N>| Some((s.qdot_rad_s, accel(s)?));
-    let offset = |d: &(VecN<N>, VecN<N>), h: f64| ArmState {
-        q_rad: state.q_rad + d.0 * h,
-        qdot_rad_s: state.qdot_rad_s + d.1 * h,
-    };
-    let k1 = deriv(state)?;
-    let k2 = deriv(&offset(&k1, 0.5 * dt_secs))?;
-    let k3 = deriv(&offset(&k2, 0.5 * dt_secs))?;
-    let k4 = deriv(&offset(&k3, dt_secs))?;
-    let w = dt_secs / 6.0;
-    Some(ArmState {
-        q_rad: state.q_rad + (k1.0 + (k2.0 + k3.0) * 2.0 + k4.0) * w,
-        qdot_rad_s: state.qdot_rad_s + (k1.1 + (k2.1 + k3.1) * 2.0 + k4.1) * w,
-    })
+    rk4(state, dt_secs, accel)
 }
