@@ -7,9 +7,9 @@ mod gui_support;
 
 use adaptune::backend::{Command, EndAction, FaultCause, ManualClock, Pacing, RunState};
 use adaptune::config::scenario_from_str;
-use adaptune::control::{Algorithm, Gain, GainId, Gains, Scale, Shape};
+use adaptune::control::{Algorithm, Gain, GainId, Gains};
 use adaptune::gui::gain_history::revert_label;
-use adaptune::gui::gains_panel::{field_name, slider_range};
+use adaptune::gui::gains_panel::field_name;
 use adaptune::gui::run_panel::ESTOP_LABEL;
 use adaptune::gui::{AdaptuneApp, Session};
 use adaptune::model::VecN;
@@ -20,7 +20,7 @@ use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
-use gui_support::{SYNC, app, harness};
+use gui_support::{SYNC, another_value, app, harness, numeric_gains};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -29,20 +29,6 @@ fn settle(h: &mut Harness<'static, AdaptuneApp>) {
     h.run_steps(2);
     h.state_mut().session.sync(SYNC).expect("backend answers");
     h.run_steps(1);
-}
-
-/// A value inside the slider's span, different from `current`.
-fn another_value(id: GainId, current: f64) -> f64 {
-    let (lo, hi) = slider_range(id);
-    if id.def().shape == Shape::Switch {
-        1.0 - current
-    } else if id.def().scale == Scale::Log {
-        (current * 2.0).min(hi)
-    } else if current + 1.0 <= hi {
-        current + 1.0
-    } else {
-        (lo + hi) / 2.0
-    }
 }
 
 fn assert_one_change_confirmed(h: &Harness<'static, AdaptuneApp>, id: GainId, log_before: usize) {
@@ -69,14 +55,6 @@ fn assert_one_change_confirmed(h: &Harness<'static, AdaptuneApp>, id: GainId, lo
     assert_eq!(entry.changes[0].id, id);
     assert_eq!(session.confirmed.get(id), Some(entry.changes[0].new));
     assert!(!session.is_pending(id), "{}: shown as confirmed", id.key());
-}
-
-/// Every gain entry with a slider and a typed field (switches are checkboxes).
-fn numeric_gains() -> Vec<GainId> {
-    GainId::all::<2>()
-        .into_iter()
-        .filter(|id| id.def().shape != Shape::Switch)
-        .collect()
 }
 
 #[test]

@@ -9,40 +9,20 @@
 mod gui_support;
 
 use adaptune::backend::{Command, FaultCause, RunState};
-use adaptune::control::{Gain, GainId, Gains, Scale, Shape};
+use adaptune::control::{Gain, GainId, Gains};
 use adaptune::gui::AdaptuneApp;
-use adaptune::gui::gains_panel::{FIELD_CHAR_LIMIT, UNSENT_EDIT, field_name, slider_range};
+use adaptune::gui::gains_panel::{FIELD_CHAR_LIMIT, UNSENT_EDIT, field_name};
 use adaptune::gui::session::fmt_num;
 use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
-use gui_support::{SYNC, app, harness};
+use gui_support::{SYNC, another_value, app, harness, numeric_gains};
 
 fn settle(h: &mut Harness<'static, AdaptuneApp>) {
     h.run_steps(2);
     h.state_mut().session.sync(SYNC).expect("backend answers");
     h.run_steps(1);
-}
-
-/// Every gain with a typed field (switches are checkboxes).
-fn numeric_gains() -> Vec<GainId> {
-    GainId::all::<2>()
-        .into_iter()
-        .filter(|id| id.def().shape != Shape::Switch)
-        .collect()
-}
-
-/// A valid value for `id` that differs from `current`.
-fn another_value(id: GainId, current: f64) -> f64 {
-    let (lo, hi) = slider_range(id);
-    if id.def().scale == Scale::Log {
-        (current * 2.0).min(hi)
-    } else if current + 1.0 <= hi {
-        current + 1.0
-    } else {
-        (lo + hi) / 2.0
-    }
 }
 
 /// Clicks into a gain's field and types `text` there, without Enter.

@@ -5,6 +5,8 @@
 
 use adaptune::backend::{Command, EndAction, Pacing};
 use adaptune::config::scenario_from_str;
+use adaptune::control::{GainId, Scale, Shape};
+use adaptune::gui::gains_panel::slider_range;
 use adaptune::gui::session::TABLE2_PRESET;
 use adaptune::gui::{AdaptuneApp, Session};
 use egui_kittest::Harness;
@@ -39,4 +41,26 @@ pub fn harness_sized(app: AdaptuneApp, size: [f32; 2]) -> Harness<'static, Adapt
         .with_size(size)
         .with_context_setup(adaptune::gui::style::install)
         .build_ui_state(|ui, app: &mut AdaptuneApp| app.show(ui), app)
+}
+
+/// Every gain entry with a slider and a typed field (switches are checkboxes).
+pub fn numeric_gains() -> Vec<GainId> {
+    GainId::all::<2>()
+        .into_iter()
+        .filter(|id| id.def().shape != Shape::Switch)
+        .collect()
+}
+
+/// A value inside the slider's span, different from `current`.
+pub fn another_value(id: GainId, current: f64) -> f64 {
+    let (lo, hi) = slider_range(id);
+    if id.def().shape == Shape::Switch {
+        1.0 - current
+    } else if id.def().scale == Scale::Log {
+        (current * 2.0).min(hi)
+    } else if current + 1.0 <= hi {
+        current + 1.0
+    } else {
+        (lo + hi) / 2.0
+    }
 }
