@@ -4,6 +4,7 @@
 
 use crate::model::VecN;
 use crate::sample::Sample;
+use crate::scenario::plausible::{EstimateCheck, EstimateWatch, ImplausibleEstimate};
 use serde::Serialize;
 
 /// The band an estimate must enter and stay in, as a fraction of the truth.
@@ -33,6 +34,9 @@ pub struct MetricsAccumulator<const N: usize> {
     /// Σ(q − q_twin)² per joint over the samples a sim twin ran beside, and their count.
     sq_twin: VecN<N>,
     twin_samples: u64,
+    /// Estimates no arm can have (below 0 kg, or above a multiple of the mass, held).
+    estimate_watch: EstimateWatch<N>,
+    implausible: [Option<ImplausibleEstimate>; N],
 }
 
 /// The figures of one run (JSON-friendly).
@@ -65,10 +69,19 @@ pub struct Metrics {
     /// ran beside the plant.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub twin_rms_rad: Option<Vec<f64>>,
+    /// The estimates that were implausible (below 0 kg or above a multiple of the arm's
+    /// mass for the scenario's hold), first found first: a warning, see
+    /// [`crate::scenario::plausible`].
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub implausible_estimates: Vec<ImplausibleEstimate>,
 }
 
 impl<const N: usize> MetricsAccumulator<N> {
+    /// With the default check of implausible estimates for masses `theta_true`
+    /// ([`EstimateCheck::for_masses`]); a scenario's own is set with
+    /// [`Self::with_estimate_check`].
     pub fn new(dt_secs: f64, theta_true: VecN<N>) -> Self {
+        let check = EstimateCheck::for_masses(std::array::from_fn(|i| theta_true[i]));
         Self {
             dt_secs,
             theta_true,
@@ -86,11 +99,27 @@ impl<const N: usize> MetricsAccumulator<N> {
             sq_error_q: VecN::<N>::zeros(),
             sq_twin: VecN::<N>::zeros(),
             twin_samples: 0,
+            estimate_watch: EstimateWatch::new(check),
+            implausible: [None; N],
         }
     }
 
-    /// Adds one control sample (rectangle rule over its period).
-    pub fn push(&mut self, s: &Sample<N>) {
+    /// For a run of `scenario`: its rate, its arm's masses as the truth and its check of
+    /// implausible estimates.
+    pub fn for_scenario(scenario: &crate::scenario::Scenario<N>) -> Self {
+        Self::new(scenario.dt_secs(), scenario.arm.masses_kg)
+            .with_estimate_check(scenario.limits.estimates)
+    }
+
+    /// The scenario's check of implausible estimates (`limits.theta_hat_*`).
+    pub fn with_estimate_check(mut self, check: EstimateCheck<N>) -> Self {
+        self.estimate_watch = EstimateWatch::new(check);
+        self
+    }
+
+    /// Adds one control sample (rectangle rule over its period); an estimate found
+    /// implausible with this sample is returned (once per joint and run).
+    pub fn push(&mut self, s: &Sample<N>) -> Option<ImplausibleEstimate> {
         self.samples += 1;
         let mass_err = (self.theta_true - s.theta_hat_kg).abs();
         self.iae_mass += mass_err * self.dt_secs;
@@ -123,6 +152,11 @@ impl<const N: usize> MetricsAccumulator<N> {
         }
         self.previous_tau = Some(s.tau_nm);
         self.last_theta = s.theta_hat_kg;
+        let found = self.estimate_watch.observe(s.t_s, &s.theta_hat_kg);
+        if let Some(found) = found {
+            self.implausible[found.joint] = Some(found);
+        }
+        found
     }
 
     /// The figures so far.
@@ -154,6 +188,11 @@ impl<const N: usize> MetricsAccumulator<N> {
             theta_true_kg: self.theta_true.iter().copied().collect(),
             tracking_rms_rad: rms(&self.sq_error_q, self.samples),
             twin_rms_rad: (self.twin_samples > 0).then(|| rms(&self.sq_twin, self.twin_samples)),
+            implausible_estimates: {
+                let mut found: Vec<_> = self.implausible.iter().flatten().copied().collect();
+                found.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+                found
+            },
         }
     }
 }

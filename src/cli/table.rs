@@ -80,6 +80,9 @@ pub fn format_report<const N: usize>(s: &Scenario<N>, outcomes: &[RunOutcome]) -
         for w in &out.warnings {
             let _ = writeln!(o, "warning ({}): {w}", out.algorithm);
         }
+        for e in &out.metrics.implausible_estimates {
+            let _ = writeln!(o, "WARNING ({}): {e}", out.algorithm);
+        }
         if let Some(t) = out.metrics.cond_w_infinite_from_s {
             let _ = writeln!(
                 o,

@@ -6,6 +6,7 @@ pub use super::compensation_file::CompensationFile;
 pub use super::effects_file::ArmEffectsFile;
 pub use super::gains_file::GainsFile;
 use crate::control::Algorithm;
+use crate::scenario::plausible::{DEFAULT_IMPLAUSIBLE_AFTER_S, DEFAULT_PLAUSIBLE_MULTIPLE};
 use crate::scenario::{DemandSpec, Scenario};
 use serde::{Deserialize, Serialize};
 
@@ -139,6 +140,16 @@ pub struct LimitsFile {
     /// faults as diverged. Default: 10 × `arm.masses_kg`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub theta_hat_kg: Option<Vec<f64>>,
+    /// An estimate above this multiple of its mass (or below 0 kg) is implausible.
+    /// Default 3.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta_hat_plausible_multiple: Option<f64>,
+    /// ... once it stayed so this long (s); then a warning names the joint. Default 5.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta_hat_implausible_s: Option<f64>,
+    /// Whether an implausible estimate faults the run instead of warning. Default false.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta_hat_implausible_faults: Option<bool>,
 }
 
 impl ScenarioFile {
@@ -180,6 +191,15 @@ impl ScenarioFile {
                         .collect(),
                 ),
                 theta_hat_kg: Some(s.limits.theta_hat_max_kg.to_vec()),
+                theta_hat_plausible_multiple: {
+                    let m = s.limits.estimates.multiple;
+                    (m != DEFAULT_PLAUSIBLE_MULTIPLE).then_some(m)
+                },
+                theta_hat_implausible_s: {
+                    let t = s.limits.estimates.after_s;
+                    (t != DEFAULT_IMPLAUSIBLE_AFTER_S).then_some(t)
+                },
+                theta_hat_implausible_faults: s.limits.estimates.faults.then_some(true),
             },
             arm_effects: ArmEffectsFile::from_effects(&s.effects),
             compensation: CompensationFile::from_compensation(&s.compensation),

@@ -6,6 +6,7 @@ use super::gains_file::GainFileError;
 use crate::control::{FrictionCompensation, GainError};
 use crate::model::{ArmGeometry, ArmModel, VecN, bert2};
 use crate::numfmt::num;
+use crate::scenario::plausible::EstimateCheck;
 use crate::scenario::{ArmEffects, DisturbanceSpec, FieldError, InitialState, Limits, Scenario};
 
 /// Allowed controller rates (Hz).
@@ -100,6 +101,16 @@ fn limits_from_file<const N: usize>(
     l.theta_hat_max_kg = Limits::default_theta_hat_max_kg(masses_kg);
     if let Some(v) = &f.theta_hat_kg {
         l.theta_hat_max_kg = ctx.array("limits.theta_hat_kg", v)?;
+    }
+    l.estimates = EstimateCheck::for_masses(std::array::from_fn(|i| masses_kg[i]));
+    if let Some(v) = f.theta_hat_plausible_multiple {
+        l.estimates.multiple = v;
+    }
+    if let Some(v) = f.theta_hat_implausible_s {
+        l.estimates.after_s = v;
+    }
+    if let Some(v) = f.theta_hat_implausible_faults {
+        l.estimates.faults = v;
     }
     let deg = |a: [f64; N]| a.map(f64::to_radians);
     if let Some(v) = &f.tau_max_nm {

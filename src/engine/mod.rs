@@ -23,6 +23,7 @@ use crate::control::{Controller, DemandPoint, STATE_BOUND};
 use crate::numfmt::num;
 use crate::plant::{Limited, Plant, PlantError};
 use crate::sample::{Sample, flags};
+use crate::scenario::plausible::EstimateWatch;
 use crate::scenario::{Demand, DemandTrack};
 
 /// A controller driving a plant behind its safety limits, one period at a time.
@@ -33,16 +34,21 @@ pub struct Engine<P, const N: usize> {
     demand: DemandTrack<N>,
     /// The index of the next sample in this run.
     k: u64,
+    /// Implausible estimates, watched only where they fault (`limits.theta_hat_implausible_faults`);
+    /// as a warning they are the metrics' to report.
+    estimates: EstimateWatch<N>,
 }
 
 impl<P: Plant<N>, const N: usize> Engine<P, N> {
     pub fn new(plant: Limited<P, N>, controller: Controller<N>, demand: Demand<N>) -> Self {
         let rate_hz = controller.rate_hz();
+        let estimates = EstimateWatch::new(plant.limits().estimates);
         Self {
             plant,
             controller,
             demand: DemandTrack::new(demand, rate_hz),
             k: 0,
+            estimates,
         }
     }
 
@@ -87,6 +93,7 @@ impl<P: Plant<N>, const N: usize> Engine<P, N> {
     pub fn restart(&mut self) -> Result<(), PlantError> {
         self.controller.reset();
         self.k = 0;
+        self.estimates = EstimateWatch::new(self.plant.limits().estimates);
         self.plant.reset()
     }
 
@@ -96,13 +103,23 @@ impl<P: Plant<N>, const N: usize> Engine<P, N> {
         self.demand = DemandTrack::new(demand, controller.rate_hz());
         self.controller = controller;
         self.k = 0;
+        self.estimates = EstimateWatch::new(self.plant.limits().estimates);
     }
 
     /// Whether the controller state that this period would use has diverged: an estimate
     /// beyond the scenario's plausible range (`limits.theta_hat_kg`), or any other state
     /// beyond [`STATE_BOUND`]. Checked before the state is used, so no absurd value
     /// reaches a torque, a sample, a CSV, a plot or a recording.
-    fn check_divergence(&self, t_s: f64) -> Result<(), FaultCause> {
+    fn check_divergence(&mut self, t_s: f64) -> Result<(), FaultCause> {
+        if self.estimates.check().faults
+            && let Some(found) = self
+                .estimates
+                .observe(t_s, &self.controller.state().theta_hat)
+        {
+            return Err(FaultCause::Diverged(format!(
+                "{found} (a fault because limits.theta_hat_implausible_faults = true)"
+            )));
+        }
         let state = self.controller.state();
         let bound = &self.plant.limits().theta_hat_max_kg;
         for (i, (&m, &limit)) in state.theta_hat.iter().zip(bound).enumerate() {

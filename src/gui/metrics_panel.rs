@@ -106,6 +106,9 @@ impl MetricsPanel {
         if let Some(c) = m.max_cond_w_after_5s {
             ui.label(format!("max cond(W) after 5 s: {}", fmt_num(c)));
         }
+        for e in &m.implausible_estimates {
+            ui.colored_label(PENDING_AMBER, format!("WARNING: {e}"));
+        }
         super::twin_view::metrics_ui(ui, &m);
         super::reference::panel::ui(ui, session);
 

@@ -17,6 +17,10 @@ pub struct Limits<const N: usize> {
     /// with zero torque (kg). The file's `limits.theta_hat_kg`; by default
     /// [`THETA_HAT_FACTOR`] times the arm's masses (BERT II: 23.5 and 30 kg).
     pub theta_hat_max_kg: [f64; N],
+    /// When an estimate counts as implausible (below 0 or above a multiple of the mass,
+    /// held), and whether that faults: `limits.theta_hat_plausible_multiple`,
+    /// `limits.theta_hat_implausible_s`, `limits.theta_hat_implausible_faults`.
+    pub estimates: EstimateCheck<N>,
 }
 
 /// The default plausible range of the mass estimates, as a multiple of the arm's masses:
@@ -27,6 +31,7 @@ pub struct Limits<const N: usize> {
 pub const THETA_HAT_FACTOR: f64 = 10.0;
 
 use super::FieldError;
+use super::plausible::{EstimateCheck, MAX_IMPLAUSIBLE_AFTER_S};
 use crate::numfmt::num;
 
 /// The BERT II preset's safety limits (project choices; SPEC gives none): τ within
@@ -51,6 +56,7 @@ impl<const N: usize> Limits<N> {
                 q_max_rad: std::array::from_fn(|i| hi[i].to_radians()),
                 qdot_max_rad_s: std::array::from_fn(|i| qd[i].to_radians()),
                 theta_hat_max_kg: std::array::from_fn(|i| THETA_HAT_FACTOR * nominal[i]),
+                estimates: EstimateCheck::for_masses(std::array::from_fn(|i| nominal[i])),
             }),
             _ => None,
         }
@@ -89,6 +95,28 @@ impl<const N: usize> Limits<N> {
                     ),
                 });
             }
+        }
+        let e = &self.estimates;
+        if !(e.multiple.is_finite() && e.multiple > 1.0 && e.multiple <= THETA_HAT_FACTOR) {
+            return Err(FieldError {
+                field: "limits.theta_hat_plausible_multiple".into(),
+                message: format!(
+                    "{} must be above 1 and at most {} (the estimates' fault range, limits.theta_hat_kg, is {} × the masses by default)",
+                    num(e.multiple),
+                    num(THETA_HAT_FACTOR),
+                    num(THETA_HAT_FACTOR)
+                ),
+            });
+        }
+        if !(e.after_s.is_finite() && (0.0..=MAX_IMPLAUSIBLE_AFTER_S).contains(&e.after_s)) {
+            return Err(FieldError {
+                field: "limits.theta_hat_implausible_s".into(),
+                message: format!(
+                    "{} s must be in [0, {}] s",
+                    num(e.after_s),
+                    num(MAX_IMPLAUSIBLE_AFTER_S)
+                ),
+            });
         }
         Ok(())
     }

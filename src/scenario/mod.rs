@@ -13,6 +13,7 @@ mod disturbance;
 mod effects;
 mod limits;
 pub mod paper;
+pub mod plausible;
 
 pub use demand::{Demand, JointDemand, SineTerm, sr_demand, steps_demand};
 pub use demand_spec::{DemandSpec, SineJointSpec, SineTermSpec};

@@ -465,20 +465,21 @@ impl Session {
         // The run state comes from StateChanged events only: a block is flushed before a
         // transition (e.g. a fault) and would otherwise bring the old state back.
         if self.metrics_epoch != Some(block.epoch) {
-            self.metrics =
-                MetricsAccumulator::new(self.scenario.dt_secs(), self.scenario.arm.masses_kg);
+            self.metrics = MetricsAccumulator::for_scenario(&self.scenario);
             self.metrics_epoch = Some(block.epoch);
         }
         self.epoch = block.epoch;
         let dt_s = self.scenario.dt_secs();
         let stride = (self.scenario.rate_hz / STORED_RATE_HZ).round().max(1.0) as u64;
-        let settings = (
-            &self.confirmed,
-            self.scenario.algorithm,
-            self.scenario.rate_hz,
-        );
         for s in block.samples() {
-            self.metrics.push(s);
+            if let Some(found) = self.metrics.push(s) {
+                self.log_event(format!("WARNING: {found}"));
+            }
+            let settings = (
+                &self.confirmed,
+                self.scenario.algorithm,
+                self.scenario.rate_hz,
+            );
             self.epoch_log
                 .observe(block.epoch, s.t_s, &self.metrics, settings);
             if s.k.is_multiple_of(stride) {

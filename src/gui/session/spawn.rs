@@ -63,7 +63,7 @@ impl Session {
             capacity_blocks: TELEMETRY_CAPACITY_BLOCKS,
             lossless: false,
         })?;
-        let metrics = MetricsAccumulator::new(scenario.dt_secs(), scenario.arm.masses_kg);
+        let metrics = MetricsAccumulator::for_scenario(&scenario);
         let events = handle.events().clone();
         Ok(Self {
             events,
