@@ -34,8 +34,8 @@ struct Found {
 fn doc_files(root: &Path) -> Vec<PathBuf> {
     let mut files = vec![root.join("README.md")];
     let docs = root.join("docs");
-    let entries = std::fs::read_dir(&docs)
-        .unwrap_or_else(|e| panic!("cannot read {}: {e}", docs.display()));
+    let entries =
+        std::fs::read_dir(&docs).unwrap_or_else(|e| panic!("cannot read {}: {e}", docs.display()));
     let mut in_docs = Vec::new();
     for entry in entries {
         let path = entry
@@ -225,7 +225,11 @@ fn every_adaptune_command_in_the_docs_parses() {
     for file in doc_files(root) {
         let text = std::fs::read_to_string(&file)
             .unwrap_or_else(|e| panic!("cannot read {}: {e}", file.display()));
-        let shown = file.strip_prefix(root).unwrap_or(file.as_path()).display().to_string();
+        let shown = file
+            .strip_prefix(root)
+            .unwrap_or(file.as_path())
+            .display()
+            .to_string();
         for command in commands_in(&file, &text) {
             if PLACEHOLDERS.iter().any(|p| command.text.contains(p)) {
                 skipped.push(format!("{shown}:{}: {}", command.line, command.text));
