@@ -2,9 +2,10 @@
 //! block of README.md or docs/*.md parses with the current CLI (`adaptune::cli::Cli`).
 //!
 //! A command line is a line inside a fenced code block that starts with `adaptune ` once a
-//! leading `$ ` prompt is stripped; a line ending in `\` continues on the next. It is split
-//! as a shell would split a simple line (single and double quotes, backslash escapes, a
-//! `#` comment at the start of a word) and handed to clap. Only `adaptune` lines are
+//! leading `$ ` prompt is stripped; a line ending in `\` continues on the next. In a block
+//! fenced as `text` (printed output, diagrams) only lines with the `$ ` prompt count.
+//! It is split as a shell would split a simple line (single and double quotes, backslash
+//! escapes, a `#` comment at the start of a word) and handed to clap. Only `adaptune` lines are
 //! checked: `cargo run -- …`, `rerun`, `sudo ip link …` and shell scripts' other lines
 //! are not. Synopsis lines with placeholders are skipped (see `PLACEHOLDERS`).
 
@@ -54,13 +55,16 @@ fn doc_files(root: &Path) -> Vec<PathBuf> {
 fn commands_in(file: &Path, text: &str) -> Vec<Found> {
     let mut found = Vec::new();
     let mut in_code = false;
+    // In a ```text block (printed output, diagrams) only `$ `-prompted lines are commands.
+    let mut prompted_only = false;
     // A command being continued with `\`: its first line and the text so far.
     let mut pending: Option<(usize, String)> = None;
     for (index, raw) in text.lines().enumerate() {
         let number = index + 1;
         let trimmed = raw.trim();
-        if trimmed.starts_with("```") {
+        if let Some(fence_tail) = trimmed.strip_prefix("```") {
             in_code = !in_code;
+            prompted_only = in_code && fence_tail.trim() == "text";
             if let Some((line, text)) = pending.take() {
                 push_command(&mut found, file, line, text);
             }
@@ -79,10 +83,11 @@ fn commands_in(file: &Path, text: &str) -> Vec<Found> {
                 so_far.push_str(body);
                 (line, so_far)
             }
-            None => {
-                let body = body.strip_prefix("$ ").unwrap_or(body);
-                (number, body.to_string())
-            }
+            None => match body.strip_prefix("$ ") {
+                Some(command) => (number, command.to_string()),
+                None if prompted_only => continue,
+                None => (number, body.to_string()),
+            },
         };
         if continues {
             pending = Some((line, text));
@@ -204,6 +209,10 @@ fn commands_are_found_in_code_blocks_only_and_joined_across_backslashes() {
                 \x20   --algo novel\n\
                 cargo run --release\n\
                 adaptune replay s.rrd --set omega1=4\n\
+                ```\n\
+                ```text\n\
+                adaptune run (sim) --> engine\n\
+                $ adaptune compare a.rrd b.csv\n\
                 ```\n";
     let found = commands_in(Path::new("x.md"), text);
     let lines: Vec<(usize, &str)> = found.iter().map(|f| (f.line, f.text.as_str())).collect();
@@ -212,6 +221,7 @@ fn commands_are_found_in_code_blocks_only_and_joined_across_backslashes() {
         vec![
             (3, "adaptune run --scenario table4 --algo novel"),
             (6, "adaptune replay s.rrd --set omega1=4"),
+            (10, "adaptune compare a.rrd b.csv"),
         ]
     );
 }
