@@ -5,9 +5,9 @@
 //! leading `$ ` prompt is stripped; a line ending in `\` continues on the next. In a block
 //! fenced as `text` (printed output, diagrams) only lines with the `$ ` prompt count.
 //! It is split as a shell would split a simple line (single and double quotes, backslash
-//! escapes, a `#` comment at the start of a word) and handed to clap. Only `adaptune` lines are
-//! checked: `cargo run -- …`, `rerun`, `sudo ip link …` and shell scripts' other lines
-//! are not. Synopsis lines with placeholders are skipped (see `PLACEHOLDERS`).
+//! escapes, a `#` comment at the start of a word) and handed to clap. Only `adaptune`
+//! lines are checked: `cargo run -- …`, `rerun`, `sudo ip link …` and shell scripts'
+//! other lines are not. Synopsis lines with placeholders are skipped (see `PLACEHOLDERS`).
 
 use adaptune::cli::Cli;
 use clap::Parser;
@@ -25,7 +25,6 @@ const MIN_COMMANDS: usize = 20;
 
 /// One command line found in a file.
 struct Found {
-    file: PathBuf,
     /// 1-based line number of the command's first line.
     line: usize,
     text: String,
@@ -52,7 +51,7 @@ fn doc_files(root: &Path) -> Vec<PathBuf> {
 }
 
 /// Every `adaptune ` command line in the fenced code blocks of `text`.
-fn commands_in(file: &Path, text: &str) -> Vec<Found> {
+fn commands_in(text: &str) -> Vec<Found> {
     let mut found = Vec::new();
     let mut in_code = false;
     // In a ```text block (printed output, diagrams) only `$ `-prompted lines are commands.
@@ -66,7 +65,7 @@ fn commands_in(file: &Path, text: &str) -> Vec<Found> {
             in_code = !in_code;
             prompted_only = in_code && fence_tail.trim() == "text";
             if let Some((line, text)) = pending.take() {
-                push_command(&mut found, file, line, text);
+                push_command(&mut found, line, text);
             }
             continue;
         }
@@ -92,22 +91,18 @@ fn commands_in(file: &Path, text: &str) -> Vec<Found> {
         if continues {
             pending = Some((line, text));
         } else {
-            push_command(&mut found, file, line, text);
+            push_command(&mut found, line, text);
         }
     }
     if let Some((line, text)) = pending.take() {
-        push_command(&mut found, file, line, text);
+        push_command(&mut found, line, text);
     }
     found
 }
 
-fn push_command(found: &mut Vec<Found>, file: &Path, line: usize, text: String) {
+fn push_command(found: &mut Vec<Found>, line: usize, text: String) {
     if text.starts_with("adaptune ") || text == "adaptune" {
-        found.push(Found {
-            file: file.to_path_buf(),
-            line,
-            text,
-        });
+        found.push(Found { line, text });
     }
 }
 
@@ -214,7 +209,7 @@ fn commands_are_found_in_code_blocks_only_and_joined_across_backslashes() {
                 adaptune run (sim) --> engine\n\
                 $ adaptune compare a.rrd b.csv\n\
                 ```\n";
-    let found = commands_in(Path::new("x.md"), text);
+    let found = commands_in(text);
     let lines: Vec<(usize, &str)> = found.iter().map(|f| (f.line, f.text.as_str())).collect();
     assert_eq!(
         lines,
@@ -240,11 +235,12 @@ fn every_adaptune_command_in_the_docs_parses() {
             .unwrap_or(file.as_path())
             .display()
             .to_string();
-        for command in commands_in(&file, &text) {
+        for command in commands_in(&text) {
             if PLACEHOLDERS.iter().any(|p| command.text.contains(p)) {
                 skipped.push(format!("{shown}:{}: {}", command.line, command.text));
                 continue;
             }
+            checked += 1;
             let words = match shell_words(&command.text) {
                 Ok(words) => words,
                 Err(e) => {
@@ -255,7 +251,6 @@ fn every_adaptune_command_in_the_docs_parses() {
                     continue;
                 }
             };
-            checked += 1;
             if let Err(e) = Cli::try_parse_from(words) {
                 // `adaptune --help` and `--version` "fail" by printing; they are fine.
                 if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
