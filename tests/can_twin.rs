@@ -70,7 +70,10 @@ fn twin_rms(m: &Metrics) -> [f64; 2] {
 }
 
 fn named(m: &Metrics) -> Vec<usize> {
-    check::findings::<2>(m).iter().map(|f| f.joint).collect()
+    check::findings::<2>(m, None)
+        .iter()
+        .map(|f| f.joint)
+        .collect()
 }
 
 #[test]
@@ -117,7 +120,7 @@ fn matched_drives_give_a_small_twin_error_on_both_joints() {
         named(&m),
         Vec::<usize>::new(),
         "no joint is named: {:?}",
-        check::findings::<2>(&m)
+        check::findings::<2>(&m, None)
     );
 }
 
@@ -138,7 +141,7 @@ fn a_mis_set_torque_constant_on_the_elbow_is_named() {
         x[1].to_degrees(),
         c[1].to_degrees()
     );
-    let findings = check::findings::<2>(&scaled);
+    let findings = check::findings::<2>(&scaled, None);
     assert_eq!(
         findings.first().map(|f| f.joint),
         Some(1),
@@ -158,7 +161,7 @@ fn a_flipped_direction_is_named() {
     let s = scenario();
     for joint in [0, 1] {
         let (m, samples) = virtual_run(&s, settings(), mismatch(joint, 1.0, true));
-        let findings = check::findings::<2>(&m);
+        let findings = check::findings::<2>(&m, None);
         eprintln!(
             "joint {} flipped: twin RMS {:?} deg, tracking RMS {:?} deg, findings {:?}",
             joint + 1,
@@ -187,7 +190,7 @@ fn a_flipped_direction_is_named() {
         let (x, y) = (twin_rms(&a)[j], twin_rms(&b)[j]);
         assert!((x - y).abs() <= 0.01 * x, "joint {}: {x} vs {y} rad", j + 1);
     }
-    assert!(check::coupling_note(&check::findings::<2>(&a)).is_some());
+    assert!(check::coupling_note(&check::findings::<2>(&a, None)).is_some());
 }
 
 /// The gradient law without the Kr1 term is smooth (no unit-vector switching), so its

@@ -15,6 +15,7 @@ use crate::record::RecordOptions;
 use crate::run::{Interrupt, Recording, RunOutcome, SinkResult, run_with_config_until};
 use crate::sample::Sample;
 use crate::scenario::Scenario;
+use crate::twin::allowance::TwinAllowance;
 use crate::twin::{TwinMasses, TwinSettings, check};
 use std::fmt::Write;
 
@@ -161,14 +162,19 @@ fn can_section(args: &RunArgs) -> anyhow::Result<(CanFile, String)> {
 }
 
 /// The twin's settings from the `[can]` section and the flags.
-fn twin_settings(args: &RunArgs, can: &CanFile, rate_hz: f64) -> anyhow::Result<TwinSettings> {
+fn twin_settings(
+    args: &RunArgs,
+    can: &CanFile,
+    rate_hz: f64,
+    disturbed: bool,
+) -> anyhow::Result<TwinSettings> {
     let masses = args.can.twin_masses.map_or(can.twin_masses, Into::into);
     let settings = match args.can.twin_horizon_s {
         Some(h) => TwinSettings::validate(h, masses, rate_hz, "--twin-horizon-s")?,
         None => {
             let mut file = can.clone();
             file.twin_masses = masses;
-            file.twin_settings(rate_hz)?
+            file.twin_settings(rate_hz, disturbed)?
         }
     };
     Ok(settings)
@@ -196,7 +202,7 @@ pub fn run(
             scenario.rate_hz
         );
     }
-    let twin = twin_settings(args, &can, scenario.rate_hz)?;
+    let twin = twin_settings(args, &can, scenario.rate_hz, scenario.disturbance.enabled)?;
     let mut config = BackendConfig::new(scenario.clone()).with_end_action(EndAction::Stop);
     config.twin = Some(twin);
     if let Some(limit) = args.overrun_storm_per_s {
@@ -278,6 +284,14 @@ pub fn plant_report(
             );
         }
     }
+    let allowance = twin_allowance(args, scenario);
+    if let Some(a) = &allowance {
+        let _ = writeln!(
+            o,
+            "the twin allows for it: {}; a joint is named only beyond that",
+            a.describe()
+        );
+    }
     for out in outcomes {
         let m = &out.metrics;
         let horizon = match twin_horizon(args, scenario) {
@@ -288,13 +302,18 @@ pub fn plant_report(
         for line in check::summary_lines::<JOINTS>(m) {
             let _ = writeln!(o, "  {line}");
         }
-        let findings = check::findings::<JOINTS>(m);
+        let findings = check::findings::<JOINTS>(m, allowance.as_ref());
         if findings.is_empty() {
             let _ = writeln!(
                 o,
-                "  the model predicts every joint (twin error within {}× its tracking error or below {}°)",
+                "  the model predicts every joint (twin error within {}× its tracking error, below {}°{})",
                 check::RATIO,
-                crate::numfmt::num(check::FLOOR_RAD.to_degrees())
+                crate::numfmt::num(check::FLOOR_RAD.to_degrees()),
+                if allowance.is_some() {
+                    ", or within the disturbance's allowance"
+                } else {
+                    ""
+                }
             );
         }
         for f in &findings {
@@ -311,7 +330,17 @@ pub fn plant_report(
 /// the run itself reported).
 fn twin_horizon(args: &RunArgs, scenario: &Scenario<JOINTS>) -> Option<TwinSettings> {
     let (can, _) = can_section(args).ok()?;
-    twin_settings(args, &can, scenario.rate_hz).ok()
+    twin_settings(args, &can, scenario.rate_hz, scenario.disturbance.enabled).ok()
+}
+
+/// What the scenario's disturbance alone puts between the arm and its twin, measured on
+/// the simulated arm (`None` with the disturbance off, or if the twin settings or the
+/// calibration runs fail, which the run itself reports).
+fn twin_allowance(args: &RunArgs, scenario: &Scenario<JOINTS>) -> Option<TwinAllowance> {
+    let settings = twin_horizon(args, scenario)?;
+    crate::twin::allowance::calibrate(scenario, settings)
+        .ok()
+        .flatten()
 }
 
 /// The JSON report with the plant's part added: `plant`, `mismatch` and per run
@@ -356,20 +385,28 @@ pub fn json_with_plant(
                 serde_json::json!({ "horizon_s": t.horizon_s, "masses": t.masses.name() }),
             );
         }
+        let allowance = twin_allowance(args, scenario);
+        if let Some(a) = &allowance {
+            obj.insert(
+                "twin_disturbance_allowance".into(),
+                serde_json::to_value(a).unwrap_or_default(),
+            );
+        }
         if let Some(runs) = obj.get_mut("runs").and_then(|r| r.as_array_mut()) {
             for (run, out) in runs.iter_mut().zip(outcomes) {
-                let findings: Vec<serde_json::Value> = check::findings::<JOINTS>(&out.metrics)
-                    .into_iter()
-                    .map(|f| {
-                        serde_json::json!({
-                            "joint": f.joint + 1,
-                            "name": joint_label::<JOINTS>(f.joint),
-                            "twin_rms_rad": f.twin_rms_rad,
-                            "tracking_rms_rad": f.tracking_rms_rad,
-                            "message": f.message,
+                let findings: Vec<serde_json::Value> =
+                    check::findings::<JOINTS>(&out.metrics, allowance.as_ref())
+                        .into_iter()
+                        .map(|f| {
+                            serde_json::json!({
+                                "joint": f.joint + 1,
+                                "name": joint_label::<JOINTS>(f.joint),
+                                "twin_rms_rad": f.twin_rms_rad,
+                                "tracking_rms_rad": f.tracking_rms_rad,
+                                "message": f.message,
+                            })
                         })
-                    })
-                    .collect();
+                        .collect();
                 if let Some(r) = run.as_object_mut() {
                     r.insert("twin_findings".into(), findings.into());
                 }

@@ -483,7 +483,7 @@ impl PlantPanel {
         settings.bus.check_controller_rate(scenario.rate_hz)?;
         let twin = self
             .can
-            .twin_settings(scenario.rate_hz)
+            .twin_settings(scenario.rate_hz, false)
             .map_err(|e| format!("the sim twin: {e}"))?;
         let sim = (scenario.clone(), session.end_action);
         // The arm over CAN takes no simulated disturbance at first (the virtual arm can

@@ -41,7 +41,7 @@ pub fn metrics_ui(ui: &mut egui::Ui, m: &Metrics) {
     for line in check::summary_lines::<2>(m) {
         ui.label(RichText::new(line).small());
     }
-    let findings = check::findings::<2>(m);
+    let findings = check::findings::<2>(m, None);
     if findings.is_empty() {
         ui.colored_label(
             OK_GREEN,

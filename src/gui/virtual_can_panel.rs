@@ -70,14 +70,21 @@ pub fn twin_ui(ui: &mut egui::Ui, can: &mut CanFile, editable: bool) {
     ui.add_enabled_ui(editable, |ui| {
         ui.horizontal(|ui| {
             ui.label("sim twin: reset every");
-            ui.add(
-                egui::DragValue::new(&mut can.twin_horizon_s)
+            let mut horizon_s = can
+                .twin_horizon_s
+                .unwrap_or(crate::twin::DEFAULT_HORIZON_S);
+            let changed = ui.add(
+                egui::DragValue::new(&mut horizon_s)
                     .range(0.01..=MAX_HORIZON_S)
                     .speed(0.05)
                     .suffix(" s"),
             )
             .on_hover_text("Every this long the twin restarts from the measured state and then runs open loop on the applied torques")
-            .accessible_name("sim twin horizon");
+            .accessible_name("sim twin horizon")
+            .changed();
+            if changed {
+                can.twin_horizon_s = Some(horizon_s);
+            }
             egui::ComboBox::from_id_salt("twin-masses")
                 .selected_text(format!("{} masses", can.twin_masses.name()))
                 .show_ui(ui, |ui| {

@@ -9,6 +9,7 @@
 //! tiny; the values and the figures behind them are in the README ("Replay and the
 //! twin").
 
+use super::allowance::TwinAllowance;
 use crate::metrics::Metrics;
 use crate::plant::can::virtual_can::joint_label;
 
@@ -29,24 +30,41 @@ pub struct TwinFinding {
 }
 
 /// The joints the model does not predict, worst first; empty when no twin ran or all agree.
-pub fn findings<const N: usize>(metrics: &Metrics) -> Vec<TwinFinding> {
+/// With the disturbance on, `allowance` is what it alone accounts for
+/// ([`super::allowance::calibrate`]): a joint must also exceed that to be named.
+pub fn findings<const N: usize>(
+    metrics: &Metrics,
+    allowance: Option<&TwinAllowance>,
+) -> Vec<TwinFinding> {
     let Some(twin) = &metrics.twin_rms_rad else {
         return Vec::new();
+    };
+    let allowed = |joint: usize| {
+        allowance
+            .and_then(|a| a.allowance_rad.get(joint).copied())
+            .unwrap_or(0.0)
     };
     let mut out: Vec<TwinFinding> = twin
         .iter()
         .zip(&metrics.tracking_rms_rad)
         .enumerate()
-        .filter(|(_, (t, e))| **t > FLOOR_RAD && **t > RATIO * **e)
+        .filter(|(joint, (t, e))| **t > FLOOR_RAD && **t > RATIO * **e && **t > allowed(*joint))
         .map(|(joint, (&twin_rms_rad, &tracking_rms_rad))| TwinFinding {
             joint,
             twin_rms_rad,
             tracking_rms_rad,
             message: format!(
-                "{}: the model predicts the arm {:.1}° RMS off; check its torque constant, gear ratio and sign (tracking error {}° RMS)",
+                "{}: the model predicts the arm {:.1}° RMS off; check its torque constant, gear ratio and sign (tracking error {}° RMS{})",
                 joint_label::<N>(joint),
                 twin_rms_rad.to_degrees(),
-                crate::numfmt::num(tracking_rms_rad.to_degrees())
+                crate::numfmt::num(tracking_rms_rad.to_degrees()),
+                match allowance {
+                    Some(_) => format!(
+                        "; the disturbance alone accounts for up to {}°",
+                        crate::numfmt::num(allowed(joint).to_degrees())
+                    ),
+                    None => String::new(),
+                }
             ),
         })
         .collect();
@@ -54,12 +72,19 @@ pub fn findings<const N: usize>(metrics: &Metrics) -> Vec<TwinFinding> {
     out
 }
 
-/// What to add when several joints are named: the joints are coupled, so a mistake on one
-/// throws the other's prediction off too.
+/// What to add when joints are named: the joints are coupled, so a mistake on one throws
+/// the other's prediction off too, and where one joint alone is named the mistake may still
+/// be on the other.
 pub fn coupling_note(findings: &[TwinFinding]) -> Option<&'static str> {
-    (findings.len() > 1).then_some(
-        "several joints are off: a mistake on one joint also throws the others' predictions off through the coupled dynamics, and a sign flipped on one joint looks exactly like one flipped on the other (the arm is mirror-symmetric), so check each named joint",
-    )
+    match findings.len() {
+        0 => None,
+        1 => Some(
+            "the joints are coupled: a mistake on the other joint can show here too, and a sign flipped on one joint looks like one flipped on the other (the arm is mirror-symmetric), so check both joints if this one is right",
+        ),
+        _ => Some(
+            "several joints are off: a mistake on one joint also throws the others' predictions off through the coupled dynamics, and a sign flipped on one joint looks exactly like one flipped on the other (the arm is mirror-symmetric), so check each named joint",
+        ),
+    }
 }
 
 /// One line per joint: "joint 1 (shoulder): twin 0.02° RMS, tracking 0.03° RMS".

@@ -25,6 +25,7 @@
 //! passes of 32 RK4 steps, once per horizon). With fewer samples behind it (the start of a
 //! run, after a pause) it takes q and q̇ as measured.
 
+pub mod allowance;
 pub mod check;
 
 use crate::model::{ArmModel, ArmState, VecN};
@@ -36,6 +37,22 @@ use serde::{Deserialize, Serialize};
 /// The twin's horizon unless the scenario's `[can]` section or `--twin-horizon-s` says
 /// otherwise (s).
 pub const DEFAULT_HORIZON_S: f64 = 1.0;
+/// The default horizon where the scenario's disturbance acts on the arm (s). The twin
+/// cannot know the disturbance, so its error grows with the horizon; over 0.5 s a
+/// mis-set arm stands further above the disturbance's share than over 1 s (Table 2's
+/// preset, seeds 1–8: a sign flip's twin error is 1.9–2.4 × a clean run's over 2 s,
+/// against 1.5–2.0 × with 1 s; see [`allowance`]).
+pub const DISTURBED_HORIZON_S: f64 = 0.5;
+
+/// The horizon when none is set: [`DEFAULT_HORIZON_S`], or [`DISTURBED_HORIZON_S`] where
+/// the disturbance is on.
+pub fn default_horizon_s(disturbed: bool) -> f64 {
+    if disturbed {
+        DISTURBED_HORIZON_S
+    } else {
+        DEFAULT_HORIZON_S
+    }
+}
 /// The longest horizon allowed (s).
 pub const MAX_HORIZON_S: f64 = 600.0;
 /// Samples behind a horizon's start that its initial state is fitted to.

@@ -85,15 +85,13 @@ pub struct CanFile {
     pub bus: BusFile,
     pub joints: Vec<JointFile>,
     /// The sim twin's horizon (s): every this long it is reset to the measured state.
-    #[serde(default = "default_twin_horizon_s")]
-    pub twin_horizon_s: f64,
+    /// Absent: [`crate::twin::DEFAULT_HORIZON_S`], or
+    /// [`crate::twin::DISTURBED_HORIZON_S`] where the scenario's disturbance is on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub twin_horizon_s: Option<f64>,
     /// The twin's masses: `nominal` (the scenario's `[arm]`) or `estimates` (the live Θ̂).
     #[serde(default)]
     pub twin_masses: TwinMasses,
-}
-
-fn default_twin_horizon_s() -> f64 {
-    crate::twin::DEFAULT_HORIZON_S
 }
 
 /// `[can.bus]`.
@@ -547,10 +545,12 @@ impl JointFile {
 }
 
 impl CanFile {
-    /// The sim twin's settings at the controller's rate (`can.twin_horizon_s`).
-    pub fn twin_settings(&self, rate_hz: f64) -> Result<TwinSettings, TwinError> {
+    /// The sim twin's settings at the controller's rate (`can.twin_horizon_s`, or the
+    /// default for an arm with or without the scenario's disturbance).
+    pub fn twin_settings(&self, rate_hz: f64, disturbed: bool) -> Result<TwinSettings, TwinError> {
         TwinSettings::validate(
-            self.twin_horizon_s,
+            self.twin_horizon_s
+                .unwrap_or_else(|| crate::twin::default_horizon_s(disturbed)),
             self.twin_masses,
             rate_hz,
             "can.twin_horizon_s",

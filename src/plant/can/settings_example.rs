@@ -26,7 +26,7 @@ pub fn example_bert2(interface: &str) -> CanFile {
             ..BusFile::default()
         },
         joints: vec![joint(1, Profile::Epos2), joint(2, Profile::Epos4)],
-        twin_horizon_s: crate::twin::DEFAULT_HORIZON_S,
+        twin_horizon_s: None,
         twin_masses: crate::twin::TwinMasses::Nominal,
     }
 }
