@@ -28,10 +28,14 @@ pub struct Shipped {
 }
 
 /// The shipped presets, the bench default first.
-pub const SHIPPED: [Shipped; 5] = [
+pub const SHIPPED: [Shipped; 6] = [
     Shipped {
         label: "Table 2 gains, SR demand + disturbance, 1 kHz (bench default)",
         text: include_str!("../../assets/presets/table2.toml"),
+    },
+    Shipped {
+        label: "BERT II bench arm: friction, gearhead, EPOS drives, encoders (Table 2 gains, 1 kHz)",
+        text: include_str!("../../assets/presets/bert2-bench.toml"),
     },
     Shipped {
         label: "Table 3: SR demand, no disturbance, 10 kHz",
