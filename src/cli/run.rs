@@ -213,7 +213,7 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
     for note in plan.remove_unwritten() {
         eprintln!("{note}");
     }
-    let (outcomes, recording_errors) = result?;
+    let (outcomes, recording_errors, csv_errors) = result?;
     if args.json {
         let json = super::table::report_json(&scenario, &outcomes);
         let json = super::can_run::json_with_plant(args, &scenario, &outcomes, json);
@@ -225,7 +225,14 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
             super::can_run::plant_report(args, &scenario, &outcomes)
         );
     }
+    // Past the first, each CSV failure is printed here; the first is the command's error.
+    for e in csv_errors.iter().skip(1) {
+        eprintln!("error: {e}");
+    }
     if let Some(RunEnd::Interrupted { .. }) = outcomes.last().map(|o| &o.end) {
+        if let Some(first) = csv_errors.first() {
+            eprintln!("error: {first}");
+        }
         let cause = interrupt.cause();
         let skipped: Vec<&str> = algorithms[outcomes.len()..]
             .iter()
@@ -244,13 +251,21 @@ pub fn run_command(args: &RunArgs) -> anyhow::Result<()> {
         }
         anyhow::bail!("{first}");
     }
+    if let Some(first) = csv_errors.first() {
+        anyhow::bail!("{first}");
+    }
     match recording_errors.first() {
         None => Ok(()),
         Some(first) => Err(anyhow::anyhow!("{first}")),
     }
 }
 
-type Runs = (Vec<RunOutcome>, Vec<crate::record::RecordError>);
+/// The outcomes, the recordings that failed, and the CSVs that could not be written whole.
+type Runs = (
+    Vec<RunOutcome>,
+    Vec<crate::record::RecordError>,
+    Vec<String>,
+);
 
 /// Runs each algorithm in turn; a fault ends only its own run, a stop request ends all.
 fn run_all(
@@ -262,6 +277,7 @@ fn run_all(
 ) -> anyhow::Result<Runs> {
     let mut outcomes = Vec::new();
     let mut recording_errors = Vec::new();
+    let mut csv_errors = Vec::new();
     for &algorithm in algorithms {
         let mut s = scenario.clone();
         s.algorithm = algorithm;
@@ -269,10 +285,24 @@ fn run_all(
             Some(path) => {
                 let file = File::create(path)
                     .with_context(|| format!("cannot create the CSV file {}", path.display()))?;
+                // A CSV holds no gains: its scenario goes beside it, for replay and compare,
+                // before the first row, so a disk that fills during the run cannot leave
+                // rows without it (removed again below if no row is written).
+                let beside = beside_path(plan, algorithm, path);
+                crate::files::atomic::write_atomic(
+                    &beside,
+                    super::outputs::beside_text(&s, path).as_bytes(),
+                )
+                .with_context(|| format!("cannot write {}", beside.display()))?;
                 let twin = super::can_run::has_twin(args);
                 let writer = CsvWriter::with_twin(BufWriter::new(file), s.arm.masses_kg, twin)
                     .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
-                Some((writer, path.to_path_buf(), 0u64))
+                Some(CsvOut {
+                    writer: Some(writer),
+                    path: path.to_path_buf(),
+                    rows: 0,
+                    failed: None,
+                })
             }
             None => None,
         };
@@ -284,14 +314,20 @@ fn run_all(
                 progress.update(sample.t_s);
             }
             last_t = sample.t_s;
-            if let Some((w, path, rows)) = csv.as_mut() {
-                w.write(sample).map_err(|error| OutputError::Csv {
-                    path: path.clone(),
-                    error,
-                })?;
-                *rows += 1;
+            // A CSV that cannot be written (a full disk) stops being written; the run goes
+            // on, and what reached the file is kept below.
+            if let Some(out) = csv.as_mut()
+                && let Some(w) = out.writer.as_mut()
+            {
+                match w.write(sample) {
+                    Ok(()) => out.rows += 1,
+                    Err(e) => {
+                        out.failed = Some(e);
+                        out.writer = None;
+                    }
+                }
             }
-            Ok(())
+            Ok::<(), OutputError>(())
         };
         let run = match args.plant {
             PlantChoice::Sim => {
@@ -326,26 +362,40 @@ fn run_all(
             );
         }
         // Whatever happened, the CSV ends on a whole row and reaches the disk.
-        if let Some((w, path, rows)) = csv {
-            w.finish()
-                .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
+        if let Some(mut out) = csv {
+            if let Some(w) = out.writer.take()
+                && let Err(e) = w.finish()
+            {
+                out.failed = Some(e);
+            }
+            let path = out.path.clone();
+            let mut rows = out.rows;
+            if let Some(error) = out.failed.take() {
+                // Cut back to the last whole row; those rows are the run's, and kept.
+                rows = match crate::files::whole_rows::keep_whole_lines(&path) {
+                    Ok(lines) => lines.saturating_sub(1),
+                    Err(e) => {
+                        csv_errors.push(format!(
+                            "cannot write the CSV file {}: {error}; and it could not be cut back to its last whole row: {e}",
+                            path.display()
+                        ));
+                        0
+                    }
+                };
+                csv_errors.push(format!(
+                    "cannot write the CSV file {}: {error}; kept the {rows} whole rows written before (t = 0 to {} s); the run went on, and its figures cover all of it",
+                    path.display(),
+                    num(rows.saturating_sub(1) as f64 * s.dt_secs())
+                ));
+            }
             plan.wrote(Kind::Csv, algorithm, rows);
             if rows > 0 {
-                // A CSV holds no gains: its scenario goes beside it, for replay and compare.
-                let beside = plan
-                    .path(Kind::ScenarioBeside, algorithm)
-                    .map(|p| p.to_path_buf())
-                    .unwrap_or_else(|| crate::recorded::scenario_beside(&path));
-                crate::files::atomic::write_atomic(
-                    &beside,
-                    super::outputs::beside_text(&s, &path).as_bytes(),
-                )
-                .with_context(|| format!("cannot write {}", beside.display()))?;
+                let beside = beside_path(plan, algorithm, &path);
                 plan.wrote(Kind::ScenarioBeside, algorithm, rows);
                 eprintln!(
                     "wrote {} ({rows} rows, t = 0 to {} s) and its scenario {}",
                     path.display(),
-                    num(last_t),
+                    num(rows.saturating_sub(1) as f64 * s.dt_secs()),
                     beside.display()
                 );
             }
@@ -386,7 +436,22 @@ fn run_all(
             break;
         }
     }
-    Ok((outcomes, recording_errors))
+    Ok((outcomes, recording_errors, csv_errors))
+}
+
+/// Where the scenario beside a CSV goes.
+fn beside_path(plan: &Plan, algorithm: Algorithm, csv: &std::path::Path) -> std::path::PathBuf {
+    plan.path(Kind::ScenarioBeside, algorithm)
+        .map(|p| p.to_path_buf())
+        .unwrap_or_else(|| crate::recorded::scenario_beside(csv))
+}
+
+/// A run's CSV while it is written: `writer` is gone once a write failed (`failed`).
+struct CsvOut {
+    writer: Option<CsvWriter<BufWriter<File>, 2>>,
+    path: std::path::PathBuf,
+    rows: u64,
+    failed: Option<std::io::Error>,
 }
 
 /// The recorder options of one algorithm's run, if `--rrd` or `--rerun-connect` asked.

@@ -4,8 +4,10 @@
 //!   a file that is not an earlier adaptune output);
 //! - [`atomic`]: small files (sidecars, presets, sweep CSVs) written whole or not at all;
 //! - [`input`]: the one reader, which refuses FIFOs, devices, directories and oversized
-//!   files at once, naming the path.
+//!   files at once, naming the path;
+//! - [`whole_rows`]: a CSV cut by a full disk, cut back to its last whole row.
 
 pub mod atomic;
 pub mod input;
 pub mod output_plan;
+pub mod whole_rows;
