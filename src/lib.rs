@@ -15,6 +15,8 @@
 //! - [`record`]: Rerun recording and CSV;
 //! - [`sweep`]: gain sweeps (grid, Latin hypercube, ranking, Pareto front) on the engine;
 //! - [`recorded`]: sessions read back from `.rrd` or CSV, for replay and compare;
+//! - [`identify`]: the arm's masses, friction, inertia, torque scale and delay fitted to a
+//!   recorded session;
 //! - [`replay`]: the estimator re-run open loop on a recorded session;
 //! - [`run`]: the run API: a scenario run on any plant, its typed outcome and errors, and
 //!   the stop request (signals) beside it; every command, sweeps and the GUI call it;
@@ -28,6 +30,7 @@ pub mod control;
 pub mod engine;
 pub mod files;
 pub mod gui;
+pub mod identify;
 pub mod metrics;
 pub mod model;
 pub mod numfmt;

@@ -38,6 +38,7 @@ fn main() -> ExitCode {
         Some(Command::Sweep(args)) => sweep_command(&args),
         Some(Command::Replay(args)) => adaptune::cli::replay::replay_command(&args),
         Some(Command::Compare(args)) => adaptune::cli::compare::compare_command(&args),
+        Some(Command::Identify(args)) => adaptune::cli::identify::identify_command(&args),
         None => adaptune::gui::run_window().map_err(|e| anyhow::anyhow!("the GUI: {e}")),
     };
     exit_code(result)

@@ -8,6 +8,8 @@
 
 mod can_run;
 pub mod compare;
+pub mod identify;
+mod identify_plot;
 mod outputs;
 mod progress;
 pub mod replay;
@@ -83,6 +85,10 @@ pub enum Command {
     /// Two sessions' metrics side by side (.rrd or .csv), with the gains and settings
     /// that differ.
     Compare(compare::CompareArgs),
+    /// Identify the arm from a recorded session (.rrd or .csv): masses, friction, inertia,
+    /// torque scale and delay with ±2σ, validated on held-out data; --out writes an arm
+    /// file for `--arm`.
+    Identify(identify::IdentifyArgs),
 }
 
 /// Which algorithms `run` simulates.

@@ -4,6 +4,7 @@
 //!
 //! Owns the file format documented in the README; nothing else reads or writes it.
 
+pub mod arm_file;
 mod compensation_file;
 mod effects_file;
 mod file;

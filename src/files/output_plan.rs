@@ -32,6 +32,10 @@ pub enum OutputKind {
     SweepCsv,
     /// The best point of a sweep (`sweep --best-preset`).
     Preset,
+    /// An identified arm (`identify --out`).
+    ArmFile,
+    /// A PNG plot (`identify --plot`).
+    Png,
 }
 
 impl OutputKind {
@@ -43,6 +47,8 @@ impl OutputKind {
             OutputKind::ScenarioBeside => "a scenario an adaptune run wrote beside its CSV",
             OutputKind::SweepCsv => "an adaptune sweep CSV",
             OutputKind::Preset => "a preset adaptune sweep wrote",
+            OutputKind::ArmFile => "an arm file adaptune identify wrote",
+            OutputKind::Png => "a PNG image",
         }
     }
 
@@ -65,6 +71,10 @@ impl OutputKind {
                 line.contains("seed,status,message,") && line.trim_end().ends_with(",rank")
             }
             OutputKind::Preset => head.starts_with(PRESET_HEADER.as_bytes()),
+            OutputKind::ArmFile => {
+                head.starts_with(crate::config::arm_file::ARM_FILE_HEADER.as_bytes())
+            }
+            OutputKind::Png => head.starts_with(b"\x89PNG\r\n\x1a\n"),
         }
     }
 }
