@@ -133,6 +133,10 @@ pub struct RunArgs {
     /// The adaptation law(s) to run; defaults to the scenario's own.
     #[arg(long, value_enum)]
     pub algo: Option<AlgoChoice>,
+    /// The arm from an arm file (`adaptune identify --out`): its [arm] and [arm_effects]
+    /// replace the scenario's.
+    #[arg(long, value_name = "FILE")]
+    pub arm: Option<PathBuf>,
     /// Override the disturbance seed.
     #[arg(long, allow_negative_numbers = true, value_parser = whole_number::<u64>)]
     pub seed: Option<u64>,

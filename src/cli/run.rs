@@ -96,7 +96,11 @@ fn scenario_from(
     if let Some(seed) = args.seed {
         file.seed = seed;
     }
-    let scenario = file.validate(origin).map_err(|e| name_the_flag(args, e))?;
+    let mut scenario = file.validate(origin).map_err(|e| name_the_flag(args, e))?;
+    if let Some(arm) = &args.arm {
+        crate::config::arm_file::apply_arm_file(&mut scenario, arm)
+            .map_err(|e| anyhow::anyhow!("--arm {}: {e}", arm.display()))?;
+    }
     Ok(scenario)
 }
 
@@ -162,14 +166,20 @@ fn check_flags(
 
 /// The input files of the run (the scenario, unless it is a built-in one).
 fn inputs(args: &RunArgs) -> Vec<super::outputs::PlannedInput> {
-    if crate::scenario::paper::builtin(&args.scenario).is_some() {
-        Vec::new()
-    } else {
-        vec![super::outputs::PlannedInput {
+    let mut inputs = Vec::new();
+    if crate::scenario::paper::builtin(&args.scenario).is_none() {
+        inputs.push(super::outputs::PlannedInput {
             path: PathBuf::from(&args.scenario),
             role: "the scenario file this run reads".into(),
-        }]
+        });
     }
+    if let Some(arm) = &args.arm {
+        inputs.push(super::outputs::PlannedInput {
+            path: arm.clone(),
+            role: "the arm file this run reads (--arm)".into(),
+        });
+    }
+    inputs
 }
 
 /// The whole `adaptune run` command.

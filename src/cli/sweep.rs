@@ -65,6 +65,10 @@ pub struct SweepArgs {
     /// Write one row per point and seed here.
     #[arg(long, value_name = "PATH")]
     pub csv: Option<PathBuf>,
+    /// The arm from an arm file (`adaptune identify --out`): its [arm] and [arm_effects]
+    /// replace the scenario's for every point.
+    #[arg(long, value_name = "FILE")]
+    pub arm: Option<PathBuf>,
     /// Print the ranked rows and the front as JSON on stdout instead of the summary.
     #[arg(long)]
     pub json: bool,
@@ -106,7 +110,11 @@ fn load_base(args: &SweepArgs, name: &str) -> Result<Scenario<2>, ConfigError> {
     if let Some(a) = args.algo {
         file.algorithm = a.into();
     }
-    file.validate(&origin)
+    let mut scenario = file.validate(&origin)?;
+    if let Some(arm) = &args.arm {
+        crate::config::arm_file::apply_arm_file(&mut scenario, arm)?;
+    }
+    Ok(scenario)
 }
 
 /// The plan of the sweep the arguments describe (this shard's points).
@@ -272,6 +280,12 @@ fn check_writable(args: &SweepArgs) -> anyhow::Result<()> {
         inputs.push(PlannedInput {
             path: PathBuf::from(name),
             role: "the scenario file this sweep reads".into(),
+        });
+    }
+    if let Some(arm) = &args.arm {
+        inputs.push(PlannedInput {
+            path: arm.clone(),
+            role: "the arm file this sweep reads (--arm)".into(),
         });
     }
     let outputs: Vec<PlannedOutput> = [
