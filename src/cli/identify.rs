@@ -19,6 +19,9 @@ pub struct IdentifyArgs {
     /// The session: an adaptune .rrd recording, or a .csv with the scenario `adaptune run`
     /// saved beside it (PATH.csv.toml).
     pub session: PathBuf,
+    /// The run's scenario, for a CSV with none saved beside it.
+    #[arg(long)]
+    pub scenario: Option<String>,
     /// The parameter groups to fit, from masses,viscous,coulomb,torque_scale,inertia,delay
     /// (default: all). The others keep the session's values.
     #[arg(long, value_name = "GROUPS")]
@@ -85,7 +88,7 @@ fn options(args: &IdentifyArgs) -> anyhow::Result<IdentifyOptions> {
 /// The whole `adaptune identify` command.
 pub fn identify_command(args: &IdentifyArgs) -> anyhow::Result<()> {
     let opts = options(args)?;
-    let inputs = vec![
+    let mut inputs = vec![
         PlannedInput {
             path: args.session.clone(),
             role: "the session this identification reads".into(),
@@ -95,6 +98,14 @@ pub fn identify_command(args: &IdentifyArgs) -> anyhow::Result<()> {
             role: "the scenario beside the session this identification reads".into(),
         },
     ];
+    if let Some(name) = &args.scenario
+        && crate::scenario::paper::builtin(name).is_none()
+    {
+        inputs.push(PlannedInput {
+            path: PathBuf::from(name),
+            role: "the scenario file this identification reads".into(),
+        });
+    }
     let outputs: Vec<PlannedOutput> = [
         ("--out", OutputKind::ArmFile, &args.out),
         ("--plot", OutputKind::Png, &args.plot),
@@ -109,7 +120,15 @@ pub fn identify_command(args: &IdentifyArgs) -> anyhow::Result<()> {
     })
     .collect();
     check_plan(&outputs, &inputs)?;
-    let rec = read_session(&args.session, CsvScenario::Beside)?;
+    let given = match &args.scenario {
+        Some(name) => Some(crate::config::load_scenario(name)?),
+        None => None,
+    };
+    let source = match &given {
+        Some(s) => CsvScenario::Given(s),
+        None => CsvScenario::Beside,
+    };
+    let rec = read_session(&args.session, source)?;
     let ident = identify(&rec, &opts)?;
     if let Some(out) = &args.out {
         if ident.delay.periods > MAX_DELAY_PERIODS {

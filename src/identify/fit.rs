@@ -34,6 +34,18 @@ pub fn fit(
             to_s: "its end (most samples are not usable: paused, faulted or with gaps)".into(),
         });
     }
+    for &i in &opts.joints {
+        let count = rows.joint.iter().filter(|&&j| j == i).count();
+        if count < 100 {
+            return Err(IdentifyError::JointStill {
+                joint: i + 1,
+                windows: count,
+                band: super::fmt(
+                    super::windows::SLOW_BAND * scenario.effects.joints.friction[i].smoothing_rad_s,
+                ),
+            });
+        }
+    }
     let involved: Vec<bool> = (0..Param::COUNT)
         .map(|c| rows.coeffs.iter().any(|r| r[c] != 0.0))
         .collect();

@@ -257,6 +257,14 @@ pub enum IdentifyError {
     )]
     NoMotion { peak_deg_s: String },
     #[error(
+        "joint {joint} hardly moves: only {windows} windows where its velocity stays clear of zero (beyond {band} rad/s); identification needs it to move. Record the SR demand ([demand] type = \"sr\"), or leave it out with --joints"
+    )]
+    JointStill {
+        joint: usize,
+        windows: usize,
+        band: String,
+    },
+    #[error(
         "the torque was saturated on {percent}% of the samples in the fit range: the clamp hides the input the arm would have needed, so the fit cannot see the dynamics. Lower the gains or the demand, or raise limits.tau_max_nm, and record again"
     )]
     Saturated { percent: String },
@@ -307,9 +315,14 @@ pub fn identify(rec: &Recorded<2>, opts: &IdentifyOptions) -> Result<Identified,
     let fit_to_s = t_of(fit_range.end.saturating_sub(1)) + dt_s;
 
     let fit_samples = &rec.samples[fit_range.clone()];
+    // A CSV carries no flags: a torque at its limit is saturated too.
+    let tau_max = scenario.limits.tau_max_nm;
     let saturated = fit_samples
         .iter()
-        .filter(|s| s.flags & flags::SATURATED != 0)
+        .filter(|s| {
+            s.flags & flags::SATURATED != 0
+                || (0..2).any(|i| s.tau_nm[i].abs() >= tau_max[i] * (1.0 - 1e-9))
+        })
         .count();
     if !fit_samples.is_empty() && saturated as f64 > 0.5 * fit_samples.len() as f64 {
         return Err(IdentifyError::Saturated {
