@@ -1,6 +1,6 @@
 //! `adaptune identify SESSION`: the arm identified from a recorded session (the library's
 //! [`crate::identify`]), printed as a parameter table with ±2σ, the condition number, R²
-//! and the held-out validation, or as JSON; `--out` writes an arm file, `--plot` a PNG.
+//! and the held-out validation, or as JSON; `--out` writes an arm file.
 
 use crate::config::arm_file::arm_file_text;
 use crate::files::output_plan::{OutputKind, PlannedInput, PlannedOutput, check_plan};
@@ -51,9 +51,6 @@ pub struct IdentifyArgs {
     /// Write the identified arm here ([arm] and [arm_effects]), for `--arm FILE`.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
-    /// Draw the recorded against the fitted torque and the validation's q as a PNG.
-    #[arg(long, value_name = "FILE")]
-    pub plot: Option<PathBuf>,
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -106,19 +103,16 @@ pub fn identify_command(args: &IdentifyArgs) -> anyhow::Result<()> {
             role: "the scenario file this identification reads".into(),
         });
     }
-    let outputs: Vec<PlannedOutput> = [
-        ("--out", OutputKind::ArmFile, &args.out),
-        ("--plot", OutputKind::Png, &args.plot),
-    ]
-    .into_iter()
-    .filter_map(|(flag, kind, path)| {
-        path.as_ref().map(|path| PlannedOutput {
-            flag: flag.into(),
-            kind,
-            path: path.clone(),
+    let outputs: Vec<PlannedOutput> = [("--out", OutputKind::ArmFile, &args.out)]
+        .into_iter()
+        .filter_map(|(flag, kind, path)| {
+            path.as_ref().map(|path| PlannedOutput {
+                flag: flag.into(),
+                kind,
+                path: path.clone(),
+            })
         })
-    })
-    .collect();
+        .collect();
     check_plan(&outputs, &inputs)?;
     let given = match &args.scenario {
         Some(name) => Some(crate::config::load_scenario(name)?),
@@ -142,19 +136,13 @@ pub fn identify_command(args: &IdentifyArgs) -> anyhow::Result<()> {
         crate::files::atomic::write_atomic(out, text.as_bytes())
             .with_context(|| format!("--out {}: cannot write the arm file", out.display()))?;
     }
-    if let Some(plot) = &args.plot {
-        super::identify_plot::write_png(plot, &rec, &ident)
-            .with_context(|| format!("--plot {}: cannot draw the plot", plot.display()))?;
-    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&json_of(&rec, &ident))?);
     } else {
         print!("{}", report(&rec, &ident));
     }
-    for (flag, path) in [("--out", &args.out), ("--plot", &args.plot)] {
-        if let Some(p) = path {
-            eprintln!("wrote {} ({flag})", p.display());
-        }
+    if let Some(p) = &args.out {
+        eprintln!("wrote {} (--out)", p.display());
     }
     Ok(())
 }

@@ -9,7 +9,6 @@
 mod can_run;
 pub mod compare;
 pub mod identify;
-mod identify_plot;
 mod outputs;
 mod progress;
 pub mod replay;

@@ -34,8 +34,6 @@ pub enum OutputKind {
     Preset,
     /// An identified arm (`identify --out`).
     ArmFile,
-    /// A PNG plot (`identify --plot`).
-    Png,
 }
 
 impl OutputKind {
@@ -48,7 +46,6 @@ impl OutputKind {
             OutputKind::SweepCsv => "an adaptune sweep CSV",
             OutputKind::Preset => "a preset adaptune sweep wrote",
             OutputKind::ArmFile => "an arm file adaptune identify wrote",
-            OutputKind::Png => "a PNG image",
         }
     }
 
@@ -74,7 +71,6 @@ impl OutputKind {
             OutputKind::ArmFile => {
                 head.starts_with(crate::config::arm_file::ARM_FILE_HEADER.as_bytes())
             }
-            OutputKind::Png => head.starts_with(b"\x89PNG\r\n\x1a\n"),
         }
     }
 }
