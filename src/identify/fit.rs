@@ -116,7 +116,7 @@ pub fn fit(
         });
     };
     let mut value = held.clone();
-    let mut sigma = vec![None; Param::COUNT];
+    let mut sigma = [None; Param::COUNT];
     for (k, &c) in cols.iter().enumerate() {
         value[c] = sol.x[k];
         sigma[c] = Some(sol.cov[(k, k)].max(0.0).sqrt());

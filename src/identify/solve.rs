@@ -80,7 +80,7 @@ fn weighted(
     };
     let scale = col_norms(a_rows);
     let z_scale = col_norms(z_rows);
-    let bad = |v: &[f64]| v.iter().any(|&s| !(s > 0.0) || !s.is_finite());
+    let bad = |v: &[f64]| v.iter().any(|&s| s.is_nan() || s <= 0.0 || !s.is_finite());
     if bad(&scale) || bad(&z_scale) {
         return None;
     }
