@@ -8,6 +8,7 @@
 
 mod can_run;
 pub mod compare;
+pub mod identify;
 mod outputs;
 mod progress;
 pub mod replay;
@@ -83,6 +84,10 @@ pub enum Command {
     /// Two sessions' metrics side by side (.rrd or .csv), with the gains and settings
     /// that differ.
     Compare(compare::CompareArgs),
+    /// Identify the arm from a recorded session (.rrd or .csv): masses, friction, inertia,
+    /// torque scale and delay with ±2σ, validated on held-out data; --out writes an arm
+    /// file for `--arm`.
+    Identify(identify::IdentifyArgs),
 }
 
 /// Which algorithms `run` simulates.
@@ -127,6 +132,10 @@ pub struct RunArgs {
     /// The adaptation law(s) to run; defaults to the scenario's own.
     #[arg(long, value_enum)]
     pub algo: Option<AlgoChoice>,
+    /// The arm from an arm file (`adaptune identify --out`): its [arm] and [arm_effects]
+    /// replace the scenario's.
+    #[arg(long, value_name = "FILE")]
+    pub arm: Option<PathBuf>,
     /// Override the disturbance seed.
     #[arg(long, allow_negative_numbers = true, value_parser = whole_number::<u64>)]
     pub seed: Option<u64>,
