@@ -219,42 +219,6 @@ fn a_run_that_fails_removes_the_outputs_it_created() {
 
 // ---- 2. Signals ----
 
-/// The `rerun` CLI if one is installed (`$ADAPTUNE_RERUN`, PATH, or the CI's venv).
-fn rerun_cli() -> Option<PathBuf> {
-    let venv = std::env::var_os("HOME")
-        .map(|h| PathBuf::from(h).join(".cache/adaptune/rerun-sdk-0.36.3/bin/rerun"));
-    std::env::var_os("ADAPTUNE_RERUN")
-        .map(PathBuf::from)
-        .or_else(adaptune::record::find_rerun)
-        .or(venv)
-        .filter(|p| p.is_file())
-}
-
-/// `rerun rrd verify` on `file` (with `extra` flags), if a rerun CLI is installed; `.ci/run`
-/// verifies the same files again with the one it installs.
-fn verify_rrd(file: &Path, extra: &[&str]) {
-    let Some(rerun) = rerun_cli() else {
-        eprintln!(
-            "note: no rerun CLI here; .ci/run verifies {}",
-            file.display()
-        );
-        return;
-    };
-    let out = Command::new(&rerun)
-        .args(["rrd", "verify"])
-        .args(extra)
-        .arg(file)
-        .output()
-        .expect("rerun runs");
-    assert!(
-        out.status.success(),
-        "rerun rrd verify {extra:?} {} failed: {}{}",
-        file.display(),
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
-
 fn send(child: &Child, signal: &str) {
     let status = Command::new("kill")
         .args([&format!("-{signal}"), &child.id().to_string()])
@@ -352,7 +316,9 @@ fn ctrl_c_and_sigterm_end_a_run_at_a_period_boundary_with_whole_files() {
         let recorded = adaptune::recorded::read_rrd(&rrd).expect("read the .rrd");
         assert!(recorded.truncated.is_none(), "{:?}", recorded.truncated);
         assert_eq!(recorded.samples.len(), rows, "CSV rows vs recorded samples");
-        verify_rrd(&rrd, &[]);
+        // `rerun rrd verify` of this kept file runs in .ci/run, with the CLI it installs
+        // (it used to run here only when a CLI happened to be installed, and passed
+        // without verifying otherwise).
     }
 }
 
@@ -430,8 +396,8 @@ fn sigkill_loses_at_most_half_a_second_of_the_recording() {
         lost_s <= 0.5,
         "killed {killed_after_s:.3} s after the run started, the last recorded sample is at t = {last_t:.3} s: up to {lost_s:.3} s lost"
     );
-    // Without its footer, it passes verify only with --check-footers false (README).
-    verify_rrd(&rrd, &["--check-footers", "false"]);
+    // Without its footer, it passes verify only with --check-footers false: .ci/run
+    // verifies this kept file so, with the rerun CLI it installs.
 }
 
 // ---- 3. Divergence is a fault, not a number ----
