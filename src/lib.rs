@@ -39,4 +39,5 @@ pub mod run;
 pub mod sample;
 pub mod scenario;
 pub mod sweep;
+pub mod tune;
 pub mod twin;

@@ -1,7 +1,9 @@
 //! The adaptune binary: the GUI by default, `adaptune run ...` headless; errors become exit
 //! codes here.
 
-use adaptune::cli::{Cli, Command, exit_code, run_command, sweep_command, virtual_drive_command};
+use adaptune::cli::{
+    Cli, Command, exit_code, run_command, sweep_command, tune_command, virtual_drive_command,
+};
 use clap::Parser;
 use std::process::ExitCode;
 
@@ -36,6 +38,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => run_command(&args),
         Some(Command::VirtualDrive(args)) => virtual_drive_command(&args),
         Some(Command::Sweep(args)) => sweep_command(&args),
+        Some(Command::Tune(args)) => tune_command(&args),
         Some(Command::Replay(args)) => adaptune::cli::replay::replay_command(&args),
         Some(Command::Compare(args)) => adaptune::cli::compare::compare_command(&args),
         None => adaptune::gui::run_window().map_err(|e| anyhow::anyhow!("the GUI: {e}")),

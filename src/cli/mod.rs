@@ -1,5 +1,5 @@
 //! The command line: argument definitions, the headless `adaptune run` command and
-//! `adaptune sweep`.
+//! `adaptune sweep` and `adaptune tune`.
 //!
 //! Owns argument parsing, the printed tables, `--csv` and `--json` output and progress on
 //! stderr. It calls the library ([`crate::run`], [`crate::sweep`], [`crate::replay`]) for
@@ -16,12 +16,15 @@ pub mod side_by_side;
 mod sweep;
 mod sweep_report;
 mod table;
+mod tune;
+mod tune_report;
 mod virtual_drive;
 
 pub use can_run::{CanRunArgs, TwinMassesArg};
 pub use run::{run_command, scenario_for};
 pub use sweep::{SweepAlgo, SweepArgs, plan_for, sweep_command};
 pub use table::format_report;
+pub use tune::{TuneArgs, tune_command};
 pub use virtual_drive::{VirtualDriveArgs, virtual_drive_command};
 
 use crate::run::RunError;
@@ -77,6 +80,10 @@ pub enum Command {
     /// Vary gains over a grid or a Latin hypercube, run every point headless on all cores,
     /// and rank the points (CSV, best preset, Pareto front); --shard/--merge for clusters.
     Sweep(SweepArgs),
+    /// Tune gains to requirements: CMA-ES over the varied gains, feasible points first,
+    /// robust to seeds and uncertain arm parameters; the best feasible point and its
+    /// worst-case figures, a history and a preset.
+    Tune(TuneArgs),
     /// Re-run the estimator on a recorded session (.rrd or .csv) with other estimator
     /// gains or another law, and print it against the recording.
     Replay(replay::ReplayArgs),

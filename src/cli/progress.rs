@@ -108,3 +108,58 @@ impl SweepProgress {
         self.bar.finish_and_clear();
     }
 }
+
+/// A tune's progress over its budget of evaluations, with the best feasible objective so
+/// far (or the least violation while none is feasible): a bar on a terminal, a line
+/// every 10% otherwise.
+pub struct TuneProgress {
+    bar: ProgressBar,
+    total: usize,
+    started: Instant,
+    /// The last 10% step printed, when stderr is not a terminal.
+    lines: Option<Mutex<usize>>,
+}
+
+impl TuneProgress {
+    pub fn new(budget: usize) -> Self {
+        let bar = ProgressBar::with_draw_target(Some(budget as u64), target());
+        bar.set_style(style(
+            "tune [{bar:24}] {pos}/{len} evaluations  {msg}  elapsed {elapsed}, ETA {eta}",
+        ));
+        bar.enable_steady_tick(Duration::from_millis(250));
+        Self {
+            bar,
+            total: budget,
+            started: Instant::now(),
+            lines: (!std::io::stderr().is_terminal()).then(|| Mutex::new(0)),
+        }
+    }
+
+    /// `done` evaluations so far; `best` is the best by the tune's ranking.
+    pub fn update(&self, done: usize, best: Option<&crate::tune::Evaluation>) {
+        let msg = match best {
+            Some(b) if b.feasible() => format!("best feasible {:.6}", b.objective),
+            Some(b) if b.violation.is_finite() => {
+                format!("none feasible yet (least violation {:.3})", b.violation)
+            }
+            _ => "none feasible yet".into(),
+        };
+        self.bar.set_position(done as u64);
+        self.bar.set_message(msg.clone());
+        let Some(lines) = &self.lines else { return };
+        let step = done * 10 / self.total.max(1);
+        let Ok(mut last) = lines.lock() else { return };
+        if step > *last {
+            *last = step;
+            eprintln!(
+                "tune: {done}/{} evaluations, {msg}, {:.1} s",
+                self.total,
+                self.started.elapsed().as_secs_f64()
+            );
+        }
+    }
+
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}

@@ -20,6 +20,8 @@ pub enum InputKind {
     Recording,
     /// A sweep CSV or shard (`adaptune sweep --csv`, `--merge`).
     SweepCsv,
+    /// A tune's history (`adaptune tune --resume`).
+    TuneHistory,
 }
 
 impl InputKind {
@@ -30,7 +32,7 @@ impl InputKind {
             // About 300 bytes a row: 10 hours at 1 kHz.
             InputKind::SessionCsv => 12_000_000_000,
             InputKind::Recording => 64_000_000_000,
-            InputKind::SweepCsv => 1_000_000_000,
+            InputKind::SweepCsv | InputKind::TuneHistory => 1_000_000_000,
         }
     }
 
@@ -42,6 +44,7 @@ impl InputKind {
             InputKind::SessionCsv => "a session CSV",
             InputKind::Recording => "a Rerun recording",
             InputKind::SweepCsv => "a sweep CSV",
+            InputKind::TuneHistory => "a tune history",
         }
     }
 }

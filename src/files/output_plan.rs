@@ -19,6 +19,9 @@ pub const BESIDE_HEADER: &str = "# The scenario of an adaptune run, written besi
 /// The first line of a preset `adaptune sweep --best-preset` writes.
 pub const PRESET_HEADER: &str = "# Written by adaptune sweep";
 
+/// The first line of a preset `adaptune tune --best-preset` writes.
+pub const TUNE_PRESET_HEADER: &str = "# Written by adaptune tune";
+
 /// What an output file holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OutputKind {
@@ -30,8 +33,10 @@ pub enum OutputKind {
     ScenarioBeside,
     /// One row per sweep point and seed (`sweep --csv`).
     SweepCsv,
-    /// The best point of a sweep (`sweep --best-preset`).
+    /// The best point of a sweep or a tune (`sweep`/`tune --best-preset`).
     Preset,
+    /// One row per evaluation of a tune (`tune --history`).
+    TuneHistory,
 }
 
 impl OutputKind {
@@ -42,7 +47,8 @@ impl OutputKind {
             OutputKind::Rrd => "a Rerun recording",
             OutputKind::ScenarioBeside => "a scenario an adaptune run wrote beside its CSV",
             OutputKind::SweepCsv => "an adaptune sweep CSV",
-            OutputKind::Preset => "a preset adaptune sweep wrote",
+            OutputKind::Preset => "a preset adaptune sweep or tune wrote",
+            OutputKind::TuneHistory => "an adaptune tune history",
         }
     }
 
@@ -64,7 +70,13 @@ impl OutputKind {
                 let line = String::from_utf8_lossy(first_line);
                 line.contains("seed,status,message,") && line.trim_end().ends_with(",rank")
             }
-            OutputKind::Preset => head.starts_with(PRESET_HEADER.as_bytes()),
+            OutputKind::Preset => {
+                head.starts_with(PRESET_HEADER.as_bytes())
+                    || head.starts_with(TUNE_PRESET_HEADER.as_bytes())
+            }
+            OutputKind::TuneHistory => {
+                head.starts_with(crate::tune::history::HISTORY_HEADER.as_bytes())
+            }
         }
     }
 }

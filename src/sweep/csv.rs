@@ -25,7 +25,7 @@ pub fn header(names: &[String]) -> Vec<String> {
         .collect()
 }
 
-fn quote(cell: &str) -> String {
+pub(crate) fn quote(cell: &str) -> String {
     if cell.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", cell.replace('"', "\"\""))
     } else {
@@ -77,10 +77,10 @@ pub struct SweepCsv {
 }
 
 /// A record's first line and its cells.
-type Record = (usize, Vec<String>);
+pub(crate) type Record = (usize, Vec<String>);
 
 /// Splits CSV text into records of cells (RFC 4180 quoting), with each record's line.
-fn records(text: &str) -> Result<Vec<Record>, (usize, String)> {
+pub(crate) fn records(text: &str) -> Result<Vec<Record>, (usize, String)> {
     let mut out = Vec::new();
     let mut cells = Vec::new();
     let mut cell = String::new();
