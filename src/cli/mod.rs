@@ -24,7 +24,7 @@ pub use can_run::{CanRunArgs, TwinMassesArg};
 pub use run::{run_command, scenario_for};
 pub use sweep::{SweepAlgo, SweepArgs, plan_for, sweep_command};
 pub use table::format_report;
-pub use tune::{TuneArgs, tune_command};
+pub use tune::{TuneArgs, plan_for as tune_plan, tune_command};
 pub use virtual_drive::{VirtualDriveArgs, virtual_drive_command};
 
 use crate::run::RunError;

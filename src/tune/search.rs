@@ -139,9 +139,8 @@ pub fn tune(
     let labels = problem.run_labels();
     // Evaluates candidates (unit-cube points) as the next evaluations; `None` if a stop
     // left one of them unfinished (the finished ones are kept).
-    let run_batch = |out: &mut TuneOutcome, generation: usize, us: &[Vec<f64>]| -> bool {
+    let run_batch = |out: &mut TuneOutcome, generation: usize, candidates: Vec<Vec<f64>>| -> bool {
         use rayon::prelude::*;
-        let candidates: Vec<Vec<f64>> = us.iter().map(|u| to_values(u)).collect();
         let todo: Vec<(usize, RunLabel)> = candidates
             .iter()
             .enumerate()
@@ -193,8 +192,21 @@ pub fn tune(
         complete
     };
 
-    // The start point.
-    if !run_batch(&mut out, 0, std::slice::from_ref(&start_u)) {
+    // The start point, with its gains exactly as given when they are inside the ranges.
+    let start_values: Vec<f64> = problem
+        .axes
+        .iter()
+        .zip(&options.start)
+        .zip(&start_u)
+        .map(|((a, &v), &u)| {
+            if (a.lo..=a.hi).contains(&v) {
+                v
+            } else {
+                a.value_at(u)
+            }
+        })
+        .collect();
+    if !run_batch(&mut out, 0, vec![start_values]) {
         out.stopped = true;
     }
     let mut mean = start_u.clone();
@@ -219,7 +231,8 @@ pub fn tune(
         pop.truncate(options.budget - out.evaluations.len());
         let first = out.evaluations.len();
         let generation = es.generation() + 1;
-        if !run_batch(&mut out, generation, &pop) {
+        let candidates = pop.iter().map(|u| to_values(u)).collect();
+        if !run_batch(&mut out, generation, candidates) {
             out.stopped = true;
         }
         let done = &out.evaluations[first..];
