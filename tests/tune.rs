@@ -471,3 +471,37 @@ fn the_bench_requirements_are_met_on_filtered_steps_with_the_disturbance_at_1_kh
         assert_eq!(r["met"], true, "{r}");
     }
 }
+
+#[test]
+fn the_shipped_bench_tuned_preset_meets_the_requirements_on_the_worst_of_seeds_1_to_4() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/presets/bench-tuned.toml");
+    let text = std::fs::read_to_string(path).expect("preset");
+    assert!(text.contains("# Found by: adaptune tune "), "its command is in the header");
+    assert!(
+        adaptune::gui::presets::SHIPPED
+            .iter()
+            .any(|s| s.text == text),
+        "the GUI's preset list holds it"
+    );
+    let reqs: Vec<adaptune::tune::Requirement> = REQUIRE
+        .iter()
+        .map(|r| adaptune::tune::Requirement::parse(r).expect("requirement"))
+        .collect();
+    for seed in ["1", "2", "3", "4"] {
+        let out = adaptune(&["run", "--scenario", path, "--seed", seed, "--json"]);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("run JSON");
+        let m = &v["runs"][0]["metrics"];
+        let figures = [
+            &m["iae_mass_kg"][0],
+            &m["iae_mass_kg"][1],
+            &m["chattering_nm_per_s"][0],
+            &m["chattering_nm_per_s"][1],
+            &m["iae_q_rad"][0],
+            &m["iae_q_rad"][1],
+        ];
+        for (r, x) in reqs.iter().zip(figures) {
+            let x = x.as_f64().expect("a figure");
+            assert_eq!(r.violation(Some(x)), 0.0, "seed {seed}: {r} but {x}");
+        }
+    }
+}

@@ -30,6 +30,10 @@
 //!   continuously, timing frame to frame including the renderer (Mesa llvmpipe here).
 //! - `sweep`: a 64-point sweep of the bench preset (60 s at 1 kHz per point) on 1 thread
 //!   and on all cores (points/s, scaling), and the whole `adaptune sweep` process.
+//! - `tune [--budget N] [--rng-seeds K] [--four-seeds-rng-seeds K] [--jobs N]`: issue 24's
+//!   task (10 gains, the bench requirements) by `adaptune tune`'s CMA-ES against the
+//!   sweep's Latin hypercube at the same budget: evaluations to the first feasible point,
+//!   best feasible objective, wall time; on seed 1 and on seeds 1..4 (worst case).
 
 #[path = "bench/loop_timing.rs"]
 mod loop_timing;
@@ -234,6 +238,8 @@ mod replay_bench;
 mod stability;
 #[path = "bench/sweep_bench.rs"]
 mod sweep_bench;
+#[path = "bench/tune_bench.rs"]
+mod tune_bench;
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -247,11 +253,12 @@ fn main() -> anyhow::Result<()> {
         "gui-window" => gui_bench::bench_gui_window(),
         "process" => bench_process(&args[1..]),
         "sweep" => sweep_bench::bench_sweep(),
+        "tune" => tune_bench::bench_tune(&args[1..]),
         "replay" => replay_bench::bench_replay(&args[1..]),
         "stability" => stability::bench_stability(),
         other => {
             anyhow::bail!(
-                "unknown benchmark '{other}'; the benchmarks are: core, process, replay, loop, can, record, gui, gui-window, sweep, stability"
+                "unknown benchmark '{other}'; the benchmarks are: core, process, replay, loop, can, record, gui, gui-window, sweep, tune, stability"
             )
         }
     }

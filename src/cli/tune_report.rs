@@ -104,7 +104,9 @@ pub fn report_text(problem: &Problem, outcome: &TuneOutcome) -> String {
             m,
             opt(st.worst),
             opt(st.mean),
-            st.worst_run.map_or("-".into(), |l| problem.label_text(l))
+            st.worst_run
+                .filter(|_| st.worst.is_some())
+                .map_or("-".into(), |l| problem.label_text(l))
         );
     }
     s

@@ -28,10 +28,14 @@ pub struct Shipped {
 }
 
 /// The shipped presets, the bench default first.
-pub const SHIPPED: [Shipped; 5] = [
+pub const SHIPPED: [Shipped; 6] = [
     Shipped {
         label: "Table 2 gains, SR demand + disturbance, 1 kHz (bench default)",
         text: include_str!("../../assets/presets/table2.toml"),
+    },
+    Shipped {
+        label: "Bench-tuned: meets the bench requirements on seeds 1-4 (adaptune tune)",
+        text: include_str!("../../assets/presets/bench-tuned.toml"),
     },
     Shipped {
         label: "Table 3: SR demand, no disturbance, 10 kHz",
