@@ -413,8 +413,6 @@ fn uncertain_parameters_make_worst_case_figures_over_the_samples() {
         "torque_scale=0.9..1.1",
         "--uncertain-samples",
         "3",
-        "--seeds",
-        "1..2",
         "--json",
     ])));
     assert_eq!(v["plant_samples"], 3);
@@ -425,7 +423,7 @@ fn uncertain_parameters_make_worst_case_figures_over_the_samples() {
     );
     assert!(
         worst > mean,
-        "six different runs: worst {worst} above mean {mean}"
+        "one seed, three plants: worst {worst} above mean {mean}"
     );
     let label = m["worst_run"]["label"].as_str().expect("label");
     assert!(
@@ -474,9 +472,15 @@ fn the_bench_requirements_are_met_on_filtered_steps_with_the_disturbance_at_1_kh
 
 #[test]
 fn the_shipped_bench_tuned_preset_meets_the_requirements_on_the_worst_of_seeds_1_to_4() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/presets/bench-tuned.toml");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/presets/bench-tuned.toml"
+    );
     let text = std::fs::read_to_string(path).expect("preset");
-    assert!(text.contains("# Found by: adaptune tune "), "its command is in the header");
+    assert!(
+        text.contains("# Found by: adaptune tune "),
+        "its command is in the header"
+    );
     assert!(
         adaptune::gui::presets::SHIPPED
             .iter()

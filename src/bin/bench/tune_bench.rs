@@ -88,8 +88,14 @@ fn cmaes_trial(p: &Problem, budget: usize, jobs: usize, seed: u64) -> anyhow::Re
         idle: false,
     };
     let t = Instant::now();
-    let out = tune(p, &options, &Known::new(), &AtomicBool::new(false), &mut |_, _| {})
-        .map_err(anyhow::Error::msg)?;
+    let out = tune(
+        p,
+        &options,
+        &Known::new(),
+        &AtomicBool::new(false),
+        &mut |_, _| {},
+    )
+    .map_err(anyhow::Error::msg)?;
     Ok(Trial {
         first_feasible: out.first_feasible,
         best_feasible: out.best().filter(|b| b.feasible()).map(|b| b.objective),
@@ -165,10 +171,18 @@ fn report(label: &str, trials: &[Trial], budget: usize) {
     println!(
         "  {label:<16} first feasible: median {} evaluations (per seed {}); feasible found on {found}/{} seeds; best feasible objective: median {} (per seed {}); wall: median {:.1} s",
         opt(median_opt(&firsts), 0),
-        firsts.iter().map(|x| opt(*x, 0)).collect::<Vec<_>>().join(", "),
+        firsts
+            .iter()
+            .map(|x| opt(*x, 0))
+            .collect::<Vec<_>>()
+            .join(", "),
         trials.len(),
         opt(median_opt(&bests), 4),
-        bests.iter().map(|x| opt(*x, 4)).collect::<Vec<_>>().join(", "),
+        bests
+            .iter()
+            .map(|x| opt(*x, 4))
+            .collect::<Vec<_>>()
+            .join(", "),
         median(walls),
     );
     let _ = budget;
@@ -193,7 +207,10 @@ pub fn bench_tune(args: &[String]) -> anyhow::Result<()> {
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
         "tune benchmark: bench preset (60 s at 1 kHz, ideal arm), 10 gains, 6 requirements, budget {budget} evaluations, {jobs} threads on {cores} cores; load average before: {}",
-        load.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" ")
     );
     for (seeds, trials, label) in [
         (vec![1], k, "seed 1"),
@@ -216,7 +233,10 @@ pub fn bench_tune(args: &[String]) -> anyhow::Result<()> {
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
         "load average after: {}",
-        load.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" ")
     );
     Ok(())
 }
