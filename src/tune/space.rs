@@ -83,6 +83,13 @@ impl TuneAxis {
     /// The gain's value at normalised coordinate `u` (clamped to [0, 1]).
     pub fn value_at(&self, u: f64) -> f64 {
         let u = u.clamp(0.0, 1.0);
+        // The ends exactly as typed (exp(ln 0.1) is 0.10000000000000002).
+        if u == 0.0 {
+            return self.lo;
+        }
+        if u == 1.0 {
+            return self.hi;
+        }
         if self.log {
             (self.lo.ln() + u * (self.hi.ln() - self.lo.ln())).exp()
         } else {
