@@ -42,4 +42,5 @@ pub mod run;
 pub mod sample;
 pub mod scenario;
 pub mod sweep;
+pub mod tune;
 pub mod twin;

@@ -28,10 +28,14 @@ pub struct Shipped {
 }
 
 /// The shipped presets, the bench default first.
-pub const SHIPPED: [Shipped; 6] = [
+pub const SHIPPED: [Shipped; 7] = [
     Shipped {
         label: "Table 2 gains, SR demand + disturbance, 1 kHz (bench default)",
         text: include_str!("../../assets/presets/table2.toml"),
+    },
+    Shipped {
+        label: "Bench-tuned: meets the bench requirements on seeds 1-4 (adaptune tune)",
+        text: include_str!("../../assets/presets/bench-tuned.toml"),
     },
     Shipped {
         label: "BERT II bench arm: friction, gearhead, EPOS drives, encoders (Table 2 gains, 1 kHz)",
