@@ -26,6 +26,10 @@ pub struct TuneArgs {
     /// The scenario to tune on: table3, table4, table5 or a scenario/preset .toml file.
     #[arg(long, visible_alias = "preset")]
     pub scenario: String,
+    /// The arm from an arm file (`adaptune identify --out`): its [arm] and [arm_effects]
+    /// replace the scenario's for every evaluation (and --uncertain varies around it).
+    #[arg(long, value_name = "FILE")]
+    pub arm: Option<PathBuf>,
     /// A gain and its range: NAME=LO..HI or NAME=LO..HI:log (normalised in the log).
     /// Repeat for more gains. Default: every tracking and estimator gain of the law over
     /// the gain table's slider range.
@@ -108,6 +112,9 @@ pub fn base_scenario(args: &TuneArgs) -> anyhow::Result<Scenario<2>> {
         file.rate_hz = r;
     }
     let mut base = file.validate(&origin)?;
+    if let Some(arm) = &args.arm {
+        crate::config::arm_file::apply_arm_file(&mut base, arm)?;
+    }
     if let Some(from) = &args.from {
         let preset =
             crate::config::load_scenario(from).with_context(|| format!("--from {from}"))?;
@@ -229,6 +236,12 @@ fn check_outputs(args: &TuneArgs) -> anyhow::Result<()> {
                 role: role.into(),
             });
         }
+    }
+    if let Some(arm) = &args.arm {
+        inputs.push(PlannedInput {
+            path: arm.clone(),
+            role: "the arm file this tune reads (--arm)".into(),
+        });
     }
     if let Some(resume) = &args.resume
         && !history_path(args).is_some_and(|h| same_file(h, resume))
