@@ -30,6 +30,8 @@
 //!   continuously, timing frame to frame including the renderer (Mesa llvmpipe here).
 //! - `sweep`: a 64-point sweep of the bench preset (60 s at 1 kHz per point) on 1 thread
 //!   and on all cores (points/s, scaling), and the whole `adaptune sweep` process.
+//! - `identify [--file PATH]`: reading a session and identifying its arm, timed apart, and
+//!   the whole `adaptune identify` process (by default a 10-minute 1 kHz session it makes).
 
 #[path = "bench/loop_timing.rs"]
 mod loop_timing;
@@ -226,6 +228,8 @@ fn bench_process(args: &[String]) -> anyhow::Result<()> {
 mod can_bench;
 #[path = "bench/gui_bench.rs"]
 mod gui_bench;
+#[path = "bench/identify_bench.rs"]
+mod identify_bench;
 #[path = "bench/record_bench.rs"]
 mod record_bench;
 #[path = "bench/replay_bench.rs"]
@@ -249,9 +253,10 @@ fn main() -> anyhow::Result<()> {
         "sweep" => sweep_bench::bench_sweep(),
         "replay" => replay_bench::bench_replay(&args[1..]),
         "stability" => stability::bench_stability(),
+        "identify" => identify_bench::bench_identify(&args[1..]),
         other => {
             anyhow::bail!(
-                "unknown benchmark '{other}'; the benchmarks are: core, process, replay, loop, can, record, gui, gui-window, sweep, stability"
+                "unknown benchmark '{other}'; the benchmarks are: core, process, replay, loop, can, record, gui, gui-window, sweep, stability, identify"
             )
         }
     }

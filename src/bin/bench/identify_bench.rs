@@ -1,0 +1,70 @@
+//! `adaptune-bench identify [--file PATH]`: reading a recorded session and identifying its
+//! arm, timed apart, then the whole `adaptune identify` process. Without a file it first
+//! records a 10-minute, 1 kHz session of the bench preset (SR demand, the disturbance on)
+//! on an arm whose parameters differ from the nominal ones.
+
+use super::median;
+use adaptune::identify::{IdentifyOptions, identify};
+use adaptune::recorded::{CsvScenario, read_session};
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Instant;
+
+fn record_ten_minutes(path: &std::path::Path) -> anyhow::Result<()> {
+    let mut s = adaptune::config::load_scenario(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/presets/table2.toml"
+    ))?;
+    s.duration_s = 600.0;
+    s.arm.masses_kg = adaptune::model::VecN::<2>::new(2.82, 3.6);
+    let j = &mut s.effects.joints;
+    for (i, (b, fc, jr)) in [(0.5, 0.4, 0.05), (0.3, 0.3, 0.03)].into_iter().enumerate() {
+        j.friction[i].viscous_nm_s_per_rad = b;
+        j.friction[i].coulomb_nm = fc;
+        j.rotor_inertia_kg_m2[i] = jr;
+    }
+    s.effects.drive.torque_scale = [1.0, 0.8];
+    s.effects.drive.delay_periods = 1;
+    let options = adaptune::record::RecordOptions::to_file(path);
+    let (_, rec) = adaptune::run::run_scenario_recorded(&s, Some(options), |_| Ok(()))?;
+    rec.ok_or_else(|| anyhow::anyhow!("not recorded"))??;
+    Ok(())
+}
+
+pub fn bench_identify(args: &[String]) -> anyhow::Result<()> {
+    let path = match args {
+        [flag, path] if flag == "--file" => PathBuf::from(path),
+        [] => {
+            let path = std::env::temp_dir().join("adaptune-bench-identify-10min.rrd");
+            if !path.is_file() {
+                println!("recording 10 minutes at 1 kHz to {} ...", path.display());
+                record_ten_minutes(&path)?;
+            }
+            path
+        }
+        _ => anyhow::bail!("usage: adaptune-bench identify [--file PATH]"),
+    };
+    let bytes = std::fs::metadata(&path)?.len();
+    let (mut read_s, mut identify_s) = (Vec::new(), Vec::new());
+    let mut samples = 0;
+    for _ in 0..3 {
+        let start = Instant::now();
+        let rec = read_session(&path, CsvScenario::Beside)?;
+        read_s.push(start.elapsed().as_secs_f64());
+        samples = rec.samples.len();
+        let start = Instant::now();
+        black_box(identify(&rec, &IdentifyOptions::default())?);
+        identify_s.push(start.elapsed().as_secs_f64());
+    }
+    println!(
+        "{} ({:.0} MB, {samples} samples): read median {:.3} s, identify (fit, delay search over 0–3 periods, validation) median {:.3} s",
+        path.display(),
+        bytes as f64 / 1e6,
+        median(read_s),
+        median(identify_s),
+    );
+    let args = ["identify".as_ref(), path.as_os_str()];
+    let whole_s = super::median_process_s(&args, 3)?;
+    println!("whole `adaptune identify` process on it: median {whole_s:.3} s (target ≤ 2 s)");
+    Ok(())
+}
