@@ -73,16 +73,6 @@ pub fn fit(
     let cols: Vec<usize> = (0..Param::COUNT)
         .filter(|&c| origin[c] == Origin::Fitted)
         .collect();
-    let a_rows: Vec<Vec<f64>> = rows
-        .coeffs
-        .iter()
-        .map(|r| cols.iter().map(|&c| r[c]).collect())
-        .collect();
-    let z_rows: Vec<Vec<f64>> = rows
-        .inst
-        .iter()
-        .map(|r| cols.iter().map(|&c| r[c]).collect())
-        .collect();
     let y: Vec<f64> = rows
         .coeffs
         .iter()
@@ -101,7 +91,7 @@ pub fn fit(
     let solved = if cols.is_empty() {
         None
     } else {
-        solve(&a_rows, &z_rows, &y, &rows.joint, &block, cols.len())
+        solve(&rows.coeffs, &rows.inst, &y, &rows.joint, &block, &cols)
     };
     let Some(sol) = solved else {
         return Err(IdentifyError::NotEnoughExcitation {

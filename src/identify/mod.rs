@@ -356,9 +356,9 @@ pub fn identify(rec: &Recorded<2>, opts: &IdentifyOptions) -> Result<Identified,
     } else {
         vec![scenario.effects.drive.delay_periods]
     };
-    let mut tried = Vec::new();
-    let mut best: Option<(usize, fit::Fit)> = None;
-    for &d in &delays {
+    // The candidates are independent: fitted two at a time (this machine's cores), and
+    // chosen in order, so the first of equal residuals wins as before.
+    let fit_at = |d: usize| {
         let cut = windows::Cut {
             len: window_len,
             delay: d,
@@ -366,7 +366,23 @@ pub fn identify(rec: &Recorded<2>, opts: &IdentifyOptions) -> Result<Identified,
             inst_lag: (opts.inst_lag_s / dt_s).round() as usize,
         };
         let rows = windows::rows(&terms, cut, &opts.joints);
-        let f = fit::fit(&rows, scenario, opts, terms.dt_s, BLOCK_S)?;
+        fit::fit(&rows, scenario, opts, terms.dt_s, BLOCK_S)
+    };
+    let mut fits = Vec::with_capacity(delays.len());
+    for pair in delays.chunks(2) {
+        let done: Vec<Result<fit::Fit, IdentifyError>> = std::thread::scope(|s| {
+            let handles: Vec<_> = pair.iter().map(|&d| s.spawn(move || fit_at(d))).collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+                .collect()
+        });
+        fits.extend(done);
+    }
+    let mut tried = Vec::new();
+    let mut best: Option<(usize, fit::Fit)> = None;
+    for (&d, f) in delays.iter().zip(fits) {
+        let f = f?;
         let rms = f.total_rms_nm;
         tried.push((d, rms));
         if best.as_ref().is_none_or(|(_, b)| rms < b.total_rms_nm) {

@@ -1,7 +1,8 @@
 //! The solve of the identification: instrumental-variable least squares. The rows are
 //! weighted per joint by their residual level and the columns scaled to unit norm (so the
 //! condition number compares the parameters and not their units). The regressor's
-//! condition comes from the singular values of its QR factor R (nalgebra's SVD); the
+//! condition comes from the singular values of its QR factor R (nalgebra's SVD; R is
+//! accumulated over blocks of rows, so no QR of the whole tall matrix is held); the
 //! estimate solves `(Zᵀ A) x = Zᵀ y` by SVD, with Z the instruments (the same terms over
 //! an earlier stretch, which the disturbance in a window cannot have moved: plain least
 //! squares would be biased by it, as the motion in a window carries the disturbance that
@@ -24,16 +25,16 @@ pub struct Solution {
     pub residual: Vec<f64>,
 }
 
-/// Solves `A x ≈ y` for rows in `a_rows` (each `cols` long), with row `r` in joint
-/// `joint[r]` and time block `block[r]`. `None` when a column is identically zero (that
-/// parameter does not enter the rows at all).
-pub fn solve(
-    a_rows: &[Vec<f64>],
-    z_rows: &[Vec<f64>],
+/// Solves `A x ≈ y` for the columns `cols` of the rows in `a_rows` (instruments `z_rows`),
+/// with row `r` in joint `joint[r]` and time block `block[r]`. `None` when a column is
+/// identically zero (that parameter does not enter the rows at all).
+pub fn solve<const W: usize>(
+    a_rows: &[[f64; W]],
+    z_rows: &[[f64; W]],
     y: &[f64],
     joint: &[usize],
     block: &[usize],
-    cols: usize,
+    cols: &[usize],
 ) -> Option<Solution> {
     let n = y.len();
     let mut weight = [1.0; 2];
@@ -58,22 +59,28 @@ pub fn solve(
     last
 }
 
-fn weighted(
-    a_rows: &[Vec<f64>],
-    z_rows: &[Vec<f64>],
+/// The rows reduced by QR a block at a time: R of the previous blocks stacked on the next
+/// block's rows, factored again. The singular values of the last R are the regressor's,
+/// without a QR of the whole tall matrix in memory.
+const QR_BLOCK: usize = 4096;
+
+fn weighted<const W: usize>(
+    a_rows: &[[f64; W]],
+    z_rows: &[[f64; W]],
     y: &[f64],
     joint: &[usize],
     block: &[usize],
-    cols: usize,
+    cols: &[usize],
     weight: &[f64; 2],
 ) -> Option<Solution> {
     let n = y.len();
-    let col_norms = |rows: &[Vec<f64>]| -> Vec<f64> {
-        let mut ss = vec![0.0f64; cols];
+    let k = cols.len();
+    let col_norms = |rows: &[[f64; W]]| -> Vec<f64> {
+        let mut ss = vec![0.0f64; k];
         for (r, row) in rows.iter().enumerate() {
             let w = weight[joint[r]];
-            for c in 0..cols {
-                ss[c] += (w * row[c]).powi(2);
+            for (c, &col) in cols.iter().enumerate() {
+                ss[c] += (w * row[col]).powi(2);
             }
         }
         ss.into_iter().map(f64::sqrt).collect()
@@ -84,24 +91,58 @@ fn weighted(
     if bad(&scale) || bad(&z_scale) {
         return None;
     }
-    let a = DMatrix::from_fn(n, cols, |r, c| weight[joint[r]] * a_rows[r][c] / scale[c]);
-    let z = DMatrix::from_fn(n, cols, |r, c| weight[joint[r]] * z_rows[r][c] / z_scale[c]);
-    let b = DVector::from_fn(n, |r, _| weight[joint[r]] * y[r]);
+    let a_at = |r: usize, c: usize| weight[joint[r]] * a_rows[r][cols[c]] / scale[c];
+    let z_at = |r: usize, c: usize| weight[joint[r]] * z_rows[r][cols[c]] / z_scale[c];
     let cond = |s: &DVector<f64>| {
         let (max, min) = (s.max(), s.min());
         if min > 0.0 { max / min } else { f64::INFINITY }
     };
-    let r_factor = a.clone().qr().r();
+    // R of the weighted, scaled A, a block of rows at a time.
+    let mut r_factor = DMatrix::<f64>::zeros(0, k);
+    for from in (0..n).step_by(QR_BLOCK) {
+        let to = (from + QR_BLOCK).min(n);
+        let top = r_factor.nrows();
+        let stacked = DMatrix::from_fn(top + to - from, k, |r, c| {
+            if r < top {
+                r_factor[(r, c)]
+            } else {
+                a_at(from + r - top, c)
+            }
+        });
+        r_factor = stacked.qr().r();
+    }
     let condition = cond(&r_factor.svd(false, false).singular_values);
-    let g = z.transpose() * &a;
+    // G = Zᵀ A and Zᵀ b, accumulated row by row (k × k and k: no n × k matrix is built).
+    let mut g = DMatrix::<f64>::zeros(k, k);
+    let mut rhs = DVector::<f64>::zeros(k);
+    let mut zr = vec![0.0; k];
+    let mut ar = vec![0.0; k];
+    for r in 0..n {
+        for c in 0..k {
+            zr[c] = z_at(r, c);
+            ar[c] = a_at(r, c);
+        }
+        let b = weight[joint[r]] * y[r];
+        for i in 0..k {
+            for j in 0..k {
+                g[(i, j)] += zr[i] * ar[j];
+            }
+            rhs[i] += zr[i] * b;
+        }
+    }
     let svd = g.svd(true, true);
     let iv_condition = cond(&svd.singular_values);
     let smax = svd.singular_values.max();
-    let rhs = z.transpose() * &b;
     let xs = svd.solve(&rhs, smax * 1e-14).ok()?;
-    let x: Vec<f64> = (0..cols).map(|c| xs[c] / scale[c]).collect();
+    let x: Vec<f64> = (0..k).map(|c| xs[c] / scale[c]).collect();
     let residual: Vec<f64> = (0..n)
-        .map(|r| y[r] - (0..cols).map(|c| a_rows[r][c] * x[c]).sum::<f64>())
+        .map(|r| {
+            y[r] - cols
+                .iter()
+                .zip(&x)
+                .map(|(&col, xc)| a_rows[r][col] * xc)
+                .sum::<f64>()
+        })
         .collect();
     // G⁻¹ of the scaled system, from its SVD: V S⁻¹ Uᵀ.
     let (u, v_t) = (svd.u.as_ref()?, svd.v_t.as_ref()?);
@@ -112,22 +153,20 @@ fn weighted(
     let g_inv = v_t.transpose() * inv_s * u.transpose();
     // Meat: Σ over blocks of g gᵀ, g = Σ zᵣ eᵣ over the block's weighted rows.
     let blocks = block.iter().copied().max().map_or(0, |m| m + 1);
-    let mut gb = DMatrix::<f64>::zeros(blocks, cols);
+    let mut gb = DMatrix::<f64>::zeros(blocks, k);
     for r in 0..n {
         let e = weight[joint[r]] * residual[r];
-        for c in 0..cols {
-            gb[(block[r], c)] += z[(r, c)] * e;
+        for c in 0..k {
+            gb[(block[r], c)] += z_at(r, c) * e;
         }
     }
     let used = (0..blocks)
-        .filter(|&k| (0..cols).any(|c| gb[(k, c)] != 0.0))
+        .filter(|&b| (0..k).any(|c| gb[(b, c)] != 0.0))
         .count()
         .max(2) as f64;
     let meat = gb.transpose() * &gb * (used / (used - 1.0));
     let cov_scaled = &g_inv * meat * g_inv.transpose();
-    let cov = DMatrix::from_fn(cols, cols, |i, j| {
-        cov_scaled[(i, j)] / (scale[i] * scale[j])
-    });
+    let cov = DMatrix::from_fn(k, k, |i, j| cov_scaled[(i, j)] / (scale[i] * scale[j]));
     Some(Solution {
         x,
         cov,
