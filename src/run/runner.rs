@@ -50,7 +50,7 @@ pub fn run_scenario_until<const N: usize>(
     stop: &Interrupt,
     mut sink: impl FnMut(&Sample<N>) -> SinkResult,
 ) -> Result<RunOutcome, RunError> {
-    let mut acc = MetricsAccumulator::for_scenario(&scenario);
+    let mut acc = MetricsAccumulator::for_scenario(scenario);
     let mut failed = None;
     let run = run_direct(scenario, |sample| {
         acc.push(sample);
@@ -205,7 +205,7 @@ pub fn run_with_config_until<P: Plant<N> + 'static, const N: usize>(
         );
     }
     backend.send(Command::Start)?;
-    let mut acc = MetricsAccumulator::for_scenario(&scenario);
+    let mut acc = MetricsAccumulator::for_scenario(scenario);
     let mut take = |block: &TelemetryBlock<N>| -> SinkResult {
         for sample in block.samples() {
             acc.push(sample);
