@@ -34,6 +34,8 @@
 //!   task (10 gains, the bench requirements) by `adaptune tune`'s CMA-ES against the
 //!   sweep's Latin hypercube at the same budget: evaluations to the first feasible point,
 //!   best feasible objective, wall time; on seed 1 and on seeds 1..4 (worst case).
+//! - `identify [--file PATH]`: reading a session and identifying its arm, timed apart, and
+//!   the whole `adaptune identify` process (by default a 10-minute 1 kHz session it makes).
 
 #[path = "bench/loop_timing.rs"]
 mod loop_timing;
@@ -230,6 +232,8 @@ fn bench_process(args: &[String]) -> anyhow::Result<()> {
 mod can_bench;
 #[path = "bench/gui_bench.rs"]
 mod gui_bench;
+#[path = "bench/identify_bench.rs"]
+mod identify_bench;
 #[path = "bench/record_bench.rs"]
 mod record_bench;
 #[path = "bench/replay_bench.rs"]
@@ -256,9 +260,10 @@ fn main() -> anyhow::Result<()> {
         "tune" => tune_bench::bench_tune(&args[1..]),
         "replay" => replay_bench::bench_replay(&args[1..]),
         "stability" => stability::bench_stability(),
+        "identify" => identify_bench::bench_identify(&args[1..]),
         other => {
             anyhow::bail!(
-                "unknown benchmark '{other}'; the benchmarks are: core, process, replay, loop, can, record, gui, gui-window, sweep, tune, stability"
+                "unknown benchmark '{other}'; the benchmarks are: core, process, replay, loop, can, record, gui, gui-window, sweep, tune, stability, identify"
             )
         }
     }
