@@ -77,11 +77,11 @@ pub struct Metrics {
 }
 
 impl<const N: usize> MetricsAccumulator<N> {
-    /// With the default check of implausible estimates for masses `theta_true`
-    /// ([`EstimateCheck::for_masses`]); a scenario's own is set with
+    /// With the default check of implausible estimates against masses `theta_true`
+    /// ([`EstimateCheck::default`]); a scenario's own is set with
     /// [`Self::with_estimate_check`].
     pub fn new(dt_secs: f64, theta_true: VecN<N>) -> Self {
-        let check = EstimateCheck::for_masses(std::array::from_fn(|i| theta_true[i]));
+        let nominal: [f64; N] = std::array::from_fn(|i| theta_true[i]);
         Self {
             dt_secs,
             theta_true,
@@ -99,7 +99,7 @@ impl<const N: usize> MetricsAccumulator<N> {
             sq_error_q: VecN::<N>::zeros(),
             sq_twin: VecN::<N>::zeros(),
             twin_samples: 0,
-            estimate_watch: EstimateWatch::new(check),
+            estimate_watch: EstimateWatch::new(EstimateCheck::default(), nominal),
             implausible: [None; N],
         }
     }
@@ -112,8 +112,9 @@ impl<const N: usize> MetricsAccumulator<N> {
     }
 
     /// The scenario's check of implausible estimates (`limits.theta_hat_*`).
-    pub fn with_estimate_check(mut self, check: EstimateCheck<N>) -> Self {
-        self.estimate_watch = EstimateWatch::new(check);
+    pub fn with_estimate_check(mut self, check: EstimateCheck) -> Self {
+        self.estimate_watch =
+            EstimateWatch::new(check, std::array::from_fn(|i| self.theta_true[i]));
         self
     }
 

@@ -227,6 +227,8 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         }
         self.flush_block();
         self.engine.replace(controller, scenario.demand.clone());
+        self.engine
+            .watch_estimates(std::array::from_fn(|i| scenario.arm.masses_kg[i]));
         if let Some(twin) = &mut self.twin {
             twin.set_model(scenario.arm, scenario.rate_hz);
         }

@@ -168,10 +168,12 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             .twin
             .map(|settings| Twin::new(s.arm, settings, s.rate_hz));
         let drive_watch = DriveWatch::new(s.rate_hz);
+        let mut engine = Engine::new(plant, controller, s.demand.clone());
+        engine.watch_estimates(std::array::from_fn(|i| s.arm.masses_kg[i]));
         Some(Self {
             twin,
             drive_watch,
-            engine: Engine::new(plant, controller, s.demand.clone()),
+            engine,
             scenario: config.scenario,
             state: RunState::Idle,
             epoch: 0,

@@ -102,7 +102,7 @@ fn limits_from_file<const N: usize>(
     if let Some(v) = &f.theta_hat_kg {
         l.theta_hat_max_kg = ctx.array("limits.theta_hat_kg", v)?;
     }
-    l.estimates = EstimateCheck::for_masses(std::array::from_fn(|i| masses_kg[i]));
+    l.estimates = EstimateCheck::default();
     if let Some(v) = f.theta_hat_plausible_multiple {
         l.estimates.multiple = v;
     }

@@ -54,10 +54,9 @@ pub fn sim_engine<const N: usize>(
     let mut plant = Limited::new(SimPlant::from_scenario(scenario), scenario.limits);
     plant.configure()?;
     plant.activate()?;
-    Ok((
-        Engine::new(plant, controller, scenario.demand.clone()),
-        warnings,
-    ))
+    let mut engine = Engine::new(plant, controller, scenario.demand.clone());
+    engine.watch_estimates(std::array::from_fn(|i| scenario.arm.masses_kg[i]));
+    Ok((engine, warnings))
 }
 
 /// Runs the scenario to its end (or a fault, or until `sink` breaks), handing every sample

@@ -34,21 +34,21 @@ pub struct Engine<P, const N: usize> {
     demand: DemandTrack<N>,
     /// The index of the next sample in this run.
     k: u64,
-    /// Implausible estimates, watched only where they fault (`limits.theta_hat_implausible_faults`);
-    /// as a warning they are the metrics' to report.
-    estimates: EstimateWatch<N>,
+    /// Implausible estimates, watched only where they fault
+    /// (`limits.theta_hat_implausible_faults`, against the masses given to
+    /// [`Self::watch_estimates`]); as a warning they are the metrics' to report.
+    estimates: Option<EstimateWatch<N>>,
 }
 
 impl<P: Plant<N>, const N: usize> Engine<P, N> {
     pub fn new(plant: Limited<P, N>, controller: Controller<N>, demand: Demand<N>) -> Self {
         let rate_hz = controller.rate_hz();
-        let estimates = EstimateWatch::new(plant.limits().estimates);
         Self {
             plant,
             controller,
             demand: DemandTrack::new(demand, rate_hz),
             k: 0,
-            estimates,
+            estimates: None,
         }
     }
 
@@ -93,7 +93,9 @@ impl<P: Plant<N>, const N: usize> Engine<P, N> {
     pub fn restart(&mut self) -> Result<(), PlantError> {
         self.controller.reset();
         self.k = 0;
-        self.estimates = EstimateWatch::new(self.plant.limits().estimates);
+        if let Some(w) = &mut self.estimates {
+            w.reset();
+        }
         self.plant.reset()
     }
 
@@ -103,7 +105,17 @@ impl<P: Plant<N>, const N: usize> Engine<P, N> {
         self.demand = DemandTrack::new(demand, controller.rate_hz());
         self.controller = controller;
         self.k = 0;
-        self.estimates = EstimateWatch::new(self.plant.limits().estimates);
+        if let Some(w) = &mut self.estimates {
+            w.reset();
+        }
+    }
+
+    /// Watches the estimates against the arm's masses `nominal_kg` with the limits'
+    /// check, which faults the run where `limits.theta_hat_implausible_faults` says so.
+    /// Call again with a new scenario's arm (after [`Self::replace`]).
+    pub fn watch_estimates(&mut self, nominal_kg: [f64; N]) {
+        let check = self.plant.limits().estimates;
+        self.estimates = check.faults.then(|| EstimateWatch::new(check, nominal_kg));
     }
 
     /// Whether the controller state that this period would use has diverged: an estimate
@@ -111,10 +123,9 @@ impl<P: Plant<N>, const N: usize> Engine<P, N> {
     /// beyond [`STATE_BOUND`]. Checked before the state is used, so no absurd value
     /// reaches a torque, a sample, a CSV, a plot or a recording.
     fn check_divergence(&mut self, t_s: f64) -> Result<(), FaultCause> {
-        if self.estimates.check().faults
-            && let Some(found) = self
-                .estimates
-                .observe(t_s, &self.controller.state().theta_hat)
+        let theta_hat = self.controller.state().theta_hat;
+        if let Some(watch) = &mut self.estimates
+            && let Some(found) = watch.observe(t_s, &theta_hat)
         {
             return Err(FaultCause::Diverged(format!(
                 "{found} (a fault because limits.theta_hat_implausible_faults = true)"

@@ -180,6 +180,7 @@ fn replay_epoch<'a, const N: usize>(
     plant.configure().map_err(not_playable)?;
     plant.activate().map_err(not_playable)?;
     let mut engine = Engine::new(plant, ctrl, s.demand.clone());
+    engine.watch_estimates(std::array::from_fn(|i| s.arm.masses_kg[i]));
     for (offset, sample) in samples.iter().enumerate() {
         let i = epoch.first + offset;
         let mut changed = None;

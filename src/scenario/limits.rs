@@ -20,7 +20,7 @@ pub struct Limits<const N: usize> {
     /// When an estimate counts as implausible (below 0 or above a multiple of the mass,
     /// held), and whether that faults: `limits.theta_hat_plausible_multiple`,
     /// `limits.theta_hat_implausible_s`, `limits.theta_hat_implausible_faults`.
-    pub estimates: EstimateCheck<N>,
+    pub estimates: EstimateCheck,
 }
 
 /// The default plausible range of the mass estimates, as a multiple of the arm's masses:
@@ -56,7 +56,7 @@ impl<const N: usize> Limits<N> {
                 q_max_rad: std::array::from_fn(|i| hi[i].to_radians()),
                 qdot_max_rad_s: std::array::from_fn(|i| qd[i].to_radians()),
                 theta_hat_max_kg: std::array::from_fn(|i| THETA_HAT_FACTOR * nominal[i]),
-                estimates: EstimateCheck::for_masses(std::array::from_fn(|i| nominal[i])),
+                estimates: EstimateCheck::default(),
             }),
             _ => None,
         }

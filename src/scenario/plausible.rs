@@ -19,11 +19,11 @@ pub const DEFAULT_IMPLAUSIBLE_AFTER_S: f64 = 5.0;
 /// The longest hold a file may set (s).
 pub const MAX_IMPLAUSIBLE_AFTER_S: f64 = 3600.0;
 
-/// When an estimate counts as implausible, and what follows.
+/// When an estimate counts as implausible, and what follows: settings only; the masses
+/// it is relative to are the scenario's arm's, given where the watch is made (so they
+/// cannot go stale when the arm changes).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EstimateCheck<const N: usize> {
-    /// The arm's masses the estimates should converge to (kg).
-    pub nominal_kg: [f64; N],
+pub struct EstimateCheck {
     /// Above `multiple` × the nominal mass is implausible (`limits.theta_hat_plausible_multiple`).
     pub multiple: f64,
     /// For at least this long, continuously (`limits.theta_hat_implausible_s`).
@@ -32,20 +32,14 @@ pub struct EstimateCheck<const N: usize> {
     pub faults: bool,
 }
 
-impl<const N: usize> EstimateCheck<N> {
-    /// The defaults for an arm of these masses: a warning after 5 s below 0 or above 3 ×.
-    pub fn for_masses(nominal_kg: [f64; N]) -> Self {
+impl Default for EstimateCheck {
+    /// A warning after 5 s below 0 or above 3 × the mass.
+    fn default() -> Self {
         Self {
-            nominal_kg,
             multiple: DEFAULT_PLAUSIBLE_MULTIPLE,
             after_s: DEFAULT_IMPLAUSIBLE_AFTER_S,
             faults: false,
         }
-    }
-
-    /// The upper end of joint `i`'s plausible range (kg).
-    pub fn max_kg(&self, i: usize) -> f64 {
-        self.multiple * self.nominal_kg[i]
     }
 }
 
@@ -91,22 +85,25 @@ impl std::fmt::Display for ImplausibleEstimate {
 /// Watches the estimates sample by sample; each joint is reported once per run.
 #[derive(Debug, Clone)]
 pub struct EstimateWatch<const N: usize> {
-    check: EstimateCheck<N>,
+    check: EstimateCheck,
+    /// The arm's masses the estimates should converge to (kg).
+    nominal_kg: [f64; N],
     /// When each estimate left its range, while it stays out.
     outside_since_s: [Option<f64>; N],
     reported: [bool; N],
 }
 
 impl<const N: usize> EstimateWatch<N> {
-    pub fn new(check: EstimateCheck<N>) -> Self {
+    pub fn new(check: EstimateCheck, nominal_kg: [f64; N]) -> Self {
         Self {
             check,
+            nominal_kg,
             outside_since_s: [None; N],
             reported: [false; N],
         }
     }
 
-    pub fn check(&self) -> &EstimateCheck<N> {
+    pub fn check(&self) -> &EstimateCheck {
         &self.check
     }
 
@@ -126,7 +123,7 @@ impl<const N: usize> EstimateWatch<N> {
         let mut found = None;
         for i in 0..N {
             let m = theta_hat_kg[i];
-            let max_kg = self.check.max_kg(i);
+            let max_kg = self.check.multiple * self.nominal_kg[i];
             let outside = m < 0.0 || m > max_kg;
             if !outside {
                 self.outside_since_s[i] = None;
@@ -141,7 +138,7 @@ impl<const N: usize> EstimateWatch<N> {
                     t_s,
                     value_kg: m,
                     max_kg,
-                    nominal_kg: self.check.nominal_kg[i],
+                    nominal_kg: self.nominal_kg[i],
                     held_s,
                 });
             }
@@ -156,10 +153,13 @@ mod tests {
     use crate::model::VecN;
 
     fn watch(after_s: f64) -> EstimateWatch<2> {
-        EstimateWatch::new(EstimateCheck {
-            after_s,
-            ..EstimateCheck::for_masses([2.0, 3.0])
-        })
+        EstimateWatch::new(
+            EstimateCheck {
+                after_s,
+                ..EstimateCheck::default()
+            },
+            [2.0, 3.0],
+        )
     }
 
     #[test]

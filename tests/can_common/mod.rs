@@ -36,7 +36,7 @@ pub fn limits() -> Limits<2> {
         q_max_rad: [170f64.to_radians(); 2],
         qdot_max_rad_s: [6.0; 2],
         theta_hat_max_kg: [30.0; 2],
-        estimates: adaptune::scenario::plausible::EstimateCheck::for_masses([2.35, 3.0]),
+        estimates: adaptune::scenario::plausible::EstimateCheck::default(),
     }
 }
 
