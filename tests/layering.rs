@@ -8,12 +8,14 @@ use std::path::Path;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
+/// Module → the modules it may import.
+type Table = BTreeMap<String, BTreeSet<String>>;
+/// The open violations: (importer, imported).
+type Open = BTreeSet<(String, String)>;
+
 /// The table's rows: module → the modules it may import. `cli` and `gui` may import every
 /// module above them (all but each other).
-fn allowed() -> (
-    BTreeMap<String, BTreeSet<String>>,
-    BTreeSet<(String, String)>,
-) {
+fn allowed() -> (Table, Open) {
     let page = std::fs::read_to_string(Path::new(ROOT).join("docs/architecture.md"))
         .expect("docs/architecture.md");
     let section = page
