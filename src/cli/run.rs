@@ -382,20 +382,22 @@ fn run_all(
             let mut rows = out.rows;
             if let Some(error) = out.failed.take() {
                 // Cut back to the last whole row; those rows are the run's, and kept.
-                rows = match crate::files::whole_rows::keep_whole_lines(&path) {
-                    Ok(lines) => lines.saturating_sub(1),
+                let message = match crate::files::whole_rows::keep_whole_lines(&path) {
+                    Ok(lines) => {
+                        rows = lines.saturating_sub(1);
+                        format!(
+                            "kept the {rows} whole rows written before (t = 0 to {} s); the run went on, and its figures cover all of it",
+                            num(rows.saturating_sub(1) as f64 * s.dt_secs())
+                        )
+                    }
                     Err(e) => {
-                        csv_errors.push(format!(
-                            "cannot write the CSV file {}: {error}; and it could not be cut back to its last whole row: {e}",
-                            path.display()
-                        ));
-                        0
+                        rows = 0;
+                        format!("and it could not be cut back to its last whole row: {e}")
                     }
                 };
                 csv_errors.push(format!(
-                    "cannot write the CSV file {}: {error}; kept the {rows} whole rows written before (t = 0 to {} s); the run went on, and its figures cover all of it",
-                    path.display(),
-                    num(rows.saturating_sub(1) as f64 * s.dt_secs())
+                    "cannot write the CSV file {}: {error}; {message}",
+                    path.display()
                 ));
             }
             plan.wrote(Kind::Csv, algorithm, rows);
