@@ -1,7 +1,7 @@
 //! Everything that crosses the backend's channels: commands in, events and telemetry out.
 //! Plain data, no egui or rerun types.
 
-use crate::control::{Algorithm, GainId, Gains};
+use crate::control::{Algorithm, ControllerState, GainId, Gains};
 use crate::engine::FaultCause;
 use crate::plant::can::DriveReport;
 use crate::sample::Sample;
@@ -126,6 +126,9 @@ pub struct TelemetryBlock<const N: usize> {
     pub epoch: u32,
     pub len: usize,
     pub samples: [Sample<N>; BLOCK_CAPACITY],
+    /// The controller's state before the first sample's period: where a recording that
+    /// starts with this block picks up the law (so its replay is exact).
+    pub controller_at_first: ControllerState<N>,
     pub state: RunState,
     pub loop_stats: LoopStats,
     /// Samples this consumer has lost so far (dropped because it was not keeping up).

@@ -7,6 +7,7 @@ use super::messages::{
 };
 use super::stats::PeriodStats;
 use super::{BackendConfig, Clock, Exit};
+use crate::control::ControllerState;
 use crate::engine::{Engine, FaultCause};
 use crate::plant::{Limited, Plant};
 use crate::sample::Sample;
@@ -64,6 +65,10 @@ fn empty_block<const N: usize>(template: Sample<N>) -> TelemetryBlock<N> {
         epoch: 0,
         len: 0,
         samples: [template; BLOCK_CAPACITY],
+        controller_at_first: ControllerState::initial(
+            crate::model::VecN::<N>::zeros(),
+            &crate::control::Gains::default(),
+        ),
         state: RunState::Idle,
         loop_stats: Default::default(),
         dropped_samples_total: 0,
@@ -350,6 +355,9 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
     /// One control period of the engine, then (its torque sent) the post-period work: the
     /// twin's step, the sample into the block, the drives' state when due.
     pub fn one_period(&mut self) {
+        if self.block.len == 0 {
+            self.block.controller_at_first = *self.engine.controller().state();
+        }
         let mut sample = match self.engine.period() {
             Ok(sample) => sample,
             Err(cause) => return self.fault(cause),

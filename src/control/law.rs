@@ -251,6 +251,13 @@ impl<const N: usize> Controller<N> {
         self.algorithm = algorithm;
     }
 
+    /// Takes up `state` as its own (a recording's state at its first sample, so a replay
+    /// of a recording started mid-run starts where the live law was).
+    pub fn restore_state(&mut self, state: ControllerState<N>) {
+        self.pending = None;
+        self.state = state;
+    }
+
     /// Puts estimates, filters, W, N and P back to their initial values.
     pub fn reset(&mut self) {
         self.pending = None;

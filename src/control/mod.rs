@@ -13,6 +13,7 @@ mod gains;
 mod law;
 mod linalg;
 pub mod stability;
+mod state_text;
 
 pub use compensation::FrictionCompensation;
 pub use gains::{
@@ -24,3 +25,4 @@ pub use law::{
     StepOutput, bounded_gain_forgetting,
 };
 pub use linalg::{condition_number, symmetric_extreme_eigenvalues, unit_or_zero};
+pub use state_text::{state_from_text, state_to_text};

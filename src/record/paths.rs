@@ -25,6 +25,9 @@ pub const SESSION_EPOCH_SCENARIO: &str = "session/epoch_scenario";
 /// The adaptation law from a change on (0 novel, 1 gradient, 2 LS, as
 /// `Algorithm::ALL`), one row per change at its sample.
 pub const SESSION_ALGORITHM: &str = "session/algorithm";
+/// The controller state (filters, W, N, Θ̂, P) before the first sample of a recording
+/// that starts mid-epoch, as TOML ([`crate::control::state_to_text`]), at that sample.
+pub const SESSION_CONTROLLER_STATE: &str = "session/controller_state";
 
 /// cond(W) = ‖W‖‖W⁻¹‖ (dimensionless).
 pub const COND_W: &str = "adapt/cond_w";

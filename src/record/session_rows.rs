@@ -1,6 +1,7 @@
 //! The rows that tell a replay how the session ran, beside the samples: the epoch number at
-//! each epoch's first sample, the scenario in force there (TOML), and each change of the
-//! adaptation law at its sample. Gathered between batches and sent with them.
+//! each epoch's first sample, the scenario in force there (TOML), each change of the
+//! adaptation law at its sample, and the controller state where a recording starts
+//! mid-epoch. Gathered between batches and sent with them.
 
 use super::paths;
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
@@ -14,6 +15,7 @@ pub struct SessionRows {
     epochs: Vec<Row<f64>>,
     algorithms: Vec<Row<f64>>,
     scenarios: Vec<Row<String>>,
+    controller_states: Vec<Row<String>>,
 }
 
 fn times<T>(rows: &[Row<T>]) -> [TimeColumn; 2] {
@@ -25,7 +27,10 @@ fn times<T>(rows: &[Row<T>]) -> [TimeColumn; 2] {
 
 impl SessionRows {
     pub fn is_empty(&self) -> bool {
-        self.epochs.is_empty() && self.algorithms.is_empty() && self.scenarios.is_empty()
+        self.epochs.is_empty()
+            && self.algorithms.is_empty()
+            && self.scenarios.is_empty()
+            && self.controller_states.is_empty()
     }
 
     /// Epoch `epoch` starts at `t_s`.
@@ -41,6 +46,11 @@ impl SessionRows {
     /// The scenario `toml` is in force from the epoch that starts at `t_s`.
     pub fn scenario(&mut self, t_s: f64, wall_s: f64, toml: String) {
         self.scenarios.push((t_s, wall_s, toml));
+    }
+
+    /// The controller state (as TOML) before the period of the sample at `t_s`.
+    pub fn controller_state(&mut self, t_s: f64, wall_s: f64, toml: String) {
+        self.controller_states.push((t_s, wall_s, toml));
     }
 
     /// Sends and empties every list; returns whether anything went.
@@ -61,10 +71,16 @@ impl SessionRows {
             )?;
             rows.clear();
         }
-        if !self.scenarios.is_empty() {
-            let rows = std::mem::take(&mut self.scenarios);
+        for (path, rows) in [
+            (paths::SESSION_EPOCH_SCENARIO, &mut self.scenarios),
+            (paths::SESSION_CONTROLLER_STATE, &mut self.controller_states),
+        ] {
+            if rows.is_empty() {
+                continue;
+            }
+            let rows = std::mem::take(rows);
             rec.send_columns(
-                paths::SESSION_EPOCH_SCENARIO,
+                path,
                 times(&rows),
                 rerun::TextDocument::update_fields()
                     .with_many_text(rows.iter().map(|r| r.2.clone()))

@@ -279,12 +279,17 @@ impl<const N: usize> Worker<N> {
         };
         let wall_last = wall_now_s();
         let t_last_s = last.t_s;
-        for s in samples {
+        for (i, s) in samples.iter().enumerate() {
             let t = self.time.place(block.epoch, s.k, s.t_s);
             let segments = self.time.segment_count();
             if segments != self.segments_seen {
                 self.segments_seen = segments;
                 self.start_epoch(t, wall_last);
+                if i == 0 && s.k > 0 {
+                    // Picked up mid-epoch: the law's state here makes the replay exact.
+                    let state = crate::control::state_to_text(&block.controller_at_first);
+                    self.session_rows.controller_state(t, wall_last, state);
+                }
             }
             if !self.gain_changes.is_empty() {
                 self.apply_gain_changes(Some((self.time.current_epoch(), s.k)));

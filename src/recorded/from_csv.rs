@@ -179,6 +179,7 @@ pub fn read_csv(path: &Path, source: CsvScenario) -> Result<Recorded<2>, ReadErr
         epoch: 0,
         first: 0,
         scenario: scenario.clone(),
+        state_at_first: None,
     }];
     let mut epoch_first_t = rows[0][t_col];
     for (i, row) in rows.iter().enumerate() {
@@ -190,6 +191,7 @@ pub fn read_csv(path: &Path, source: CsvScenario) -> Result<Recorded<2>, ReadErr
                 epoch: epochs.len() as u32,
                 first: i,
                 scenario: scenario.clone(),
+                state_at_first: None,
             });
             epoch_first_t = row[t_col];
         }

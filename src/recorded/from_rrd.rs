@@ -187,6 +187,7 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
                     epoch: *e as u32,
                     first,
                     scenario,
+                    state_at_first: None,
                 });
             }
         }
@@ -202,6 +203,7 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
                 epoch: 0,
                 first: 0,
                 scenario: session.clone(),
+                state_at_first: None,
             },
         );
     }
@@ -269,8 +271,10 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
             .and_then(|s| s.scalars.last().copied())
             .unwrap_or(session.arm.masses_kg[j])
     });
+    read_controller_states(&d, times, &mut epochs, &mut notes);
     if let Some(first) = samples.first()
         && first.t_s > 0.0
+        && epochs[0].state_at_first.is_none()
     {
         notes.push(format!(
             "the recording starts {} s into its run: the estimator state before it is unknown",
@@ -290,4 +294,31 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
         notes,
     };
     Ok(super::from_csv::with_gap_notes(recorded))
+}
+
+/// Gives each epoch the controller state saved at its first sample (a recording started
+/// mid-epoch saves one); a state that does not read is a note, and replay starts that
+/// epoch from the scenario's initial state.
+fn read_controller_states(
+    d: &Decoded,
+    times: &[i64],
+    epochs: &mut [Epoch<2>],
+    notes: &mut Vec<String>,
+) {
+    let Some(rows) = d.temporal.get(&entity(paths::SESSION_CONTROLLER_STATE)) else {
+        return;
+    };
+    for (t, text) in rows.t_ns.iter().zip(&rows.texts) {
+        let i = sample_at(times, *t);
+        let Some(epoch) = epochs.iter_mut().find(|e| e.first == i) else {
+            continue;
+        };
+        match crate::control::state_from_text::<2>(text) {
+            Ok(state) => epoch.state_at_first = Some(state),
+            Err(why) => notes.push(format!(
+                "the controller state saved at t = {} s does not read ({why}): the estimator state before it is unknown",
+                crate::numfmt::num(*t as f64 / 1e9)
+            )),
+        }
+    }
 }

@@ -12,7 +12,7 @@ mod rrd;
 pub use from_csv::{read_csv, scenario_beside};
 pub use from_rrd::read_rrd;
 
-use crate::control::{Algorithm, GainId};
+use crate::control::{Algorithm, ControllerState, GainId};
 use crate::model::VecN;
 use crate::sample::Sample;
 use crate::scenario::Scenario;
@@ -33,6 +33,10 @@ pub struct Epoch<const N: usize> {
     pub first: usize,
     /// The scenario in force at its first sample: gains, law, rate, initial state.
     pub scenario: Scenario<N>,
+    /// The controller state before its first sample's period, where the recording started
+    /// mid-epoch and saved it; `None` when the epoch starts at its run's start (the
+    /// scenario's initial state) or the file does not say.
+    pub state_at_first: Option<ControllerState<N>>,
 }
 
 /// A change made during the session, at the first sample it applied to.

@@ -171,7 +171,11 @@ fn replay_epoch<'a, const N: usize>(
         s.initial.theta_hat_kg,
     )
     .map_err(bad)?;
-    let ctrl = ctrl.with_compensation(s.compensation);
+    let mut ctrl = ctrl.with_compensation(s.compensation);
+    if let Some(state) = epoch.state_at_first {
+        // A recording started mid-epoch: the law picks up where the live one was.
+        ctrl.restore_state(state);
+    }
     let mut plant = Limited::new(RecordedPlant::new(samples), s.limits);
     let not_playable = |source| ReplayError::Plant {
         epoch: epoch.epoch,
