@@ -112,7 +112,13 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
         .statics
         .get(&entity(paths::SESSION_SCENARIO))
         .and_then(|v| v.last())
-        .ok_or_else(|| not_session(format!("it has no /{} document", paths::SESSION_SCENARIO)))?;
+        .ok_or_else(|| match &d.stopped {
+            Some(cut) => ReadError::Invalid {
+                path: shown.clone(),
+                why: format!("it is truncated before its first whole sample ({cut})"),
+            },
+            None => not_session(format!("it has no /{} document", paths::SESSION_SCENARIO)),
+        })?;
     let session = parse_scenario(
         scenario_toml,
         &format!("{shown} /{}", paths::SESSION_SCENARIO),
@@ -124,7 +130,7 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
         Err(why) if d.stopped.is_some() => {
             return Err(ReadError::Invalid {
                 path: shown,
-                why: format!("it ends before its first whole sample ({why})"),
+                why: format!("it is truncated before its first whole sample ({why})"),
             });
         }
         Err(why) => return Err(not_session(why)),
@@ -148,12 +154,13 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
             why: format!("its per-sample series disagree on the time of sample {at}"),
         });
     }
-    let mut truncated = d
-        .stopped
-        .as_ref()
-        .map(|e| format!("the file ends mid-message ({e}); read up to the last whole sample"));
+    let mut truncated = d.stopped.as_ref().map(|e| {
+        format!("truncated: the file ends mid-message ({e}); read up to the last whole sample")
+    });
     if truncated.is_none() && every.iter().any(|s| s.t_ns.len() > n) {
-        truncated = Some("the last batch was cut short; read up to the last whole sample".into());
+        truncated = Some(
+            "truncated: the last batch was cut short; read up to the last whole sample".into(),
+        );
     }
 
     // Epochs, each with the scenario the backend ran it with.

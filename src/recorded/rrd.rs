@@ -128,13 +128,15 @@ fn read_messages(
     shown: &str,
     batches: &crossbeam_channel::Sender<Vec<TransportArrow>>,
 ) -> Result<ReadEnd, DecodeError> {
+    let file_bytes = file.metadata().map(|m| m.len()).unwrap_or(0);
     let reader = std::io::BufReader::with_capacity(1 << 20, file);
     let mut end = ReadEnd {
         messages: 0,
         stopped: None,
     };
     let mut batch = Vec::with_capacity(BATCH_MESSAGES);
-    for msg in DecoderTransport::decode_lazy(reader) {
+    let mut messages = DecoderTransport::decode_lazy(reader);
+    for msg in messages.by_ref() {
         match msg {
             Ok(Msg::ArrowMsg(arrow)) => batch.push(arrow),
             Ok(_) => {}
@@ -159,6 +161,14 @@ fn read_messages(
     }
     if !batch.is_empty() {
         let _ = batches.send(batch); // a closed channel means the decoder already stopped
+    }
+    // Rerun's decoder ends quietly on a message cut short: bytes it never took are the cut.
+    let taken = messages.num_bytes_processed();
+    if end.stopped.is_none() && taken < file_bytes {
+        end.stopped = Some(format!(
+            "the last {} bytes are a message cut short",
+            file_bytes - taken
+        ));
     }
     Ok(end)
 }
@@ -208,7 +218,11 @@ pub fn decode(path: &Path) -> Result<Decoded, DecodeError> {
     if out.messages == 0 {
         return Err(DecodeError::NotRrd {
             path: shown,
-            message: "it holds no messages".into(),
+            message: if std::fs::metadata(path).is_ok_and(|m| m.len() == 0) {
+                "it is empty (0 bytes)".into()
+            } else {
+                "it holds no messages".into()
+            },
         });
     }
     out.temporal.values_mut().for_each(sort);
