@@ -61,6 +61,30 @@ pub struct Sample<const N: usize> {
 }
 
 impl<const N: usize> Sample<N> {
+    /// Sample 0 at rest: every vector zero, cond(W) = 1 (a placeholder to fill in).
+    pub fn zero() -> Self {
+        let z = VecN::<N>::zeros();
+        Sample {
+            k: 0,
+            t_s: 0.0,
+            q_rad: z,
+            qd_rad: z,
+            qd_dot_rad_s: z,
+            qd_ddot_rad_s2: z,
+            qdot_rad_s: z,
+            tau_nm: z,
+            td_nm: z,
+            theta_hat_kg: z,
+            cond_w: 1.0,
+            lambda_min_w: 0.0,
+            big_r: z,
+            w_err: z,
+            r: z,
+            q_twin_rad: z,
+            flags: 0,
+        }
+    }
+
     /// The record of one running period from what the step saw and produced, with the
     /// step's torque and no disturbance; a plant that clamps or disturbs overrides those.
     pub fn from_step(

@@ -132,3 +132,42 @@ fn a_sweep_stopped_by_a_signal_keeps_its_rows_and_exits_with_the_signals_status(
         assert!(rows > 0, "the finished rows are kept: {text}");
     }
 }
+
+#[test]
+fn two_ctrl_cs_close_together_exit_at_once_with_whole_rows_and_a_whole_sidecar() {
+    let dir = temp_dir("two-int");
+    let mut second_seen = 0;
+    for (trial, gap_ms) in [0u64, 5, 10, 20, 35, 50].into_iter().enumerate() {
+        let (csv, rrd) = (
+            dir.join(format!("two{trial}.csv")),
+            dir.join(format!("two{trial}.rrd")),
+        );
+        let child = Command::new(env!("CARGO_BIN_EXE_adaptune"))
+            .args(["run", "--scenario", BENCH, "--duration", "600"])
+            .args(["--csv", s(&csv), "--rrd", s(&rrd)])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("spawn");
+        wait_for_bytes(&csv, 200_000 + 50_000 * trial as u64);
+        send(&child, "INT");
+        std::thread::sleep(Duration::from_millis(gap_ms));
+        send(&child, "INT");
+        let out = child.wait_with_output().expect("wait");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(130), "gap {gap_ms} ms: {err}");
+        if err.contains("a second signal") {
+            second_seen += 1;
+            assert!(err.contains("lacks its footer"), "{err}");
+        }
+        assert!(whole_rows(&csv) > 100, "gap {gap_ms} ms");
+        let sidecar = adaptune::recorded::scenario_beside(&csv);
+        let toml = std::fs::read_to_string(&sidecar).expect("the sidecar is there");
+        adaptune::config::scenario_from_str(&toml, "sidecar").expect("and whole");
+        // The .rrd, footer or not, reads up to its cut.
+        if let Ok(recorded) = adaptune::recorded::read_rrd(&rrd) {
+            assert!(!recorded.samples.is_empty());
+        }
+    }
+    assert!(second_seen > 0, "no trial reached the second signal's exit");
+}

@@ -75,29 +75,6 @@ fn empty_block<const N: usize>(template: Sample<N>) -> TelemetryBlock<N> {
     }
 }
 
-fn zero_sample<const N: usize>() -> Sample<N> {
-    let z = crate::model::VecN::<N>::zeros();
-    Sample {
-        k: 0,
-        t_s: 0.0,
-        q_rad: z,
-        qd_rad: z,
-        qd_dot_rad_s: z,
-        qd_ddot_rad_s2: z,
-        qdot_rad_s: z,
-        tau_nm: z,
-        td_nm: z,
-        theta_hat_kg: z,
-        cond_w: 1.0,
-        lambda_min_w: 0.0,
-        big_r: z,
-        w_err: z,
-        r: z,
-        q_twin_rad: z,
-        flags: 0,
-    }
-}
-
 /// Runs the worker, catching a panic so the handle can report it.
 pub(super) fn run_thread<P: Plant<N>, const N: usize>(
     config: BackendConfig<N>,
@@ -187,7 +164,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             clock: config.clock,
             storm_per_s: config.overrun_storm_per_s,
             block_samples,
-            block: empty_block(zero_sample()),
+            block: empty_block(Sample::zero()),
             consumers: Vec::new(),
             events,
             event_subscribers: Vec::new(),

@@ -7,10 +7,16 @@ use crate::sample::Sample;
 use std::io::{self, Write};
 
 /// Writes samples as CSV rows; values use Rust's shortest round-trip float format.
+///
+/// Each row is formatted whole and handed to `out` in one `write_all`, so a `BufWriter`
+/// below only ever holds, and flushes, whole rows: a process killed between two writes (a
+/// second Ctrl-C, SIGKILL) leaves a file that ends on a whole row.
 pub struct CsvWriter<W: Write, const N: usize> {
     out: W,
     theta_true: VecN<N>,
     twin: bool,
+    /// The row being formatted (reused: no allocation per row once grown).
+    row: Vec<u8>,
 }
 
 impl<W: Write, const N: usize> CsvWriter<W, N> {
@@ -26,11 +32,12 @@ impl<W: Write, const N: usize> CsvWriter<W, N> {
         if twin {
             header.extend((1..=N).map(|i| format!("q_twin{i}_rad")));
         }
-        writeln!(out, "{}", header.join(","))?;
+        out.write_all(format!("{}\n", header.join(",")).as_bytes())?;
         Ok(Self {
             out,
             theta_true,
             twin,
+            row: Vec::with_capacity(512),
         })
     }
 
@@ -59,7 +66,13 @@ impl<W: Write, const N: usize> CsvWriter<W, N> {
     }
 
     pub fn write(&mut self, s: &Sample<N>) -> io::Result<()> {
-        let w = &mut self.out;
+        self.row.clear();
+        self.format_row(s)?;
+        self.out.write_all(&self.row)
+    }
+
+    fn format_row(&mut self, s: &Sample<N>) -> io::Result<()> {
+        let w = &mut self.row;
         write!(w, "{}", s.t_s)?;
         for v in [
             &s.q_rad,
@@ -95,5 +108,49 @@ impl<W: Write, const N: usize> CsvWriter<W, N> {
     pub fn finish(mut self) -> io::Result<W> {
         self.out.flush()?;
         Ok(self.out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A file that keeps each write it was given, as the OS would see them.
+    #[derive(Debug, Default)]
+    struct Writes(Vec<Vec<u8>>);
+
+    impl Write for Writes {
+        fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+            self.0.push(buf.to_vec());
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_buffered_csv_reaches_the_file_in_whole_rows_only() {
+        let sample = Sample::<2>::zero();
+        // A buffer that fills every few rows, at a place that is never a row's end.
+        let out = io::BufWriter::with_capacity(1000, Writes::default());
+        let mut w = CsvWriter::new(out, VecN::<2>::new(2.35, 3.0)).expect("header");
+        for k in 0..100 {
+            w.write(&Sample {
+                k,
+                t_s: k as f64 * 1e-3,
+                ..sample
+            })
+            .expect("row");
+        }
+        let writes = w.finish().expect("flush").into_inner().expect("inner").0;
+        assert!(
+            writes.len() > 5,
+            "the buffer flushed {} times",
+            writes.len()
+        );
+        for (i, bytes) in writes.iter().enumerate() {
+            assert_eq!(bytes.last(), Some(&b'\n'), "write {i} ends mid-row");
+        }
     }
 }

@@ -1,6 +1,7 @@
 //! Ctrl-C, SIGTERM and SIGHUP for long commands: the first one asks the command to stop at
 //! its next clean boundary (a control period, a sweep point) and write what it has; a
-//! second one exits at once, with the signal's conventional status ([`StopCause::exit_code`]).
+//! second one exits at once, with the signal's conventional status ([`StopCause::exit_code`])
+//! and a line saying what it leaves (whole CSV rows; an `.rrd` without its footer).
 //!
 //! Commands poll [`Interrupt::requested`]; nothing here blocks or allocates after install.
 
@@ -73,11 +74,17 @@ impl Interrupt {
         let signal = Arc::new(AtomicI32::new(0));
         for (sig, cause) in StopCause::SIGNALS {
             // Registered first, so it sees the flag as it was: set means a second signal.
-            signal_hook::flag::register_conditional_shutdown(
-                sig,
-                i32::from(cause.exit_code()),
-                Arc::clone(&requested),
-            )?;
+            let first = Arc::clone(&requested);
+            let code = i32::from(cause.exit_code());
+            // SAFETY: the handler loads an atomic, writes a static message with write(2)
+            // and calls _exit(2): all three are async-signal-safe.
+            unsafe {
+                signal_hook::low_level::register(sig, move || {
+                    if first.load(Ordering::SeqCst) {
+                        exit_now(code);
+                    }
+                })?;
+            }
             signal_hook::flag::register(sig, Arc::clone(&requested))?;
             let which = Arc::clone(&signal);
             // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
@@ -114,6 +121,24 @@ impl Interrupt {
     /// What asked for the stop: a signal, or [`StopCause::Request`].
     pub fn cause(&self) -> StopCause {
         StopCause::of_signal(self.signal.load(Ordering::SeqCst))
+    }
+}
+
+/// What a second signal prints on its way out: the CSV is whole to its last row (each row
+/// reaches the file in one write, and sidecars are renamed into place whole), but an
+/// `.rrd` being written lacks its footer.
+const SECOND_SIGNAL_MESSAGE: &[u8] = b"\nadaptune: a second signal: exiting at once. A CSV being written ends on a whole row and its sidecar is whole; an .rrd being written lacks its footer (`adaptune replay` reads it up to the cut and says \"truncated\").\n";
+
+/// The second signal's exit: the message, then `_exit` (no destructors, no buffered data).
+fn exit_now(code: i32) -> ! {
+    // SAFETY: write(2) of a static buffer and _exit(2) are async-signal-safe.
+    unsafe {
+        libc::write(
+            2,
+            SECOND_SIGNAL_MESSAGE.as_ptr().cast(),
+            SECOND_SIGNAL_MESSAGE.len(),
+        );
+        libc::_exit(code)
     }
 }
 
