@@ -12,6 +12,7 @@
 use eframe::egui;
 pub mod arm_view;
 pub mod can_drives;
+pub mod display;
 pub mod drive_log;
 pub mod export;
 pub mod files;
@@ -371,6 +372,10 @@ fn watch_signals(ctx: egui::Context, interrupt: crate::run::Interrupt) {
 /// Opens the window on the bench default (Table 2 preset, simulated arm, 1 kHz real time):
 /// at its last size, or filling the screen.
 pub fn run_window() -> Result<(), String> {
+    let var = |name: &str| std::env::var(name).ok();
+    if let Some(why) = display::missing_display(var) {
+        return Err(why);
+    }
     let interrupt = crate::run::Interrupt::install()
         .map_err(|e| format!("cannot install the Ctrl-C handler: {e}"))?;
     let mut viewport = egui::ViewportBuilder::default()
@@ -402,7 +407,5 @@ pub fn run_window() -> Result<(), String> {
             Ok(Box::new(app))
         }),
     )
-    .map_err(|e| {
-        format!("{e} (no display? `adaptune run --scenario table4` runs without a window)")
-    })
+    .map_err(|e| display::window_error(&e.to_string(), var))
 }
