@@ -9,8 +9,8 @@ use std::process::Command;
 struct Tiny(PathBuf);
 
 impl Tiny {
-    fn mount(size: &str) -> Tiny {
-        let dir = std::env::temp_dir().join(format!("adaptune-full-{}", std::process::id()));
+    fn mount(size: &str, name: &str) -> Tiny {
+        let dir = std::env::temp_dir().join(format!("adaptune-full-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).expect("mount point");
         let status = Command::new("mount")
             .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
@@ -40,7 +40,7 @@ fn adaptune(args: &[&str], csv: &Path) -> std::process::Output {
 #[test]
 #[ignore = "mounts a 2 MB tmpfs, which needs root (.ci/run runs it)"]
 fn a_full_disk_keeps_the_whole_rows_and_the_table_and_exits_non_zero() {
-    let tiny = Tiny::mount("2m");
+    let tiny = Tiny::mount("2m", "csv");
     let csv = tiny.0.join("a.csv");
     let out = adaptune(&["run", "--scenario", "table3", "--csv"], &csv);
     let stdout = String::from_utf8_lossy(&out.stdout);
@@ -74,4 +74,39 @@ fn a_full_disk_keeps_the_whole_rows_and_the_table_and_exits_non_zero() {
         "{}",
         String::from_utf8_lossy(&replay.stderr)
     );
+}
+
+#[test]
+#[ignore = "mounts a 2 MB tmpfs, which needs root (.ci/run runs it)"]
+fn a_recording_a_full_disk_cut_replays_up_to_the_cut_and_says_truncated() {
+    let tiny = Tiny::mount("2m", "rrd");
+    let rrd = tiny.0.join("a.rrd");
+    let out = Command::new(env!("CARGO_BIN_EXE_adaptune"))
+        .args(["run", "--scenario", "table3", "--rrd"])
+        .arg(&rrd)
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        String::from_utf8_lossy(&out.stdout).contains("E_IAE"),
+        "the table is printed"
+    );
+    assert!(stderr.contains("No space left on device"), "{stderr}");
+    let replay = adaptune(&["replay"], &rrd);
+    let said = String::from_utf8_lossy(&replay.stdout);
+    assert!(
+        replay.status.success(),
+        "{}",
+        String::from_utf8_lossy(&replay.stderr)
+    );
+    assert!(said.contains("truncated"), "{said}");
+    // "replay of …/a.rrd (3090 samples, …": a second or more of the run survives.
+    let samples: u64 = said
+        .split(" (")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("the samples are counted: {said}"));
+    assert!(samples >= 1000, "{samples} samples survived");
 }

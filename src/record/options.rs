@@ -25,7 +25,9 @@ pub struct RecordOptions {
     /// batches 29 MB; the periodic flush sends the batch anyway, so the durability bound
     /// is the same.
     pub file_batch_interval: Duration,
-    /// A batch is sent early once this many samples wait (as-fast-as-possible runs).
+    /// A batch is sent early once this many samples wait (as-fast-as-possible runs). A
+    /// file cut short (a full disk, a crash) keeps the batches before the cut: 1024 samples
+    /// (1 s at 1 kHz) bounds the loss, for 6 % more file than 8192.
     pub max_batch_samples: usize,
     /// Buffered file data reaches the OS at least this often (the pending batch is sent
     /// first): a killed process loses about this plus the recorder's lag behind the loop
@@ -60,7 +62,7 @@ impl Default for RecordOptions {
             memory: None,
             batch_interval: Duration::from_millis(40),
             file_batch_interval: Duration::from_millis(250),
-            max_batch_samples: 8192,
+            max_batch_samples: 1024,
             file_flush_interval: Duration::from_millis(150),
             pose_rate_hz: 50.0,
             mean_window_s: 0.1,
