@@ -159,7 +159,7 @@ pub fn plan_for(args: &TuneArgs) -> anyhow::Result<(Problem, TuneOptions)> {
         (None, _) => 4,
     };
     // The samples draw from their own stream, so the optimiser's draws do not shift them.
-    let samples = uncertain::samples(&uncertain, k, args.rng_seed ^ 0x5EED_0F5A_3B1E);
+    let samples = uncertain::tune_samples(&uncertain, k, args.rng_seed);
     let seeds = match &args.seeds {
         Some(text) => parse_seeds(text)?,
         None => vec![base.seed],

@@ -28,7 +28,7 @@ pub struct Shipped {
 }
 
 /// The shipped presets, the bench default first.
-pub const SHIPPED: [Shipped; 7] = [
+pub const SHIPPED: [Shipped; 8] = [
     Shipped {
         label: "Table 2 gains, SR demand + disturbance, 1 kHz (bench default)",
         text: include_str!("../../assets/presets/table2.toml"),
@@ -40,6 +40,10 @@ pub const SHIPPED: [Shipped; 7] = [
     Shipped {
         label: "BERT II bench arm: friction, gearhead, EPOS drives, encoders (Table 2 gains, 1 kHz)",
         text: include_str!("../../assets/presets/bert2-bench.toml"),
+    },
+    Shipped {
+        label: "BERT II bench arm, tuned: robust to masses ±20 % and torque scale 0.9-1.1 (adaptune tune)",
+        text: include_str!("../../assets/presets/bench-arm-tuned.toml"),
     },
     Shipped {
         label: "Table 3: SR demand, no disturbance, 10 kHz",

@@ -218,6 +218,12 @@ pub fn samples(params: &[Uncertain], k: usize, seed: u64) -> Vec<Sample> {
     latin_hypercube(&axes, k, seed)
 }
 
+/// The plant samples `adaptune tune --rng-seed S --uncertain-samples K` runs every
+/// candidate on (their draw is seeded apart from the optimiser's).
+pub fn tune_samples(params: &[Uncertain], k: usize, rng_seed: u64) -> Vec<Sample> {
+    samples(params, k, rng_seed ^ 0x5EED_0F5A_3B1E)
+}
+
 /// The scenario of one plant sample.
 pub fn sample_scenario(base: &Scenario<2>, params: &[Uncertain], sample: &Sample) -> Scenario<2> {
     let mut s = base.clone();
