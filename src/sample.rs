@@ -142,3 +142,28 @@ impl<const N: usize> Sample<N> {
         (self.flags & flags::TWIN != 0).then(|| self.q_rad - self.q_twin_rad)
     }
 }
+
+/// The per-sample CSV's column names, in order (joints and parameters numbered from 1),
+/// without the sim twin's `q_twin1_rad …`: what `adaptune run --csv` writes and every
+/// reader and the output plan recognise.
+pub fn csv_columns<const N: usize>() -> Vec<String> {
+    let mut h = vec!["t_s".to_string()];
+    let per = |h: &mut Vec<String>, name: &str, unit: &str| {
+        for i in 1..=N {
+            h.push(format!("{name}{i}{unit}"));
+        }
+    };
+    per(&mut h, "q", "_rad");
+    per(&mut h, "qd", "_rad");
+    per(&mut h, "qdot", "_rad_s");
+    per(&mut h, "tau", "_nm");
+    per(&mut h, "m_hat", "_kg");
+    per(&mut h, "m_true", "_kg");
+    h.push("cond_w".into());
+    h.push("lambda_min_w".into());
+    per(&mut h, "R", "");
+    per(&mut h, "wtheta_n", "");
+    per(&mut h, "qd_dot", "_rad_s");
+    per(&mut h, "qd_ddot", "_rad_s2");
+    h
+}

@@ -184,7 +184,7 @@ fn replay_and_report(
     let algo = options.algorithm.unwrap_or(Algorithm::Novel);
     if let Some(path) = plan.path(Kind::Csv, algo).map(|p| p.to_path_buf()) {
         let path = &path;
-        let file = std::fs::File::create(path)
+        let file = crate::files::exclusive::create_locked(path)
             .with_context(|| format!("cannot create the CSV file {}", path.display()))?;
         let mut w = CsvWriter::new(BufWriter::new(file), rec.theta_true_kg)?;
         for s in &replayed.samples {

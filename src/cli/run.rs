@@ -293,7 +293,7 @@ fn run_all(
         s.algorithm = algorithm;
         let mut csv = match plan.path(Kind::Csv, algorithm) {
             Some(path) => {
-                let file = File::create(path)
+                let file = crate::files::exclusive::create_locked(path)
                     .with_context(|| format!("cannot create the CSV file {}", path.display()))?;
                 // A CSV holds no gains: its scenario goes beside it, for replay and compare,
                 // before the first row, so a disk that fills during the run cannot leave

@@ -60,7 +60,7 @@ impl OutputKind {
         let first_line = head.split(|b| *b == b'\n').next().unwrap_or(&[]);
         match self {
             OutputKind::RunCsv => {
-                let header = crate::record::CsvWriter::<std::io::Sink, 2>::header().join(",");
+                let header = crate::sample::csv_columns::<2>().join(",");
                 head.starts_with(b"t_s,")
                     && header
                         .as_bytes()

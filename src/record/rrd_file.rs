@@ -55,7 +55,11 @@ impl RrdFile {
             path: path.to_path_buf(),
             reason: e.to_string(),
         };
-        let file = Arc::new(File::create(path).map_err(|e| create_error(&e))?);
+        let file = crate::files::exclusive::create_locked(path).map_err(|e| match e {
+            crate::files::exclusive::CreateError::Busy { .. } => create_error(&e),
+            crate::files::exclusive::CreateError::Io { error, .. } => create_error(&error),
+        })?;
+        let file = Arc::new(file);
         let bytes = Arc::new(AtomicU64::new(0));
         let writer = BufWriter::with_capacity(
             BUFFER_BYTES,
