@@ -1,13 +1,17 @@
-//! Ranking a sweep's rows: per point, the mean over its seeds of the objective, the summed
-//! mass E_IAE and the summed chattering; points whose every seed ran ok rank by that mean
-//! (ties by their values, so the order never depends on which row came first), the rest
-//! after them. A point is on the Pareto front when no other ok point is at least as good
-//! on both the summed mass E_IAE and the summed chattering and better on one.
+//! Ranking a sweep's rows: per point, the mean (or with `--rank worst` the worst) over its
+//! seeds of the objective and of each metric; the points whose every seed ran ok and that
+//! meet every requirement rank first by that objective, then the other ok points by their
+//! total violation (Deb's rules, as the tuner's), then the rest (ties by their values, so
+//! the order never depends on which row came first). A point is on the Pareto front when
+//! no other feasible point is at least as good on every axis of the front (by default the
+//! summed mass E_IAE and the summed chattering) and better on one.
 //!
 //! Ranking is a function of the set of rows alone: a sharded sweep merged gives the same
 //! ranks, flags and row order as the sweep run whole.
 
 use super::objective::Objective;
+use super::ranking::Ranking;
+use super::require::Bound;
 use super::row::{CHATTER, IAE_MASS, METRICS, MetricValues, Row, Status};
 use std::cmp::Ordering;
 use std::collections::HashMap;
@@ -23,10 +27,19 @@ pub struct PointSummary {
     pub status: Status,
     /// The first fault or rejection message, if any.
     pub message: String,
-    /// Means over the seeds (None unless every seed ran ok; a metric is None if a seed
-    /// lacks it).
+    /// Means (or worsts, by the ranking's [`Ranking::robust`]) over the seeds (None
+    /// unless every seed ran ok; a metric is None if a seed lacks it).
     pub objective: Option<f64>,
     pub metrics: MetricValues,
+    /// Each requirement's figure over the seeds, in the ranking's order.
+    pub figures: Vec<Option<f64>>,
+    /// The requirements' summed relative miss (0 when all are met; +∞ unless every seed
+    /// ran ok).
+    pub violation: f64,
+    /// Every seed ran ok and every requirement is met.
+    pub feasible: bool,
+    /// The point on the front's axes.
+    pub front: Vec<Option<f64>>,
     pub pareto: bool,
     pub rank: usize,
 }
@@ -66,25 +79,40 @@ fn severity(s: Status) -> u8 {
     }
 }
 
-/// Ranks `rows` in place with `objective`: sets each row's objective, its point's rank and
+/// Ranks `rows` in place with `objective` alone (the mean over seeds, the default front):
+/// see [`rank_with`].
+pub fn rank(rows: &mut [Row], objective: &Objective) -> Vec<PointSummary> {
+    rank_with(rows, &Ranking::new(objective.clone()))
+}
+
+/// The order of Deb's rules: feasible (0), ok but missing a requirement (1), a failed run (2).
+fn class(p: &PointSummary) -> u8 {
+    match (p.status == Status::Ok, p.feasible) {
+        (true, true) => 0,
+        (true, false) => 1,
+        (false, _) => 2,
+    }
+}
+
+/// Ranks `rows` in place by `ranking`: sets each row's objective, its point's rank and
 /// Pareto flag, and sorts the rows best point first, seeds in ascending order. Returns
 /// the points in rank order.
-pub fn rank(rows: &mut [Row], objective: &Objective) -> Vec<PointSummary> {
+pub fn rank_with(rows: &mut [Row], ranking: &Ranking) -> Vec<PointSummary> {
     let mut groups: HashMap<Vec<u64>, Vec<usize>> = HashMap::new();
     for (i, row) in rows.iter_mut().enumerate() {
-        row.objective = (row.status == Status::Ok).then(|| objective.eval(&row.metrics));
+        row.objective = (row.status == Status::Ok).then(|| ranking.objective.eval(&row.metrics));
         groups.entry(key(&row.values)).or_default().push(i);
     }
     let mut points: Vec<PointSummary> = groups
         .values()
-        .map(|members| summarize(rows, members))
+        .map(|members| summarize(rows, members, ranking))
         .collect();
     points.sort_by(|a, b| {
-        let ok_a = a.status == Status::Ok;
-        let ok_b = b.status == Status::Ok;
-        ok_b.cmp(&ok_a)
+        class(a)
+            .cmp(&class(b))
             .then_with(|| match (a.objective, b.objective) {
-                (Some(x), Some(y)) => x.total_cmp(&y),
+                (Some(x), Some(y)) if class(a) == 0 => x.total_cmp(&y),
+                (Some(x), Some(y)) => a.violation.total_cmp(&b.violation).then(x.total_cmp(&y)),
                 _ => Ordering::Equal,
             })
             .then_with(|| cmp_values(&a.values, &b.values))
@@ -104,7 +132,7 @@ pub fn rank(rows: &mut [Row], objective: &Objective) -> Vec<PointSummary> {
     points
 }
 
-fn summarize(rows: &[Row], members: &[usize]) -> PointSummary {
+fn summarize(rows: &[Row], members: &[usize], ranking: &Ranking) -> PointSummary {
     let first = &rows[members[0]];
     let ok_runs = members
         .iter()
@@ -117,60 +145,84 @@ fn summarize(rows: &[Row], members: &[usize]) -> PointSummary {
         .map(|r| (r.status, r.message.clone()))
         .unwrap_or((Status::Ok, String::new()));
     let all_ok = ok_runs == members.len();
-    let n = members.len() as f64;
-    let mean = |get: &dyn Fn(&Row) -> Option<f64>| -> Option<f64> {
+    let over = |get: &dyn Fn(&Row) -> Option<f64>, lower_is_worse: bool| -> Option<f64> {
         if !all_ok {
             return None;
         }
-        let mut sum = 0.0;
-        for &i in members {
-            sum += get(&rows[i])?;
-        }
-        Some(sum / n)
+        let xs: Vec<Option<f64>> = members.iter().map(|&i| get(&rows[i])).collect();
+        ranking.reduce(&xs, lower_is_worse)
     };
     let mut metrics = [None; METRICS.len()];
     for (col, slot) in metrics.iter_mut().enumerate() {
-        *slot = mean(&|r: &Row| r.metrics[col]);
+        *slot = over(&|r: &Row| r.metrics[col], ranking.lower_is_worse(col));
     }
+    let figures: Vec<Option<f64>> = ranking
+        .requirements
+        .iter()
+        .map(|req| {
+            over(
+                &|r: &Row| r.metrics[req.metric],
+                req.bound == Bound::AtLeast,
+            )
+        })
+        .collect();
+    let violation = if all_ok {
+        ranking
+            .requirements
+            .iter()
+            .zip(&figures)
+            .map(|(req, &x)| req.violation(x))
+            .sum()
+    } else {
+        f64::INFINITY
+    };
     PointSummary {
         values: first.values.clone(),
         runs: members.len(),
         ok_runs,
         status: worst.0,
         message: if all_ok { String::new() } else { worst.1 },
-        objective: mean(&|r: &Row| r.objective),
+        objective: over(&|r: &Row| r.objective, false),
+        front: ranking.pareto.values(&metrics),
         metrics,
+        feasible: all_ok && violation == 0.0,
+        figures,
+        violation,
         pareto: false,
         rank: 0,
     }
 }
 
-/// Flags the ok points that no other ok point dominates on (summed mass E_IAE, summed
-/// chattering).
+/// Flags the feasible points that no other feasible point dominates on the front's axes.
 fn mark_pareto(points: &mut [PointSummary]) {
-    let axes: Vec<Option<(f64, f64)>> = points
+    let axes: Vec<Option<Vec<f64>>> = points
         .iter()
-        .map(|p| match p.status {
-            Status::Ok => Some((p.iae_mass_sum()?, p.chatter_sum()?)),
-            _ => None,
+        .map(|p| {
+            if p.feasible {
+                p.front.iter().copied().collect()
+            } else {
+                None
+            }
         })
         .collect();
     for i in 0..points.len() {
-        let Some((a1, a2)) = axes[i] else { continue };
+        let Some(a) = &axes[i] else { continue };
         let dominated = axes.iter().enumerate().any(|(j, other)| {
-            let Some((b1, b2)) = *other else { return false };
-            j != i && b1 <= a1 && b2 <= a2 && (b1 < a1 || b2 < a2)
+            let Some(b) = other else { return false };
+            j != i && b.iter().zip(a).all(|(y, x)| y <= x) && b.iter().zip(a).any(|(y, x)| y < x)
         });
         points[i].pareto = !dominated;
     }
 }
 
-/// The Pareto front in order of summed mass E_IAE (best tracking of the masses first).
+/// The Pareto front in order of its first axis (by default the summed mass E_IAE: best
+/// tracking of the masses first).
 pub fn pareto_front(points: &[PointSummary]) -> Vec<&PointSummary> {
     let mut front: Vec<&PointSummary> = points.iter().filter(|p| p.pareto).collect();
     front.sort_by(|a, b| {
-        let x = a.iae_mass_sum().unwrap_or(f64::INFINITY);
-        let y = b.iae_mass_sum().unwrap_or(f64::INFINITY);
+        let first = |p: &PointSummary| p.front.first().copied().flatten();
+        let x = first(a).unwrap_or(f64::INFINITY);
+        let y = first(b).unwrap_or(f64::INFINITY);
         x.total_cmp(&y)
             .then_with(|| cmp_values(&a.values, &b.values))
     });
@@ -293,5 +345,57 @@ mod tests {
             vec![0.5, 3.0],
             "equal objectives: by the values"
         );
+    }
+
+    #[test]
+    fn a_point_missing_a_requirement_ranks_after_every_feasible_one_by_its_violation() {
+        use crate::sweep::ranking::{ParetoAxes, Robust};
+        use crate::sweep::require::Requirement;
+        let mut rows = vec![
+            ok(&[1.0], 1, (0.1, 0.0), (900.0, 0.0)), // best objective, chatter misses by 80%
+            ok(&[2.0], 1, (0.2, 0.0), (600.0, 0.0)), // misses by 20%
+            ok(&[3.0], 1, (0.4, 0.0), (400.0, 0.0)), // feasible
+            ok(&[4.0], 1, (0.3, 0.0), (500.0, 0.0)), // feasible, on the bound
+            Row::new(vec![5.0], 1, Status::Fault, "x".into()),
+        ];
+        let mut ranking = Ranking::new(Objective::default());
+        ranking.requirements = vec![Requirement::parse("chatter1_nm_s <= 500").expect("req")];
+        let points = rank_with(&mut rows, &ranking);
+        let order: Vec<f64> = points.iter().map(|p| p.values[0]).collect();
+        assert_eq!(order, vec![4.0, 3.0, 2.0, 1.0, 5.0]);
+        let feasible: Vec<bool> = points.iter().map(|p| p.feasible).collect();
+        assert_eq!(feasible, vec![true, true, false, false, false]);
+        assert!((points[2].violation - 0.2).abs() < 1e-12);
+        assert_eq!(points[4].violation, f64::INFINITY);
+        assert_eq!(points[0].figures, vec![Some(500.0)]);
+        // The front is drawn among the feasible points only: 1 would dominate on E_IAE.
+        let front: Vec<f64> = pareto_front(&points).iter().map(|p| p.values[0]).collect();
+        assert_eq!(front, vec![4.0, 3.0]);
+        // Without the requirement: today's order, by objective.
+        let plain: Vec<f64> = rank(&mut rows, &Objective::default())
+            .iter()
+            .map(|p| p.values[0])
+            .collect();
+        assert_eq!(plain, vec![1.0, 2.0, 4.0, 3.0, 5.0]);
+        // Worst over seeds, and a front on three chosen axes.
+        let mut rows = vec![
+            ok(&[1.0], 1, (0.1, 0.0), (1.0, 0.0)),
+            ok(&[1.0], 2, (0.5, 0.0), (1.0, 0.0)),
+            ok(&[2.0], 1, (0.3, 0.0), (1.0, 0.0)),
+            ok(&[2.0], 2, (0.3, 0.0), (1.0, 0.0)),
+        ];
+        ranking.requirements.clear();
+        ranking.robust = Robust::Worst;
+        ranking.pareto = ParetoAxes::parse("iae_m1_kg,iae_q1_rad,chatter1_nm_s").expect("axes");
+        let points = rank_with(&mut rows, &ranking);
+        assert_eq!(
+            points[0].values,
+            vec![2.0],
+            "0.3 beats the worst seed's 0.5"
+        );
+        assert_eq!(points[1].metrics[0], Some(0.5));
+        assert_eq!(points[1].objective, Some(0.5));
+        assert_eq!(points[0].front, vec![Some(0.3), Some(0.0), Some(1.0)]);
+        assert!(points[0].pareto && !points[1].pareto);
     }
 }

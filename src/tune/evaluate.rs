@@ -15,23 +15,8 @@ use crate::sweep::{Objective, run::run_row};
 use std::cmp::Ordering;
 use std::sync::atomic::AtomicBool;
 
-/// How the runs of one candidate make its figures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Robust {
-    /// The worst run's figure, per requirement and for the objective.
-    Worst,
-    /// The mean over the runs.
-    Mean,
-}
-
-impl Robust {
-    pub fn name(self) -> &'static str {
-        match self {
-            Robust::Worst => "worst",
-            Robust::Mean => "mean",
-        }
-    }
-}
+/// How the runs of one candidate make its figures (the sweep's `--rank` too).
+pub use crate::sweep::ranking::Robust;
 
 /// Everything a candidate is judged on.
 #[derive(Debug, Clone)]

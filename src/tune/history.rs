@@ -13,7 +13,7 @@ use crate::sweep::row::{METRICS, Status};
 use std::fmt::Write as _;
 
 /// The first line of a history, by which the output plan knows it may replace the file.
-pub const HISTORY_HEADER: &str = "# adaptune tune history";
+pub const HISTORY_HEADER: &str = crate::sweep::listed::TUNE_HISTORY_HEADER;
 const SETTINGS: &str = "# settings: ";
 
 /// The settings line of a tune: what a resumed tune must share.
