@@ -1,37 +1,40 @@
 //! `adaptune sweep`: vary gains over a grid or a Latin hypercube, run every point headless
 //! with the one engine on all cores, rank the points by an objective, flag the Pareto
 //! front of mass E_IAE against chattering, and write the rows (CSV), the best point (a
-//! preset) and a summary; `--shard`/`--merge` split one sweep over many machines.
+//! preset) and a summary; `--shard`/`--merge` split one sweep over many machines. The
+//! flags that choose the ranking and the points besides the grid are `sweep_select`'s.
 
 use super::progress::SweepProgress;
 use super::sweep_report::{print_summary, summary_json};
-use crate::config::{ConfigError, load_scenario_file, scenario_to_toml};
+use crate::config::{ConfigError, load_scenario_file};
 use crate::control::Algorithm;
 use crate::run::{Interrupt, RunError};
 use crate::scenario::Scenario;
 use crate::sweep::csv::{read_csv, to_csv};
 use crate::sweep::run::JobsCap;
 use crate::sweep::{
-    Objective, PointSummary, Row, RunOptions, Shard, SweepPlan, Vary, grid, latin_hypercube,
-    parse_seeds, point_scenario, rank, run_baseline, run_sweep,
+    Objective, PointSummary, Ranking, Row, RunOptions, Shard, SweepPlan, Vary, grid,
+    latin_hypercube, parse_seeds, rank_with, run_baseline, run_sweep,
 };
 use anyhow::{Context, bail};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct SweepArgs {
     /// The scenario to sweep: table3, table4, table5 or a scenario/preset .toml file
-    /// (with --merge: optional, for the baseline and --best-preset).
-    #[arg(long, visible_alias = "preset", required_unless_present = "merge")]
+    /// (with --merge: optional, for the baseline and --best-preset; with --around: default
+    /// the preset around which the grid is).
+    #[arg(long, visible_alias = "preset", required_unless_present_any = ["merge", "around"])]
     pub scenario: Option<String>,
     /// A gain and its values: NAME=4,10,40, NAME=1..80:8 (linear, ends included) or
     /// NAME=1..80:8:log. NAME is a gain's key (kr1, kappa_s, gamma1; gamma sets γ1 and γ2).
-    /// Repeat for more axes; the points are the Cartesian product.
+    /// Repeat for more axes; the points are the Cartesian product. With --around, a bare
+    /// NAME gets a local grid around the preset's value.
     #[arg(
         long = "vary",
         value_name = "NAME=VALUES",
-        required_unless_present = "merge"
+        required_unless_present_any = ["merge", "points"]
     )]
     pub vary: Vec<String>,
     /// Draw this many Latin-hypercube points inside the ranges instead of the grid.
@@ -41,7 +44,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "N", default_value_t = 1, allow_negative_numbers = true, value_parser = super::whole_number::<u64>)]
     pub sample_seed: u64,
     /// Disturbance seeds to repeat every point with: 1,2,3 or 1..8 (default: the
-    /// scenario's own). Each seed is a row; the ranking uses the mean over seeds.
+    /// scenario's own). Each seed is a row; the ranking uses the mean (or --rank worst) over seeds.
     #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
     pub seeds: Option<String>,
     /// Override the run length (s).
@@ -72,12 +75,15 @@ pub struct SweepArgs {
     /// Print the ranked rows and the front as JSON on stdout instead of the summary.
     #[arg(long)]
     pub json: bool,
-    /// Write the best point as a preset (`adaptune run --scenario PATH` and the GUI load it).
+    /// Write the best feasible point as a preset (`adaptune run --scenario PATH` and the GUI
+    /// load it); with --require and no point meeting them all, write nothing and fail.
     #[arg(long, value_name = "PATH")]
     pub best_preset: Option<PathBuf>,
     /// Combine the CSVs of a sharded sweep and rank them as one sweep.
-    #[arg(long, value_name = "CSV", num_args = 1.., conflicts_with_all = ["vary", "samples", "shard", "seeds"])]
+    #[arg(long, value_name = "CSV", num_args = 1.., conflicts_with_all = ["vary", "samples", "shard", "seeds", "points", "around"])]
     pub merge: Vec<PathBuf>,
+    #[command(flatten)]
+    pub select: super::sweep_select::SelectArgs,
 }
 
 /// The law a sweep runs (one at a time).
@@ -122,12 +128,9 @@ pub fn plan_for(args: &SweepArgs) -> anyhow::Result<SweepPlan> {
     let name = args
         .scenario
         .as_deref()
+        .or(args.select.around.as_deref())
         .context("--scenario is required (table3, table4, table5 or a .toml file)")?;
-    let axes = args
-        .vary
-        .iter()
-        .map(|v| Vary::parse(v))
-        .collect::<Result<Vec<_>, _>>()?;
+    let (axes, listed) = super::sweep_select::axes_for(args)?;
     for (i, a) in axes.iter().enumerate() {
         for b in &axes[..i] {
             if let Some(id) = a.targets.iter().find(|id| b.targets.contains(id)) {
@@ -141,14 +144,15 @@ pub fn plan_for(args: &SweepArgs) -> anyhow::Result<SweepPlan> {
         }
     }
     let base = load_base(args, name)?;
-    let points = match args.samples {
-        Some(0) => bail!("--samples 0: draw at least 1 point"),
-        Some(n) if n > crate::sweep::points::MAX_POINTS => bail!(
+    let points = match (listed, args.samples) {
+        (Some(points), _) => points,
+        (None, Some(0)) => bail!("--samples 0: draw at least 1 point"),
+        (None, Some(n)) if n > crate::sweep::points::MAX_POINTS => bail!(
             "--samples {n}: at most {} points",
             crate::sweep::points::MAX_POINTS
         ),
-        Some(n) => latin_hypercube(&axes, n, args.sample_seed),
-        None => grid(&axes)?,
+        (None, Some(n)) => latin_hypercube(&axes, n, args.sample_seed),
+        (None, None) => grid(&axes)?,
     };
     let shard = match &args.shard {
         Some(s) => Shard::parse(s).map_err(anyhow::Error::msg)?,
@@ -174,13 +178,14 @@ pub fn plan_for(args: &SweepArgs) -> anyhow::Result<SweepPlan> {
 
 /// The whole `adaptune sweep` command.
 pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
-    let objective = Objective::parse(&args.objective)?;
+    let ranking = args.select.ranking(Objective::parse(&args.objective)?)?;
+    let objective = &ranking.objective;
     if args.jobs == Some(0) {
         bail!("--jobs 0: give at least 1 worker thread (default: all cores)");
     }
     check_writable(args)?;
     if !args.merge.is_empty() {
-        return merge_command(args, &objective);
+        return merge_command(args, &ranking);
     }
     let plan = plan_for(args)?;
     let interrupt = Interrupt::install().context("cannot install the Ctrl-C handler")?;
@@ -224,13 +229,13 @@ pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
         run_baseline(&plan, &cancel)
     };
     let mut rows = run.rows;
-    let points = rank(&mut rows, &objective);
+    let points = rank_with(&mut rows, &ranking);
     let mut baseline = baseline;
-    let base_point = rank(&mut baseline, &objective).into_iter().next();
+    let base_point = rank_with(&mut baseline, &ranking).into_iter().next();
     let names = plan.names();
     finish(
         args,
-        &objective,
+        &ranking,
         &names,
         &rows,
         &points,
@@ -288,6 +293,20 @@ fn check_writable(args: &SweepArgs) -> anyhow::Result<()> {
             role: "the arm file this sweep reads (--arm)".into(),
         });
     }
+    if let Some(points) = &args.select.points {
+        inputs.push(PlannedInput {
+            path: points.clone(),
+            role: "the CSV whose points this sweep runs (--points)".into(),
+        });
+    }
+    if let Some(name) = &args.select.around
+        && crate::scenario::paper::builtin(name).is_none()
+    {
+        inputs.push(PlannedInput {
+            path: PathBuf::from(name),
+            role: "the preset this sweep varies around (--around)".into(),
+        });
+    }
     let outputs: Vec<PlannedOutput> = [
         ("--csv", OutputKind::SweepCsv, &args.csv),
         ("--best-preset", OutputKind::Preset, &args.best_preset),
@@ -309,7 +328,7 @@ fn check_writable(args: &SweepArgs) -> anyhow::Result<()> {
 #[allow(clippy::too_many_arguments)]
 fn finish(
     args: &SweepArgs,
-    objective: &Objective,
+    ranking: &Ranking,
     names: &[String],
     rows: &[Row],
     points: &[PointSummary],
@@ -322,18 +341,24 @@ fn finish(
             .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
         eprintln!("wrote {} ({} rows)", path.display(), rows.len());
     }
-    if let Some(path) = &args.best_preset {
-        let (Some(base), Some(axes)) = (base, axes) else {
-            bail!("--best-preset with --merge needs --scenario FILE: the scenario the shards ran");
-        };
-        write_best_preset(path, base, axes, names, points, objective)?;
-    }
-    let text = if args.json {
-        summary_json(names, objective, rows, points, baseline) + "\n"
-    } else {
-        print_summary(names, objective, points, baseline)
+    let preset = match &args.best_preset {
+        Some(path) => {
+            let (Some(base), Some(axes)) = (base, axes) else {
+                bail!(
+                    "--best-preset with --merge needs --scenario FILE: the scenario the shards ran"
+                );
+            };
+            super::sweep_best::write_best_preset(path, base, axes, names, points, ranking)
+        }
+        None => Ok(()),
     };
-    write_stdout(&text)
+    let text = if args.json {
+        summary_json(names, ranking, rows, points, baseline) + "\n"
+    } else {
+        print_summary(names, ranking, points, baseline)
+    };
+    // No feasible point to write is an error, after the summary that shows why.
+    write_stdout(&text).and(preset)
 }
 
 /// Prints to stdout; a reader that went away (`| head`) is not an error.
@@ -348,48 +373,8 @@ pub(super) fn write_stdout(text: &str) -> anyhow::Result<()> {
     }
 }
 
-/// Writes the best ok point's gains into the scenario as a preset, and checks it loads.
-fn write_best_preset(
-    path: &Path,
-    base: &Scenario<2>,
-    axes: &[Vary],
-    names: &[String],
-    points: &[PointSummary],
-    objective: &Objective,
-) -> anyhow::Result<()> {
-    let Some(best) = points.first().filter(|p| p.objective.is_some()) else {
-        bail!(
-            "--best-preset {}: no point ran ok, so there is no best point to write",
-            path.display()
-        );
-    };
-    let mut s = point_scenario(base, axes, &best.values, base.seed)
-        .map_err(|e| anyhow::anyhow!("the best point's gains: {e}"))?;
-    let setting: Vec<String> = names
-        .iter()
-        .zip(&best.values)
-        .map(|(n, v)| format!("{n} = {v}"))
-        .collect();
-    s.name = format!("{}, best of sweep ({})", base.name, setting.join(", "));
-    let header = format!(
-        "# Written by adaptune sweep: the best of {} points by {objective} (mean {} over {} seed(s)).\n# adaptune run --scenario {} runs it with seed {}.\n",
-        points.len(),
-        best.objective.unwrap_or(f64::NAN),
-        best.runs,
-        path.display(),
-        s.seed
-    );
-    let text = format!("{header}{}", scenario_to_toml(&s));
-    crate::config::scenario_from_str(&text, &path.display().to_string())
-        .context("the best preset does not read back (a bug: please report it)")?;
-    crate::files::atomic::write_atomic(path, text.as_bytes())
-        .with_context(|| format!("cannot write the preset {}", path.display()))?;
-    eprintln!("wrote {} (rank 1: {})", path.display(), setting.join(", "));
-    Ok(())
-}
-
 /// `--merge A.csv B.csv …`: the shards' rows ranked as one sweep.
-fn merge_command(args: &SweepArgs, objective: &Objective) -> anyhow::Result<()> {
+fn merge_command(args: &SweepArgs, ranking: &Ranking) -> anyhow::Result<()> {
     let mut names: Option<(Vec<String>, PathBuf)> = None;
     let mut rows: Vec<Row> = Vec::new();
     let mut seen: HashMap<(Vec<u64>, u64), PathBuf> = HashMap::new();
@@ -421,7 +406,7 @@ fn merge_command(args: &SweepArgs, objective: &Objective) -> anyhow::Result<()> 
         }
     }
     let (names, _) = names.context("--merge needs at least one CSV")?;
-    let points = rank(&mut rows, objective);
+    let points = rank_with(&mut rows, ranking);
     let (base, axes, baseline) = match &args.scenario {
         Some(name) => {
             let base = load_base(args, name)?;
@@ -450,7 +435,7 @@ fn merge_command(args: &SweepArgs, objective: &Objective) -> anyhow::Result<()> 
                 seeds,
             };
             let mut b = run_baseline(&plan, &Interrupt::never().flag());
-            let bp = rank(&mut b, objective).into_iter().next();
+            let bp = rank_with(&mut b, ranking).into_iter().next();
             (Some(base), Some(axes), bp)
         }
         None => (None, None, None),
@@ -463,7 +448,7 @@ fn merge_command(args: &SweepArgs, objective: &Objective) -> anyhow::Result<()> 
     );
     finish(
         args,
-        objective,
+        ranking,
         &names,
         &rows,
         &points,

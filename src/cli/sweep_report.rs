@@ -1,10 +1,11 @@
-//! The printed end of a sweep: the top 10 beside the scenario's own gains, the Pareto
-//! front, the faults and rejections; and the same as JSON for scripts.
+//! The printed end of a sweep: the requirements and how many points meet them, the top 10
+//! beside the scenario's own gains, the Pareto front, the faults and rejections; and the
+//! same as JSON for scripts.
 
 use crate::numfmt::num;
 use crate::sweep::rank::PointSummary;
 use crate::sweep::row::{METRICS, Row, Status};
-use crate::sweep::{Objective, pareto_front};
+use crate::sweep::{ParetoAxes, Ranking, pareto_front};
 use serde_json::{Map, Value, json};
 use std::fmt::Write;
 
@@ -30,10 +31,11 @@ fn setting(names: &[String], values: &[f64]) -> String {
 /// The human-readable summary.
 pub fn print_summary(
     names: &[String],
-    objective: &Objective,
+    ranking: &Ranking,
     points: &[PointSummary],
     baseline: Option<&PointSummary>,
 ) -> String {
+    let objective = &ranking.objective;
     let mut o = String::new();
     let count = |s: Status| points.iter().filter(|p| p.status == s).count();
     let seeds = points.iter().map(|p| p.runs).max().unwrap_or(0);
@@ -45,10 +47,26 @@ pub fn print_summary(
     } else {
         writeln!(
             o,
-            "objective: {objective} (lower is better; mean over {seeds} seed{})",
+            "objective: {objective} (lower is better; {} over {seeds} seed{})",
+            if ranking.robust == crate::sweep::Robust::Mean {
+                "mean"
+            } else {
+                "worst"
+            },
             if seeds == 1 { "" } else { "s" }
         )
     };
+    if !ranking.requirements.is_empty() {
+        let reqs: Vec<String> = ranking.requirements.iter().map(|r| r.to_string()).collect();
+        let _ = writeln!(
+            o,
+            "requirements: {}; {} of {} point{} meet them all and rank first",
+            reqs.join(", "),
+            points.iter().filter(|p| p.feasible).count(),
+            points.len(),
+            if points.len() == 1 { "" } else { "s" },
+        );
+    }
     let _ = writeln!(
         o,
         "{} point{}: {} ok, {} fault, {} rejected",
@@ -80,6 +98,7 @@ pub fn print_summary(
             .collect();
         let m = &p.metrics;
         let tail = match p.status {
+            Status::Ok if !p.feasible => format!("  misses {} (Σ)", num(p.violation)),
             Status::Ok if p.pareto && front => "  *".to_string(),
             Status::Ok => String::new(),
             other => format!("  {} (below)", other.name()),
@@ -107,19 +126,24 @@ pub fn print_summary(
             .iter()
             .filter(|p| p.objective.is_some_and(|x| x < bo))
             .count();
-        let dominated = match (b.iae_mass_sum(), b.chatter_sum()) {
-            (Some(e), Some(c)) => {
-                points
-                    .iter()
-                    .any(|p| match (p.status, p.iae_mass_sum(), p.chatter_sum()) {
-                        (Status::Ok, Some(pe), Some(pc)) => {
-                            pe <= e && pc <= c && (pe < e || pc < c)
-                        }
-                        _ => false,
-                    })
-            }
-            _ => false,
-        };
+        let dominated = b
+            .front
+            .iter()
+            .copied()
+            .collect::<Option<Vec<f64>>>()
+            .is_some_and(|e| {
+                points.iter().any(|p| {
+                    p.feasible
+                        && p.front
+                            .iter()
+                            .zip(&e)
+                            .all(|(x, y)| x.is_some_and(|x| x <= *y))
+                        && p.front
+                            .iter()
+                            .zip(&e)
+                            .any(|(x, y)| x.is_some_and(|x| x < *y))
+                })
+            });
         let _ = writeln!(
             o,
             "own gains: the scenario's ({}); {better} of {} point{} beat its objective{}",
@@ -138,21 +162,45 @@ pub fn print_summary(
         "chatter Σ: the summed chattering (N·m/s); *: on the Pareto front"
     );
     let front = pareto_front(points);
-    let _ = writeln!(
-        o,
-        "\nPareto front: summed mass E_IAE (kg) against summed chattering (N·m/s), {} point{}",
+    let count = format!(
+        "{} point{}",
         front.len(),
         if front.len() == 1 { "" } else { "s" }
     );
-    for p in front {
+    if ranking.pareto == ParetoAxes::default() {
         let _ = writeln!(
             o,
-            "  {:<40} Σ E_IAE(M) {:>10}   chatter Σ {:>10}   rank {}",
-            setting(names, &p.values),
-            cell(p.iae_mass_sum()),
-            cell(p.chatter_sum()),
-            p.rank
+            "\nPareto front: summed mass E_IAE (kg) against summed chattering (N·m/s), {count}"
         );
+        for p in front {
+            let _ = writeln!(
+                o,
+                "  {:<40} Σ E_IAE(M) {:>10}   chatter Σ {:>10}   rank {}",
+                setting(names, &p.values),
+                cell(p.iae_mass_sum()),
+                cell(p.chatter_sum()),
+                p.rank
+            );
+        }
+    } else {
+        let axes: Vec<String> = (0..ranking.pareto.axes.len())
+            .map(|i| ranking.pareto.name(i))
+            .collect();
+        let _ = writeln!(o, "\nPareto front: {}, {count}", axes.join(" against "));
+        for p in front {
+            let cells: Vec<String> = axes
+                .iter()
+                .zip(&p.front)
+                .map(|(a, x)| format!("{a} {:>10}", cell(*x)))
+                .collect();
+            let _ = writeln!(
+                o,
+                "  {:<40} {}   rank {}",
+                setting(names, &p.values),
+                cells.join("   "),
+                p.rank
+            );
+        }
     }
     let failed: Vec<&PointSummary> = points.iter().filter(|p| p.status != Status::Ok).collect();
     if !failed.is_empty() {
@@ -188,8 +236,20 @@ fn metrics_map(metrics: &[Option<f64>]) -> Value {
     Value::Object(m)
 }
 
-fn point_json(names: &[String], p: &PointSummary) -> Value {
-    json!({
+fn point_json(names: &[String], ranking: &Ranking, p: &PointSummary) -> Value {
+    let figures: Vec<Value> = ranking
+        .requirements
+        .iter()
+        .zip(&p.figures)
+        .map(|(r, x)| {
+            json!({
+                "requirement": r.to_string(),
+                "figure": x,
+                "violation": r.violation(*x),
+            })
+        })
+        .collect();
+    let mut doc = json!({
         "values": values_map(names, &p.values),
         "rank": p.rank,
         "pareto": p.pareto,
@@ -198,15 +258,20 @@ fn point_json(names: &[String], p: &PointSummary) -> Value {
         "runs": p.runs,
         "ok_runs": p.ok_runs,
         "objective": p.objective,
-        "mean": metrics_map(&p.metrics),
-    })
+        "feasible": p.feasible,
+        "violation": p.violation,
+        "requirements": figures,
+    });
+    // The metrics under the name of how the seeds made them: "mean" or "worst".
+    doc[ranking.robust.name()] = metrics_map(&p.metrics);
+    doc
 }
 
 /// The ranked sweep as JSON: the points in rank order, every row, the front and the
 /// baseline. A value a run does not have (and a non-finite objective) is `null`.
 pub fn summary_json(
     names: &[String],
-    objective: &Objective,
+    ranking: &Ranking,
     rows: &[Row],
     points: &[PointSummary],
     baseline: Option<&PointSummary>,
@@ -228,10 +293,13 @@ pub fn summary_json(
         .collect();
     let doc = json!({
         "axes": names,
-        "objective": objective.to_string(),
-        "points": points.iter().map(|p| point_json(names, p)).collect::<Vec<_>>(),
+        "objective": ranking.objective.to_string(),
+        "rank_by": ranking.robust.name(),
+        "requirements": ranking.requirements.iter().map(|r| r.to_string()).collect::<Vec<_>>(),
+        "pareto_axes": (0..ranking.pareto.axes.len()).map(|i| ranking.pareto.name(i)).collect::<Vec<_>>(),
+        "points": points.iter().map(|p| point_json(names, ranking, p)).collect::<Vec<_>>(),
         "pareto_front": pareto_front(points).iter().map(|p| p.rank).collect::<Vec<_>>(),
-        "baseline": baseline.map(|b| point_json(names, b)),
+        "baseline": baseline.map(|b| point_json(names, ranking, b)),
         "rows": rows,
     });
     serde_json::to_string_pretty(&doc).unwrap_or_default()
