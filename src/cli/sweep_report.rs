@@ -98,7 +98,7 @@ pub fn print_summary(
             .collect();
         let m = &p.metrics;
         let tail = match p.status {
-            Status::Ok if !p.feasible => format!("  misses {} (Σ)", num(p.violation)),
+            Status::Ok if !p.feasible => format!("  infeasible: Σ miss {}", num(p.violation)),
             Status::Ok if p.pareto && front => "  *".to_string(),
             Status::Ok => String::new(),
             other => format!("  {} (below)", other.name()),
