@@ -173,7 +173,7 @@ mod tests {
             1,1,3,4,ok,true,0.4,0,1\n\
             2,1,5,6,fault,false,inf,inf,1\n\
             3,1,7,8,ok,true,0.2,0,1\n\
-            4,2,9,9,ok,false,0.05,0.2,1\n\
+            4,2,9,9,ok,false,0.5,0.2,1\n\
             5,2,7,8,ok,true,0.2,0,1\n";
         let listed = history_points(text).expect("history");
         assert_eq!(listed.names, vec!["kr1", "gamma"]);
