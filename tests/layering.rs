@@ -180,6 +180,13 @@ fn the_table_is_read_and_a_module_importing_cli_would_be_caught() {
         !table.values().any(|d| d.contains("cli")),
         "nothing but main imports cli"
     );
-    assert!(open.contains(&("plant".into(), "twin".into())), "{open:?}");
+    assert!(
+        open.contains(&("files".into(), "config".into())),
+        "{open:?}"
+    );
+    assert!(
+        !open.contains(&("plant".into(), "twin".into())),
+        "plant → twin is fixed, not open: {open:?}"
+    );
     assert!(imports_of("engine").contains_key("plant"));
 }

@@ -356,7 +356,8 @@ fn replay_and_compare_refuse_bad_input_naming_it() {
     let d = dir("bad-cli");
     let (rrd, _) = record_run(&d, &bench_scenario(0.5));
     let rrd = rrd.to_str().expect("utf-8");
-    let cases: [(&[&str], &str); 7] = [
+    // `--algo all` is clap's usage error now (exit 2): tests/help_matches.rs.
+    let cases: [(&[&str], &str); 6] = [
         (
             &["replay", rrd, "--set", "omega9=4"],
             "unknown gain 'omega9'",
@@ -371,7 +372,6 @@ fn replay_and_compare_refuse_bad_input_naming_it() {
         ),
         (&["replay", rrd, "--set", "kr2=9"], "tracking gain"),
         (&["replay", rrd, "--set", "omega1"], "expected NAME=VALUE"),
-        (&["replay", rrd, "--algo", "all"], "one law at a time"),
         (
             &["compare", rrd, "/nonexistent/b.rrd"],
             "/nonexistent/b.rrd",

@@ -2,9 +2,9 @@
 //! other estimator gains (`--set`) or another law's estimator (`--algo`), printed against
 //! the recording in the layout of `compare`, and optionally written as a CSV.
 
-use super::AlgoChoice;
 use super::compare::{describe, warnings_of};
 use super::side_by_side::{json_rows, table};
+use super::sweep::SweepAlgo as OneLaw;
 use crate::config::load_scenario;
 use crate::control::{Algorithm, GAINS, GainId, Role, check_value};
 use crate::record::CsvWriter;
@@ -26,8 +26,9 @@ pub struct ReplayArgs {
     pub set: Vec<String>,
     /// Replay another law's estimator on the same data.
     #[arg(long, value_enum)]
-    pub algo: Option<AlgoChoice>,
-    /// The run's scenario, for a CSV with none saved beside it.
+    pub algo: Option<OneLaw>,
+    /// The run's scenario, for a CSV with none saved beside it (refused for an .rrd, and
+    /// for a CSV whose scenario is beside it: the recording's own would be overridden).
     #[arg(long)]
     pub scenario: Option<String>,
     /// Write the replayed samples here, with the columns of `adaptune run --csv`.
@@ -77,16 +78,32 @@ pub fn parse_set(text: &str) -> anyhow::Result<Vec<(GainId, f64)>> {
     Ok(ids.into_iter().map(|id| (id, v)).collect())
 }
 
-fn algorithm_of(choice: Option<AlgoChoice>) -> anyhow::Result<Option<Algorithm>> {
-    Ok(match choice {
-        None => None,
-        Some(AlgoChoice::Novel) => Some(Algorithm::Novel),
-        Some(AlgoChoice::Gradient) => Some(Algorithm::Gradient),
-        Some(AlgoChoice::Ls) => Some(Algorithm::Ls),
-        Some(AlgoChoice::All) => {
-            bail!("--algo all: replay one law at a time (novel, gradient or ls)")
-        }
-    })
+fn algorithm_of(choice: Option<OneLaw>) -> anyhow::Result<Option<Algorithm>> {
+    Ok(choice.map(Algorithm::from))
+}
+
+/// `--scenario` is for a CSV with no scenario beside it: an `.rrd` carries its own, and a
+/// sidecar is the run's own, so either would be overridden without a word.
+fn check_scenario_flag(session: &std::path::Path) -> anyhow::Result<()> {
+    let is_rrd = session
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("rrd"));
+    if is_rrd {
+        bail!(
+            "--scenario: {} is an .rrd recording, which carries its own scenario and gains; --scenario is only for a CSV with no scenario saved beside it",
+            session.display()
+        );
+    }
+    let beside = scenario_beside(session);
+    if beside.exists() {
+        bail!(
+            "--scenario: {} has its run's scenario beside it ({}), which the replay uses; --scenario is only for a CSV with none (drop --scenario, or move {} away to replay with another)",
+            session.display(),
+            beside.display(),
+            beside.display()
+        );
+    }
+    Ok(())
 }
 
 /// The whole `adaptune replay` command.
@@ -101,7 +118,10 @@ pub fn replay_command(args: &ReplayArgs) -> anyhow::Result<()> {
     };
     crate::replay::check_options(&options)?;
     let given = match &args.scenario {
-        Some(name) => Some(load_scenario(name)?),
+        Some(name) => {
+            check_scenario_flag(&args.session)?;
+            Some(load_scenario(name)?)
+        }
         None => None,
     };
     let source = match &given {

@@ -16,6 +16,11 @@ fn default_rate_hz() -> f64 {
 fn default_duration_s() -> f64 {
     60.0
 }
+/// The disturbance seed when a file gives none: 1, as the shipped scenarios and the docs'
+/// schema say (it was 0, which no shipped file uses).
+fn default_seed() -> u64 {
+    1
+}
 fn default_true() -> bool {
     true
 }
@@ -38,7 +43,7 @@ pub struct ScenarioFile {
     pub rate_hz: f64,
     #[serde(default = "default_duration_s")]
     pub duration_s: f64,
-    #[serde(default)]
+    #[serde(default = "default_seed")]
     pub seed: u64,
     #[serde(default)]
     pub arm: ArmFile,

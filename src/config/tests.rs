@@ -20,6 +20,7 @@ fn an_empty_file_is_the_table2_defaults_at_1khz() {
     assert_eq!(s.rate_hz, 1000.0);
     assert_eq!(s.gains, crate::control::Gains::<2>::default());
     assert_eq!(s.demand_spec, crate::scenario::DemandSpec::Sr);
+    assert_eq!(s.seed, 1, "the seed the docs' schema gives");
 }
 
 #[test]

@@ -14,6 +14,7 @@ mod effects;
 mod limits;
 pub mod paper;
 pub mod plausible;
+pub mod twin_settings;
 
 pub use demand::{Demand, JointDemand, SineTerm, sr_demand, steps_demand};
 pub use demand_spec::{DemandSpec, SineJointSpec, SineTermSpec};

@@ -6,7 +6,7 @@
 //! Pure: no I/O. The master, the plant and the virtual drive all use the typed form.
 
 use super::frame::NodeId;
-use crate::twin::{TwinError, TwinMasses, TwinSettings};
+use crate::scenario::twin_settings::{TwinError, TwinMasses, TwinSettings};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
@@ -85,8 +85,8 @@ pub struct CanFile {
     pub bus: BusFile,
     pub joints: Vec<JointFile>,
     /// The sim twin's horizon (s): every this long it is reset to the measured state.
-    /// Absent: [`crate::twin::DEFAULT_HORIZON_S`], or
-    /// [`crate::twin::DISTURBED_HORIZON_S`] where the scenario's disturbance is on.
+    /// Absent: [`crate::scenario::twin_settings::DEFAULT_HORIZON_S`], or
+    /// [`crate::scenario::twin_settings::DISTURBED_HORIZON_S`] where the scenario's disturbance is on.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub twin_horizon_s: Option<f64>,
     /// The twin's masses: `nominal` (the scenario's `[arm]`) or `estimates` (the live Θ̂).
@@ -550,7 +550,7 @@ impl CanFile {
     pub fn twin_settings(&self, rate_hz: f64, disturbed: bool) -> Result<TwinSettings, TwinError> {
         TwinSettings::validate(
             self.twin_horizon_s
-                .unwrap_or_else(|| crate::twin::default_horizon_s(disturbed)),
+                .unwrap_or_else(|| crate::scenario::twin_settings::default_horizon_s(disturbed)),
             self.twin_masses,
             rate_hz,
             "can.twin_horizon_s",

@@ -27,6 +27,6 @@ pub fn example_bert2(interface: &str) -> CanFile {
         },
         joints: vec![joint(1, Profile::Epos2), joint(2, Profile::Epos4)],
         twin_horizon_s: None,
-        twin_masses: crate::twin::TwinMasses::Nominal,
+        twin_masses: crate::scenario::twin_settings::TwinMasses::Nominal,
     }
 }
