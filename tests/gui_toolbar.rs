@@ -1,5 +1,5 @@
 //! The toolbar stays in reach (issue 19 §5): at 1280×800 and 1600×1000, with the Help,
-//! Sweep and Replay windows all open (even dragged up onto it), no window covers the
+//! Sweep, Tune and Replay windows all open (even dragged up onto it), no window covers the
 //! E-STOP, Pause, Stop or Reset, and a click on the E-STOP reaches it.
 
 mod gui_support;
@@ -9,6 +9,7 @@ use adaptune::gui::AdaptuneApp;
 use adaptune::gui::help::HELP_TITLE;
 use adaptune::gui::replay_view::REPLAY_TITLE;
 use adaptune::gui::run_panel::ESTOP_LABEL;
+use adaptune::gui::tune_panel::TUNE_TITLE;
 use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
@@ -21,6 +22,7 @@ fn open_every_window(h: &mut Harness<'static, AdaptuneApp>) {
     let state = h.state_mut();
     state.help.open = true;
     state.sweep.open = true;
+    state.tune.open = true;
     state.replay.open = true;
     h.run_steps(4);
 }
@@ -46,7 +48,7 @@ fn no_window_covers_the_toolbar_at_the_bench_sizes() {
         open_every_window(&mut h);
         assert_toolbar_uncovered(&h, &format!("{size:?}, windows where they open"));
         // Each window dragged by its title bar to the top-left corner stays below.
-        for title in [HELP_TITLE, "Sweep", REPLAY_TITLE] {
+        for title in [HELP_TITLE, "Sweep", TUNE_TITLE, REPLAY_TITLE] {
             let from = h
                 .query_all_by_label(title)
                 .next()

@@ -39,6 +39,11 @@ pub mod sweep_job;
 pub mod sweep_panel;
 pub mod sweep_plots;
 pub mod sweep_result;
+pub mod tune_fields;
+pub mod tune_job;
+pub mod tune_panel;
+pub mod tune_plots;
+pub mod tune_setup;
 pub mod twin_view;
 pub mod virtual_can_panel;
 pub mod window;
@@ -98,6 +103,7 @@ pub struct AdaptuneApp {
     pub export: export::ExportPanel,
     pub status: status_bar::StatusBar,
     pub sweep: sweep_panel::SweepPanel,
+    pub tune: tune_panel::TunePanel,
     pub help: help::Help,
     pub replay: replay_view::ReplayView,
     pub window: window::WindowState,
@@ -125,6 +131,7 @@ impl AdaptuneApp {
             export: Default::default(),
             status: Default::default(),
             sweep: Default::default(),
+            tune: Default::default(),
             help: Default::default(),
             replay: Default::default(),
             window: Default::default(),
@@ -193,6 +200,7 @@ impl AdaptuneApp {
                         );
                     ui.toggle_value(&mut self.panels.controls, "Controls")
                         .on_hover_text("Show or fold the left panel (plant, gains, scenario)");
+                    self.tune.toggle_button(ui);
                     self.sweep.toggle_button(ui);
                 });
             });
@@ -265,6 +273,7 @@ impl AdaptuneApp {
         self.replay.show(&ctx, &mut self.session, can_arm);
         let on_can = sweep_panel::on_can_arm(&self.plant);
         self.sweep.window(&ctx, &mut self.session, on_can);
+        self.tune.window(&ctx, &mut self.session, on_can);
         if blocks > 0 && self.session.state == RunState::Running {
             // Data flow: the next frame one interval on (the backend's callback asks the
             // same); with no data, only input and events repaint.
