@@ -4,6 +4,7 @@
 //! error in red beside it. Edits a [`TuneSetup`]; reads the [`Session`] for live values.
 
 use super::session::Session;
+use super::tune_plots::bound_text;
 use super::tune_setup::{RequirementRow, SetupErrors, TuneSetup};
 use crate::numfmt::num;
 use crate::sweep::DEFAULT_OBJECTIVE;
@@ -33,11 +34,19 @@ pub fn setup_ui(ui: &mut egui::Ui, setup: &mut TuneSetup, errors: &SetupErrors, 
         for (i, g) in setup.gains.iter_mut().enumerate() {
             ui.checkbox(&mut g.on, &g.name);
             let l = ui.label("LO");
-            ui.add(egui::TextEdit::singleline(&mut g.lo_text).desired_width(70.0))
-                .labelled_by(l.id);
+            ui.add(
+                egui::TextEdit::singleline(&mut g.lo_text)
+                    .desired_width(80.0)
+                    .min_size(egui::vec2(80.0, 0.0)),
+            )
+            .labelled_by(l.id);
             let l = ui.label("HI");
-            ui.add(egui::TextEdit::singleline(&mut g.hi_text).desired_width(70.0))
-                .labelled_by(l.id);
+            ui.add(
+                egui::TextEdit::singleline(&mut g.hi_text)
+                    .desired_width(80.0)
+                    .min_size(egui::vec2(80.0, 0.0)),
+            )
+            .labelled_by(l.id);
             ui.checkbox(&mut g.log, "log");
             let live = crate::sweep::vary::targets_of(&g.name)
                 .and_then(|t| t.first().copied())
@@ -77,6 +86,7 @@ fn requirements_ui(
             for (i, r) in setup.requirements.iter_mut().enumerate() {
                 let l = ui.label(format!("{}.", i + 1));
                 egui::ComboBox::from_id_salt(("tune-metric", i))
+                    .width(130.0)
                     .selected_text(METRICS[r.metric])
                     .show_ui(ui, |ui| {
                         for (m, name) in METRICS.iter().enumerate() {
@@ -95,8 +105,12 @@ fn requirements_ui(
                     })
                     .response
                     .labelled_by(l.id);
-                ui.add(egui::TextEdit::singleline(&mut r.value_text).desired_width(90.0))
-                    .labelled_by(l.id);
+                ui.add(
+                    egui::TextEdit::singleline(&mut r.value_text)
+                        .desired_width(100.0)
+                        .min_size(egui::vec2(100.0, 0.0)),
+                )
+                .labelled_by(l.id);
                 ui.horizontal(|ui| {
                     if ui.small_button("remove").clicked() {
                         remove = Some(i);
@@ -126,9 +140,21 @@ fn requirements_ui(
             ))
             .clicked()
         {
-            setup.fill_requirements(&metric_values(&m));
+            setup.fill_requirements(&metric_values(&m), m.duration_s);
         }
     });
+    if let Some(t) = setup.filled_from_s
+        && (t - setup.duration_s).abs() > 0.01 * setup.duration_s
+    {
+        ui.label(
+            RichText::new(format!(
+                "the live figures are from its first {} s; the tune's runs last {} s",
+                num(t),
+                num(setup.duration_s)
+            ))
+            .weak(),
+        );
+    }
 }
 
 fn runs_ui(ui: &mut egui::Ui, setup: &mut TuneSetup, errors: &SetupErrors, session: &Session) {
@@ -173,11 +199,4 @@ fn runs_ui(ui: &mut egui::Ui, setup: &mut TuneSetup, errors: &SetupErrors, sessi
         ))
         .weak(),
     );
-}
-
-fn bound_text(b: Bound) -> &'static str {
-    match b {
-        Bound::AtMost => "≤",
-        Bound::AtLeast => "≥",
-    }
 }

@@ -40,6 +40,7 @@ struct JobStart {
     problem: crate::tune::Problem,
     live_gains: crate::control::Gains<2>,
     rate_hz: f64,
+    budget: usize,
 }
 
 /// The Tune window's state.
@@ -85,7 +86,8 @@ impl TunePanel {
         }
         let mut setup = TuneSetup::new(session.scenario.algorithm);
         setup.duration_s = session.scenario.duration_s;
-        setup.fill_requirements(&metric_values(&session.metrics.finish()));
+        let m = session.metrics.finish();
+        setup.fill_requirements(&metric_values(&m), m.duration_s);
         self.setup = Some(setup);
     }
 
@@ -145,6 +147,7 @@ impl TunePanel {
                     outcome,
                     live_gains: start.live_gains,
                     rate_hz: start.rate_hz,
+                    budget: start.budget,
                 })
             }
             Err(e) => self.error = Some(e),
@@ -161,8 +164,10 @@ impl TunePanel {
             let c = c.clone();
             Arc::new(move || c.request_repaint()) as Arc<dyn Fn() + Send + Sync>
         });
+        let budget = options.budget;
         self.job = Some(TuneJob::start(problem.clone(), options, repaint)?);
         self.started = Some(JobStart {
+            budget,
             problem,
             live_gains: session.confirmed,
             rate_hz: session.scenario.rate_hz,
@@ -257,11 +262,7 @@ impl TunePanel {
         if let Some(job) = &self.job {
             convergence_plot(ui, &job.trace, job.budget);
         } else if let Some(r) = &self.result {
-            convergence_plot(
-                ui,
-                &trace(&r.outcome.evaluations, None),
-                r.outcome.evaluations.len(),
-            );
+            convergence_plot(ui, &trace(&r.outcome.evaluations, None), r.budget);
         }
         if self.result.is_some() {
             ui.separator();

@@ -7,6 +7,7 @@ use super::tune_job::TracePoint;
 use crate::control::{GainId, Gains};
 use crate::numfmt::num;
 use crate::sweep::row::{METRICS, Status};
+use crate::tune::require::{Bound, Requirement};
 use crate::tune::{Evaluation, Problem, Robust, TuneOutcome};
 use eframe::egui::{self, Color32, RichText};
 use egui_plot::{Legend, Line, Plot, PlotPoints};
@@ -15,6 +16,16 @@ use egui_plot::{Legend, Line, Plot, PlotPoints};
 pub const RESULT_HEADING: &str = "Best point against the live gains";
 const OBJECTIVE_COLOUR: Color32 = Color32::from_rgb(90, 170, 255);
 const VIOLATION_COLOUR: Color32 = Color32::from_rgb(255, 140, 60);
+/// A figure that misses its requirement.
+pub const MISSED_RED: Color32 = Color32::from_rgb(230, 60, 60);
+
+/// How the window writes a bound: ≤ or ≥.
+pub fn bound_text(b: Bound) -> &'static str {
+    match b {
+        Bound::AtMost => "≤",
+        Bound::AtLeast => "≥",
+    }
+}
 
 /// A finished (or cancelled) tune and what it started from.
 #[derive(Debug, Clone)]
@@ -25,6 +36,8 @@ pub struct TuneResult {
     pub live_gains: Gains<2>,
     /// The scenario's rate then (a later change makes the result stale).
     pub rate_hz: f64,
+    /// The evaluations asked for (a cancelled tune has fewer).
+    pub budget: usize,
 }
 
 impl TuneResult {
@@ -133,6 +146,7 @@ pub fn result_table(ui: &mut egui::Ui, result: &TuneResult) {
     };
     let p = &result.problem;
     ui.label(RichText::new(RESULT_HEADING).strong());
+    ui.label(RichText::new("a figure in red misses its requirement").weak());
     ui.label(
         RichText::new(format!(
             "evaluation {} of {} (generation {}), {}; figures are the {} over {} run(s)",
@@ -161,7 +175,7 @@ pub fn result_table(ui: &mut egui::Ui, result: &TuneResult) {
         .striped(true)
         .num_columns(4)
         .show(ui, |ui| {
-            for h in ["", "live gains", "best", "requirement"] {
+            for h in ["", "start (live gains)", "best", "requirement"] {
                 ui.label(RichText::new(h).strong());
             }
             ui.end_row();
@@ -171,16 +185,20 @@ pub fn result_table(ui: &mut egui::Ui, result: &TuneResult) {
             ui.label(p.objective.to_string());
             ui.end_row();
             for (col, name) in METRICS.iter().enumerate() {
-                let req: Vec<String> = p
-                    .requirements
+                let reqs: Vec<&Requirement> =
+                    p.requirements.iter().filter(|r| r.metric == col).collect();
+                let text: Vec<String> = reqs
                     .iter()
-                    .filter(|r| r.metric == col)
-                    .map(|r| format!("{} {}", r.bound.symbol(), num(r.value)))
+                    .map(|r| format!("{} {}", bound_text(r.bound), num(r.value)))
                     .collect();
                 ui.label(*name);
-                ui.label(opt(result.figure(start, col)));
-                ui.label(opt(result.figure(best, col)));
-                ui.label(req.join(", "));
+                for e in [start, best] {
+                    let x = result.figure(e, col);
+                    let missed = reqs.iter().any(|r| r.violation(x) > 0.0);
+                    let cell = RichText::new(opt(x));
+                    ui.label(if missed { cell.color(MISSED_RED) } else { cell });
+                }
+                ui.label(text.join(", "));
                 ui.end_row();
             }
             for (i, axis) in p.axes.iter().enumerate() {

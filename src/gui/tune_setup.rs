@@ -58,6 +58,8 @@ pub struct TuneSetup {
     pub budget_text: String,
     pub rng_seed_text: String,
     pub duration_s: f64,
+    /// How far the live run was when the requirement rows took its figures (s).
+    pub filled_from_s: Option<f64>,
 }
 
 /// A finite number typed into `field`, or why not.
@@ -156,12 +158,15 @@ impl TuneSetup {
             budget_text: DEFAULT_BUDGET.to_string(),
             rng_seed_text: "1".into(),
             duration_s: 60.0,
+            filled_from_s: None,
         }
     }
 
     /// The requirement rows from the live run's figures: each [`PREFILLED`] metric `<=`
-    /// its live value (a metric without a value yet is left out).
-    pub fn fill_requirements(&mut self, live: &MetricValues) {
+    /// its live value (a metric without a value yet is left out); `live_s` is how far the
+    /// live run was.
+    pub fn fill_requirements(&mut self, live: &MetricValues, live_s: f64) {
+        self.filled_from_s = Some(live_s);
         self.requirements = PREFILLED
             .iter()
             .filter_map(|name| {
