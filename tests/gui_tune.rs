@@ -138,29 +138,45 @@ fn the_window_runs_a_small_tune_shows_the_result_and_apply_makes_one_entry_from_
 
 #[test]
 fn cancel_stops_the_tune_and_keeps_the_best_so_far() {
-    let session =
-        Session::spawn(table2(), Pacing::Stepped, EndAction::Continue, None).expect("spawn");
-    let mut panel = TunePanel::default();
-    panel.ensure_setup(&session);
-    let setup = panel.setup.as_mut().expect("set-up");
-    setup.budget_text = "100000".into();
-    panel.start(&session, None).expect("starts");
+    let mut app = app(true);
+    app.tune.open = true;
+    let mut h = harness(app);
+    h.run_steps(2);
+    h.state_mut()
+        .tune
+        .setup
+        .as_mut()
+        .expect("set-up")
+        .budget_text = "100000".into();
+    h.run_steps(1);
+    h.get_by_label(RUN_LABEL).click();
+    h.run_steps(2);
     // Until the start point (and so a best) is in.
     let started = std::time::Instant::now();
-    while panel.job.as_ref().is_some_and(|j| j.progress() == 0) {
+    while h
+        .state()
+        .tune
+        .job
+        .as_ref()
+        .is_some_and(|j| j.progress() == 0)
+    {
         assert!(
             started.elapsed() < TUNE_WAIT,
             "the start point never finished"
         );
-        panel.poll();
         std::thread::sleep(Duration::from_millis(20));
+        h.run_steps(1);
     }
-    panel.job.as_ref().expect("still running").cancel();
-    assert!(panel.wait(TUNE_WAIT), "a cancelled tune ends");
-    let r = the_result(&panel);
+    h.get_by_label(CANCEL_LABEL).click();
+    h.run_steps(2);
+    assert!(h.state_mut().tune.wait(TUNE_WAIT), "a cancelled tune ends");
+    h.run_steps(2);
+    let r = the_result(&h.state().tune);
     assert!(r.outcome.stopped, "the outcome says it was stopped");
     assert!(r.outcome.evaluations.len() < 100000);
     assert!(r.best().is_some(), "the best so far is kept");
+    h.get_by_label_contains("cancelled: the best so far");
+    h.get_by_label(RESULT_HEADING);
 }
 
 /// The Run button's state and whether `needle` shows, after `break_it` on a fresh set-up.
