@@ -49,21 +49,7 @@ fn no_window_covers_the_toolbar_at_the_bench_sizes() {
         assert_toolbar_uncovered(&h, &format!("{size:?}, windows where they open"));
         // Each window dragged by its title bar to the top-left corner stays below.
         for title in [HELP_TITLE, "Sweep", TUNE_TITLE, REPLAY_TITLE] {
-            let from = h
-                .query_all_by_label(title)
-                .next()
-                .unwrap_or_else(|| panic!("{size:?}: the {title} window is open"))
-                .rect()
-                .center();
-            h.drag_at(from);
-            h.run_steps(1);
-            for step in 1..=4 {
-                let to = from.lerp(egui::pos2(5.0, 5.0), step as f32 / 4.0);
-                h.hover_at(to);
-                h.run_steps(1);
-            }
-            h.drop_at(egui::pos2(5.0, 5.0));
-            h.run_steps(2);
+            drag_up(&mut h, title, size);
         }
         assert_toolbar_uncovered(&h, &format!("{size:?}, windows dragged up"));
         h.get_by_label(ESTOP_LABEL).click();
@@ -77,5 +63,44 @@ fn no_window_covers_the_toolbar_at_the_bench_sizes() {
             "{size:?}: the click reached E-STOP"
         );
         assert_eq!(session.fault, Some(FaultCause::EStop));
+    }
+}
+
+/// Drags a window by its title bar towards the top-left corner.
+fn drag_up(h: &mut Harness<'static, AdaptuneApp>, title: &str, size: [f32; 2]) {
+    let from = h
+        .query_all_by_label(title)
+        .next()
+        .unwrap_or_else(|| panic!("{size:?}: the {title} window is open"))
+        .rect()
+        .center();
+    h.drag_at(from);
+    h.run_steps(1);
+    for step in 1..=4 {
+        let to = from.lerp(egui::pos2(5.0, 5.0), step as f32 / 4.0);
+        h.hover_at(to);
+        h.run_steps(1);
+    }
+    h.drop_at(egui::pos2(5.0, 5.0));
+    h.run_steps(2);
+}
+
+/// Each window alone (so no other is on top of its title bar), dragged up, stays below.
+#[test]
+fn each_window_dragged_up_alone_stays_below_the_toolbar() {
+    let size = SIZES[0];
+    for title in [HELP_TITLE, "Sweep", TUNE_TITLE, REPLAY_TITLE] {
+        let mut h = harness_sized(app(false), size);
+        h.run_steps(2);
+        let state = h.state_mut();
+        match title {
+            HELP_TITLE => state.help.open = true,
+            "Sweep" => state.sweep.open = true,
+            TUNE_TITLE => state.tune.open = true,
+            _ => state.replay.open = true,
+        }
+        h.run_steps(4);
+        drag_up(&mut h, title, size);
+        assert_toolbar_uncovered(&h, &format!("{title} alone, dragged up"));
     }
 }
