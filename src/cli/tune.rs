@@ -164,15 +164,7 @@ pub fn plan_for(args: &TuneArgs) -> anyhow::Result<(Problem, TuneOptions)> {
         Some(text) => parse_seeds(text)?,
         None => vec![base.seed],
     };
-    let start = axes
-        .iter()
-        .map(|a| {
-            a.targets
-                .first()
-                .and_then(|&id| base.gains.get(id))
-                .unwrap_or(f64::NAN)
-        })
-        .collect();
+    let start = crate::tune::space::start_values(&axes, &base.gains);
     let problem = Problem {
         base,
         axes,

@@ -277,15 +277,7 @@ impl TuneSetup {
         };
         let budget: usize = self.budget_text.trim().parse().map_err(|_| "budget")?;
         let rng_seed: u64 = self.rng_seed_text.trim().parse().map_err(|_| "rng seed")?;
-        let start = axes
-            .iter()
-            .map(|a| {
-                a.targets
-                    .first()
-                    .and_then(|&id| live.get(id))
-                    .unwrap_or(f64::NAN)
-            })
-            .collect();
+        let start = crate::tune::space::start_values(&axes, live);
         let problem = Problem {
             base,
             axes,

@@ -3,7 +3,7 @@
 //! range and scale), and the map between a gain's value and its normalised coordinate in
 //! [0, 1] (linear, or linear in the logarithm for a log range) that the optimiser moves in.
 
-use crate::control::{Algorithm, GAINS, GainId, Role, Scale, Shape};
+use crate::control::{Algorithm, GAINS, GainId, Gains, Role, Scale, Shape};
 use crate::sweep::vary::{Values, Vary, targets_of};
 
 /// One varied gain: the entries it sets (all to the same value) and its range.
@@ -118,6 +118,19 @@ impl TuneAxis {
             if self.log { ":log" } else { "" }
         )
     }
+}
+
+/// Each axis's value in `gains` (its first entry's, for a vector gain): where a tune
+/// starts from; NaN where the gains lack one.
+pub fn start_values(axes: &[TuneAxis], gains: &Gains<2>) -> Vec<f64> {
+    axes.iter()
+        .map(|a| {
+            a.targets
+                .first()
+                .and_then(|&id| gains.get(id))
+                .unwrap_or(f64::NAN)
+        })
+        .collect()
 }
 
 /// The default axes for `algorithm`: every tracking and estimator gain it uses (not the

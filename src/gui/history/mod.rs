@@ -313,25 +313,13 @@ pub(super) mod tests {
     use crate::model::VecN;
 
     pub(in crate::gui::history) fn sample(k: u64, dt: f64, y: f64) -> Sample<2> {
-        let z = VecN::<2>::zeros();
         Sample {
             k,
             t_s: k as f64 * dt,
             q_rad: VecN::<2>::new(y.to_radians(), 0.0),
-            qd_rad: z,
-            qd_dot_rad_s: z,
-            qd_ddot_rad_s2: z,
-            qdot_rad_s: z,
-            tau_nm: z,
-            td_nm: z,
-            theta_hat_kg: z,
             cond_w: 10.0,
             lambda_min_w: 0.1,
-            big_r: z,
-            w_err: z,
-            r: z,
-            q_twin_rad: z,
-            flags: 0,
+            ..Sample::zero()
         }
     }
 
