@@ -7,7 +7,6 @@ use super::median;
 use adaptune::identify::{IdentifyOptions, identify};
 use adaptune::recorded::{CsvScenario, read_session};
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::time::Instant;
 
 fn record_ten_minutes(path: &std::path::Path) -> anyhow::Result<()> {
@@ -25,25 +24,16 @@ fn record_ten_minutes(path: &std::path::Path) -> anyhow::Result<()> {
     }
     s.effects.drive.torque_scale = [1.0, 0.8];
     s.effects.drive.delay_periods = 1;
-    let options = adaptune::record::RecordOptions::to_file(path);
-    let (_, rec) = adaptune::run::run_scenario_recorded(&s, Some(options), |_| Ok(()))?;
-    rec.ok_or_else(|| anyhow::anyhow!("not recorded"))??;
-    Ok(())
+    super::replay_bench::record_scenario(&s, path)
 }
 
 pub fn bench_identify(args: &[String]) -> anyhow::Result<()> {
-    let path = match args {
-        [flag, path] if flag == "--file" => PathBuf::from(path),
-        [] => {
-            let path = std::env::temp_dir().join("adaptune-bench-identify-10min.rrd");
-            if !path.is_file() {
-                println!("recording 10 minutes at 1 kHz to {} ...", path.display());
-                record_ten_minutes(&path)?;
-            }
-            path
-        }
-        _ => anyhow::bail!("usage: adaptune-bench identify [--file PATH]"),
-    };
+    let path = super::replay_bench::session_file(
+        args,
+        "identify",
+        "adaptune-bench-identify-10min.rrd",
+        record_ten_minutes,
+    )?;
     let bytes = std::fs::metadata(&path)?.len();
     let (mut read_s, mut identify_s) = (Vec::new(), Vec::new());
     let mut samples = 0;

@@ -5,32 +5,56 @@ use super::median;
 use adaptune::recorded::{CsvScenario, read_session};
 use adaptune::replay::{ReplayOptions, replay};
 use std::hint::black_box;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-fn record_ten_minutes(path: &std::path::Path) -> anyhow::Result<()> {
-    let mut s = adaptune::config::load_scenario("table4")?;
-    s.rate_hz = 1000.0;
-    s.duration_s = 600.0;
+/// Records `s` to `path` as `adaptune run --rrd` does.
+pub(super) fn record_scenario(
+    s: &adaptune::scenario::Scenario<2>,
+    path: &Path,
+) -> anyhow::Result<()> {
     let options = adaptune::record::RecordOptions::to_file(path);
-    let (_, rec) = adaptune::run::run_scenario_recorded(&s, Some(options), |_| Ok(()))?;
+    let (_, rec) = adaptune::run::run_scenario_recorded(s, Some(options), |_| Ok(()))?;
     rec.ok_or_else(|| anyhow::anyhow!("not recorded"))??;
     Ok(())
 }
 
-pub fn bench_replay(args: &[String]) -> anyhow::Result<()> {
-    let path = match args {
-        [flag, path] if flag == "--file" => PathBuf::from(path),
+/// The session a benchmark reads: `--file PATH`, or else `cache_name` in the temporary
+/// directory, recorded by `record` the first time.
+pub(super) fn session_file(
+    args: &[String],
+    command: &str,
+    cache_name: &str,
+    record: impl Fn(&Path) -> anyhow::Result<()>,
+) -> anyhow::Result<PathBuf> {
+    match args {
+        [flag, path] if flag == "--file" => Ok(PathBuf::from(path)),
         [] => {
-            let path = std::env::temp_dir().join("adaptune-bench-10min.rrd");
+            let path = std::env::temp_dir().join(cache_name);
             if !path.is_file() {
                 println!("recording 10 minutes at 1 kHz to {} ...", path.display());
-                record_ten_minutes(&path)?;
+                record(&path)?;
             }
-            path
+            Ok(path)
         }
-        _ => anyhow::bail!("usage: adaptune-bench replay [--file PATH]"),
-    };
+        _ => anyhow::bail!("usage: adaptune-bench {command} [--file PATH]"),
+    }
+}
+
+fn record_ten_minutes(path: &Path) -> anyhow::Result<()> {
+    let mut s = adaptune::config::load_scenario("table4")?;
+    s.rate_hz = 1000.0;
+    s.duration_s = 600.0;
+    record_scenario(&s, path)
+}
+
+pub fn bench_replay(args: &[String]) -> anyhow::Result<()> {
+    let path = session_file(
+        args,
+        "replay",
+        "adaptune-bench-10min.rrd",
+        record_ten_minutes,
+    )?;
     let bytes = std::fs::metadata(&path)?.len();
     let (mut read_s, mut replay_s) = (Vec::new(), Vec::new());
     let omega1 = ReplayOptions {
