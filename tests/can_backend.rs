@@ -157,11 +157,15 @@ fn the_backend_keeps_the_bus_alive_when_idle_and_runs_the_arm_over_can() {
         "no sample lost"
     );
     // Over the scenario's 10 s it tracks as the pure simulation of the same scenario does
-    // (SPEC §7 without the CAN path): E_IAE(q) within 5 % of the simulation's, as
+    // (SPEC §7 without the CAN path, with the bus's effects: one period of delay, as the
+    // drives take a synchronous RPDO at the next SYNC, the torque units, the encoders and
+    // the velocity filter): E_IAE(q) within 5 % of the simulation's, as
     // can_end_to_end requires of the CAN path, and the largest |qd − q| after 0.5 s within
     // 25 % (the simulation's is about 1.4° and 2.3°). The loop is chaotic (SPEC §7), so
     // aggregates, not traces.
-    let (mut sim, _) = adaptune::engine::sim_engine(&s).expect("the pure simulation");
+    let mut delayed = s.clone();
+    delayed.effects = adaptune::plant::can::with_bus_effects(&s.effects, &settings);
+    let (mut sim, _) = adaptune::engine::sim_engine(&delayed).expect("the pure simulation");
     let pure: Vec<Sample<2>> = (0..10_000).map(|_| sim.period().expect("finite")).collect();
     let (can_max, _) = tracking(&samples[500..10_000]);
     let (pure_max, _) = tracking(&pure[500..10_000]);

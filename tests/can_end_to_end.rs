@@ -1,7 +1,9 @@
 //! End to end over the in-memory bus: CanPlant (behind Limited) with two virtual EPOS
 //! drives on the simulated BERT II arm, driven by the paper's controller (Table 2 gains,
 //! SR demand, 1 kHz, 10 s, no disturbance), compared with the pure simulation of the
-//! same scenario.
+//! same scenario with the bus's effects (`with_bus_effects`): one period of transport
+//! delay (the drives take a synchronous RPDO's torque at the next SYNC, as CANopen drives
+//! do), the drives' torque units, the encoders and the master's velocity filter.
 
 mod can_common;
 
@@ -19,7 +21,8 @@ struct Run {
 }
 
 fn pure_run() -> Run {
-    let s = scenario();
+    let mut s = scenario();
+    s.effects = adaptune::plant::can::with_bus_effects(&s.effects, &settings());
     let (mut sim, _) = sim_engine(&s).expect("CAN end-to-end run");
     let mut run = Run {
         iae_q_rad: [0.0; 2],
@@ -107,20 +110,20 @@ fn can_loop_tracks_like_the_pure_simulation() {
 
     // Why the two runs differ, and by how much they may.
     //
-    // The bench integrates the same arm with the same RK4 step and the same zero-order
-    // hold as the pure simulation, so the only differences are the CAN quantisations:
-    // - position: one count is 2π / (2048 · 160) = 1.9e-5 rad (floor, so a bias of half
-    //   a count and an error below one count);
-    // - velocity: a one-count step over 1 ms is 0.019 rad/s, which the 100 Hz filter
-    //   (α = e^(−2π·0.1) = 0.53) brings to about 0.01 rad/s rms, plus its lag of ~1.5 ms;
+    // The bench integrates the same arm with the same RK4 step, the same zero-order hold
+    // and the same one-period delay as the pure simulation here, and the pure run's
+    // sensor and drive quantise as the bus does (`with_bus_effects`):
+    // - position: one count is 2π / (2048 · 160) = 1.9e-5 rad (the bus floors a count,
+    //   the simulated encoder rounds it);
+    // - velocity: the 100 Hz filtered backward difference of the counts, in both;
     // - torque: commands are whole mA (4.8e-3 N·m at the joint) or whole per mille
     //   (0.02 N·m at the joint).
-    // These perturb r by ~0.01 rad/s and τ by ~0.02 N·m, far below the 1 kHz sliding
-    // loop's own chattering (Γ·ω1·dt = 0.6 kg per step on Θ̂, Kr1 = 10 N·m switching on
-    // r). The discrete sliding loop is chaotic (SPEC §7), so the traces decorrelate, but
-    // aggregates stay within the chattering spread: measured here, E_IAE(q) agrees within
-    // 5 % and E_IAE(Θ) within 3 %. The bound is 10 % of the pure value plus one count for
-    // q and 0.05 kg for Θ.
+    // Only the rounding differs, by under a count, far below the 1 kHz sliding loop's own
+    // chattering (Γ·ω1·dt = 0.6 kg per step on Θ̂, Kr1 = 10 N·m switching on r). The
+    // discrete sliding loop is chaotic (SPEC §7), so the traces decorrelate, but
+    // aggregates stay within the chattering spread. The bound is 10 % of the pure value
+    // plus one count for q and 0.05 kg for Θ. Without the bus's delay in the pure run,
+    // E_IAE(q) of joint 1 is 15 % apart.
     let count_rad = std::f64::consts::TAU / (2048.0 * 160.0);
     for i in 0..2 {
         let (p, c) = (pure.iae_q_rad[i], can.iae_q_rad[i]);

@@ -200,8 +200,12 @@ fn a_flipped_direction_is_named() {
 fn max_estimate_gap_kg(counts_per_rev: u32, velocity_cutoff_hz: f64) -> f64 {
     let mut s = scenario();
     s.algorithm = Algorithm::Gradient;
+    // The pure run has the bus's one period of delay, so that only the quantisations
+    // part the two.
+    let mut delayed = s.clone();
+    delayed.effects.drive.delay_periods = 1;
     let mut pure = Vec::new();
-    run_direct(&s, |x| {
+    run_direct(&delayed, |x| {
         pure.push(x.theta_hat_kg);
         ControlFlow::Continue(())
     })

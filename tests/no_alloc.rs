@@ -68,7 +68,7 @@ fn the_sim_twin_does_not_allocate() {
             horizon_s: 0.05,
             masses,
         };
-        let mut twin = Twin::new(s.arm, settings, s.rate_hz);
+        let mut twin = Twin::for_scenario(&s, settings);
         let mut sample = sim.period().expect("warm-up");
         twin.observe(&mut sample);
         let before = allocations();

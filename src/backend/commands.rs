@@ -230,7 +230,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
         self.engine
             .watch_estimates(std::array::from_fn(|i| scenario.arm.masses_kg[i]));
         if let Some(twin) = &mut self.twin {
-            twin.set_model(scenario.arm, scenario.rate_hz);
+            twin.set_scenario(&scenario);
         }
         let (name, rate_hz) = (scenario.name.clone(), scenario.rate_hz);
         self.scenario = scenario;

@@ -146,9 +146,7 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             .block_samples
             .unwrap_or(default_block)
             .clamp(1, BLOCK_CAPACITY);
-        let twin = config
-            .twin
-            .map(|settings| Twin::new(s.arm, settings, s.rate_hz));
+        let twin = config.twin.map(|settings| Twin::for_scenario(s, settings));
         let drive_watch = DriveWatch::new(s.rate_hz);
         let mut engine = Engine::new(plant, controller, s.demand.clone());
         engine.watch_estimates(std::array::from_fn(|i| s.arm.masses_kg[i]));

@@ -125,7 +125,8 @@ pub fn virtual_drive_command(args: &VirtualDriveArgs) -> anyhow::Result<()> {
             (j, VirtualDrive::new(*joint, period, f, scenario.seed))
         })
         .collect();
-    let bench = VirtualBench::new(SimArm::from_scenario(&scenario), drives, period);
+    let bench = VirtualBench::new(SimArm::from_scenario(&scenario), drives, period)
+        .with_drive_effects(scenario.effects.drive);
     let bus = SocketCanBus::open(&args.iface)?;
     let thread = spawn_bench(bench, Box::new(bus), faults.delay_tpdo_ms)
         .context("cannot start the virtual bench thread")?;
@@ -135,9 +136,14 @@ pub fn virtual_drive_command(args: &VirtualDriveArgs) -> anyhow::Result<()> {
         .map(|j| format!("node {} ({:?})", j.node, j.profile).to_lowercase())
         .collect();
     eprintln!(
-        "virtual EPOS drives on {}: {}; simulated BERT II arm from {origin}{}",
+        "virtual EPOS drives on {}: {}; simulated BERT II arm from {origin}{}{}",
         args.iface,
         nodes.join(", "),
+        if scenario.effects.joints.is_ideal() && scenario.effects.drive.is_ideal() {
+            ""
+        } else {
+            ", with its [arm_effects] (friction, inertia, torque scale, lag, delay)"
+        },
         if args.duration_s > 0.0 {
             format!("; stopping after {} s", args.duration_s)
         } else {

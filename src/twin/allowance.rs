@@ -12,7 +12,7 @@
 //! the allowance, while a torque scale of 0.7 or a sign flip lands well beyond it (see
 //! `tests/twin_disturbance.rs`). Run once before a run, never in the control loop.
 
-use super::{Twin, TwinSettings};
+use super::{BUS_DELAY_PERIODS, Twin, TwinSettings};
 use crate::engine::{DirectError, run_direct};
 use crate::model::VecN;
 use crate::scenario::Scenario;
@@ -71,7 +71,9 @@ pub fn calibrate<const N: usize>(
     for r in 0..CALIBRATION_RUNS {
         let mut s = scenario.clone();
         s.seed = CALIBRATION_SEED0 + r;
-        let mut twin = Twin::new(s.arm, settings, s.rate_hz);
+        // The simulated arm has the bus's delay too, as the arm beside the twin has.
+        s.effects.drive.delay_periods = s.effects.drive.delay_periods.max(BUS_DELAY_PERIODS);
+        let mut twin = Twin::for_scenario(&s, settings);
         let mut sum_sq = VecN::<N>::zeros();
         let mut n = 0u64;
         run_direct(&s, |sample| {

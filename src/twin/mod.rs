@@ -9,9 +9,16 @@
 //! post-period work), and the twin only integrates one RK4 step of the arm with that
 //! sample's applied torque. Allocation-free.
 //!
-//! Timing (SPEC §7): sample k holds q_k measured at t_k and the torque τ_k applied over
-//! [t_k, t_k+1]. At every sample the twin reports its q, then integrates τ_k over one
-//! period. So q − q_twin starts near zero at each horizon and grows with the model's error.
+//! Timing (SPEC §7): sample k holds q_k measured at t_k and the torque τ_k commanded
+//! then. At every sample the twin reports its q, then integrates one period with the
+//! torque acting over it: over a CAN bus that is τ_{k−1}, since the drives take a
+//! synchronous RPDO at the next SYNC ([`BUS_DELAY_PERIODS`]), or older with the
+//! scenario's longer `delay_periods`. So q − q_twin starts near zero at each horizon and
+//! grows with the model's error.
+//!
+//! **The model** is the scenario's: its arm, and with [`Twin::for_scenario`] its
+//! `[arm_effects]` too (friction, reflected inertia, torque scale, current-loop lag), as
+//! an identified arm file gives them. The drives' torque unit is left out (a few mN·m).
 //!
 //! **The reset.** The measured q̇ of a CAN arm is a filtered backward difference: about
 //! 2 ms late, and the 1 kHz sliding loop makes the true q̇ zigzag by a few 0.01 rad/s from
@@ -28,15 +35,29 @@
 pub mod allowance;
 pub mod check;
 
-use crate::model::{ArmModel, ArmState, VecN};
-use crate::plant::SimArm;
+use crate::model::{ArmModel, ArmState, JointModel, VecN};
+use crate::plant::{SimArm, SimDrive};
 use crate::sample::{Sample, flags};
-use crate::scenario::DisturbanceSpec;
+use crate::scenario::{DisturbanceSpec, DriveEffects, Scenario};
 
 pub use crate::scenario::twin_settings::{
     DEFAULT_HORIZON_S, DISTURBED_HORIZON_S, MAX_HORIZON_S, TwinError, TwinMasses, TwinSettings,
     default_horizon_s,
 };
+
+/// The periods of transport delay a CANopen bus gives: the drives take a synchronous
+/// RPDO's torque at the SYNC after it was sent.
+pub const BUS_DELAY_PERIODS: usize = 1;
+
+/// A scenario's drive effects as the twin beside a bus models them: at least the bus's
+/// delay, and no torque unit.
+pub fn bus_drive<const N: usize>(effects: &DriveEffects<N>) -> DriveEffects<N> {
+    DriveEffects {
+        torque_quantum_nm: [0.0; N],
+        delay_periods: effects.delay_periods.max(BUS_DELAY_PERIODS),
+        ..*effects
+    }
+}
 
 /// Samples behind a horizon's start that its initial state is fitted to.
 pub const FIT_WINDOW: usize = 32;
@@ -52,13 +73,15 @@ pub const MIN_ESTIMATE_FRACTION: f64 = 0.05;
 #[derive(Debug, Clone)]
 pub struct Twin<const N: usize> {
     arm: SimArm<N>,
+    /// The drive between the commanded torque and the twin's arm (delay, scale, lag).
+    drive: SimDrive<N>,
     nominal_kg: VecN<N>,
     settings: TwinSettings,
     dt_secs: f64,
     horizon_samples: u64,
     /// The sample the current horizon started at; `None`: the next sample starts one.
     start_k: Option<u64>,
-    /// The last samples' measured q, q̇ and applied τ, for the reset's fit.
+    /// The last samples' measured q, q̇ and the torque that acted, for the reset's fit.
     recent: Recent<N>,
 }
 
@@ -98,14 +121,19 @@ impl<const N: usize> Recent<N> {
         (self.head + FIT_WINDOW - self.len + i) % FIT_WINDOW
     }
 
-    fn push(&mut self, s: &Sample<N>) {
-        if self.last_k.is_some_and(|k| k + 1 != s.k) {
+    /// Whether `s` does not follow the newest sample held (a new epoch).
+    fn breaks_at(&self, s: &Sample<N>) -> bool {
+        self.last_k.is_some_and(|k| k + 1 != s.k)
+    }
+
+    fn push(&mut self, s: &Sample<N>, acting_tau_nm: VecN<N>) {
+        if self.breaks_at(s) {
             // Not the next sample (a new epoch): the window starts again.
             self.len = 0;
         }
         self.q[self.head] = s.q_rad;
         self.qdot[self.head] = s.qdot_rad_s;
-        self.tau[self.head] = s.tau_nm;
+        self.tau[self.head] = acting_tau_nm;
         self.head = (self.head + 1) % FIT_WINDOW;
         self.len = (self.len + 1).min(FIT_WINDOW);
         self.last_k = Some(s.k);
@@ -113,7 +141,21 @@ impl<const N: usize> Recent<N> {
 }
 
 impl<const N: usize> Twin<N> {
-    /// A twin of `model` at the controller's rate.
+    /// The twin beside a bus for `scenario`: its arm model and `[arm_effects]` (joints and
+    /// drive), with at least the bus's delay ([`bus_drive`]), at the scenario's rate.
+    pub fn for_scenario(scenario: &Scenario<N>, settings: TwinSettings) -> Self {
+        Self::new(scenario.arm, settings, scenario.rate_hz)
+            .with_effects(scenario.effects.joints, bus_drive(&scenario.effects.drive))
+    }
+
+    /// This twin with `joints` (friction, inertia) and `drive` effects in its model.
+    pub fn with_effects(mut self, joints: JointModel<N>, drive: DriveEffects<N>) -> Self {
+        self.arm = self.arm.with_joints(joints);
+        self.drive = SimDrive::new(drive, self.dt_secs);
+        self
+    }
+
+    /// A twin of `model` at the controller's rate, with ideal joints and drive.
     pub fn new(model: ArmModel<N>, settings: TwinSettings, rate_hz: f64) -> Self {
         let rest = ArmState {
             q_rad: VecN::<N>::zeros(),
@@ -125,6 +167,7 @@ impl<const N: usize> Twin<N> {
         };
         Self {
             arm: SimArm::new(model, rest, off, 0),
+            drive: SimDrive::new(DriveEffects::IDEAL, 1.0 / rate_hz),
             nominal_kg: model.masses_kg,
             settings,
             dt_secs: 1.0 / rate_hz,
@@ -138,9 +181,10 @@ impl<const N: usize> Twin<N> {
         &self.settings
     }
 
-    /// A new scenario's arm model and rate; the next sample starts a horizon.
-    pub fn set_model(&mut self, model: ArmModel<N>, rate_hz: f64) {
-        *self = Self::new(model, self.settings, rate_hz);
+    /// A new scenario's model (as [`Self::for_scenario`]); the next sample starts a
+    /// horizon.
+    pub fn set_scenario(&mut self, scenario: &Scenario<N>) {
+        *self = Self::for_scenario(scenario, self.settings);
     }
 
     /// The next sample starts a new horizon (after a pause, a reset, a fault: the arm may
@@ -148,11 +192,17 @@ impl<const N: usize> Twin<N> {
     pub fn restart(&mut self) {
         self.start_k = None;
         self.recent.clear();
+        self.drive.reset();
     }
 
     /// Sets the sample's `q_twin_rad` and its [`flags::TWIN`] bit, then integrates the
     /// period with the sample's applied torque.
     pub fn observe(&mut self, sample: &mut Sample<N>) {
+        if self.recent.breaks_at(sample) {
+            // A new epoch: nothing of the last one is in flight.
+            self.drive.reset();
+        }
+        let acting_tau_nm = self.drive.torque_nm(&sample.tau_nm);
         let k = sample.k;
         let new_horizon = match self.start_k {
             None => true,
@@ -172,12 +222,12 @@ impl<const N: usize> Twin<N> {
             }
             self.reset_to(sample);
         }
-        self.recent.push(sample);
+        self.recent.push(sample, acting_tau_nm);
         sample.q_twin_rad = self.arm.state().q_rad;
         sample.flags |= flags::TWIN;
         // The twin has no disturbance (disabled noise is zero at any time), so its time is
         // irrelevant. A step that diverges ends the horizon: the next sample starts one.
-        if self.arm.advance(&sample.tau_nm, 0.0, self.dt_secs).is_err() {
+        if self.arm.advance(&acting_tau_nm, 0.0, self.dt_secs).is_err() {
             self.start_k = None;
         }
     }

@@ -17,8 +17,11 @@ fn scenario(disturbance: bool) -> Scenario<2> {
 
 /// RMS of q − q_twin per joint over a run, and the samples.
 fn run(s: &Scenario<2>, model: ArmModel<2>, settings: TwinSettings) -> ([f64; 2], Vec<Sample<2>>) {
+    run_twin(s, Twin::new(model, settings, s.rate_hz))
+}
+
+fn run_twin(s: &Scenario<2>, mut twin: Twin<2>) -> ([f64; 2], Vec<Sample<2>>) {
     let (mut engine, _) = sim_engine(s).expect("engine");
-    let mut twin = Twin::new(model, settings, s.rate_hz);
     let mut samples = Vec::new();
     let mut sq = [0.0; 2];
     for _ in 0..s.sample_count() {
@@ -89,4 +92,36 @@ fn a_horizon_outside_its_range_is_refused_naming_the_field() {
         );
     }
     assert!(TwinSettings::validate(0.001, TwinMasses::Estimates, 1000.0, "x").is_ok());
+}
+
+/// A bench arm beside a bus: friction, reflected inertia, a torque scale, a current loop
+/// and the bus's one period of delay, all in the scenario's `[arm_effects]`.
+fn bench_arm() -> Scenario<2> {
+    let mut s = scenario(false);
+    let j = &mut s.effects.joints;
+    j.friction[0].viscous_nm_s_per_rad = 0.5;
+    j.friction[1].coulomb_nm = 0.3;
+    j.rotor_inertia_kg_m2 = [0.05, 0.03];
+    let d = &mut s.effects.drive;
+    d.torque_scale = [1.0, 0.8];
+    d.current_lag_s = [2e-4; 2];
+    d.delay_periods = BUS_DELAY_PERIODS;
+    s
+}
+
+#[test]
+fn the_twin_of_a_scenario_models_its_arm_effects_and_the_bus_delay() {
+    let s = bench_arm();
+    let (rms, _) = run_twin(&s, Twin::for_scenario(&s, TwinSettings::default()));
+    assert!(
+        rms.iter().all(|&r| r < 1e-9),
+        "the same effects on the same torques: {rms:?} rad"
+    );
+    // Without the effects (the scenario's bare arm) the twin parts from the bench arm.
+    let (bare, _) = run(&s, s.arm, TwinSettings::default());
+    assert!(bare.iter().all(|&r| r > 1e-4), "{bare:?} rad");
+    // An ideal scenario's twin still takes the bus's delay: its drive is never ideal.
+    let ideal = scenario(false);
+    let twin = Twin::for_scenario(&ideal, TwinSettings::default());
+    assert_eq!(twin.drive.effects().delay_periods, BUS_DELAY_PERIODS);
 }

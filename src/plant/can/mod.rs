@@ -23,6 +23,7 @@ pub mod plant;
 pub mod sdo;
 pub mod settings;
 mod settings_example;
+mod sim_equivalent;
 pub mod status;
 #[cfg(test)]
 mod test_support;
@@ -36,6 +37,7 @@ pub use frame::{CanFrame, NodeId};
 pub use memory_bus::{MemoryBus, MemoryEndpoint, Responder};
 pub use plant::CanPlant;
 pub use settings::{CanFile, CanSettings, Profile};
+pub use sim_equivalent::with_bus_effects;
 pub use status::{DriveReport, DriveStatus};
 pub use virtual_bench::{VirtualBench, spawn_bench};
 pub use virtual_can::VirtualCanArm;

@@ -3,10 +3,19 @@
 //! bench would.
 //!
 //! At each SYNC the bench first integrates the period that just ended (one RK4 step,
-//! holding the torque each drive was commanded during it), then each drive answers with
-//! its TPDO of the new encoder count. So SYNC k reports q_k and the RPDO sent after it
-//! holds τ_k over [t_k, t_k+1]: the pure simulation's scheme (SPEC §7) with encoders in
-//! between. With every drive disabled the arm is held still (brakes).
+//! holding the torque each drive acted on during it), then each drive takes the command
+//! received since the last SYNC (a synchronous RPDO) and answers with its TPDO of the new
+//! encoder count. So SYNC k reports q_k, and the torque τ_k sent after it acts over
+//! [t_k+1, t_k+2]: the pure simulation's scheme (SPEC §7) with one period of transport
+//! delay, as on a real CANopen bus, and encoders in between. With every drive disabled
+//! the arm is held still (brakes).
+//!
+//! The arm's own effects come from the scenario's `[arm_effects]`: its joints' friction
+//! and reflected inertia are the [`SimArm`]'s, and the drive side (torque scale, current
+//! loop lag, a delay beyond the bus's one period) is a [`SimDrive`] between the drives'
+//! torques and the arm ([`VirtualBench::with_drive_effects`]). The drives round the torque
+//! to their own unit and count the encoder as their `[can]` settings say, so the
+//! scenario's `torque_quantum_nm` and `counts_per_rev` are not applied twice.
 //!
 //! It is a synchronous [`Responder`] on the in-memory bus (deterministic tests), and
 //! [`spawn_bench`] runs it on its own named thread over any [`CanBus`] (a `vcan0`
@@ -17,7 +26,8 @@ use super::frame::{COB_SYNC, CanFrame};
 use super::memory_bus::Responder;
 use super::virtual_drive::VirtualDrive;
 use crate::model::VecN;
-use crate::plant::SimArm;
+use crate::plant::{SimArm, SimDrive};
+use crate::scenario::DriveEffects;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
@@ -35,6 +45,8 @@ pub enum BenchClock {
 pub struct VirtualBench<const N: usize> {
     arm: SimArm<N>,
     drives: Vec<(usize, VirtualDrive)>,
+    /// The drive-side effects between the drives' torques and the arm.
+    drive_effects: SimDrive<N>,
     period_secs: f64,
     clock: BenchClock,
     syncs: u64,
@@ -52,6 +64,7 @@ impl<const N: usize> VirtualBench<N> {
         Self {
             arm,
             drives,
+            drive_effects: SimDrive::new(DriveEffects::IDEAL, period_secs),
             period_secs,
             clock: BenchClock::SyncCounted,
             syncs: 0,
@@ -59,6 +72,19 @@ impl<const N: usize> VirtualBench<N> {
             last_tau_nm: VecN::<N>::zeros(),
             peak_tau_nm: [0.0; N],
         }
+    }
+
+    /// The bench with a scenario's drive effects (`[arm_effects]`) between the drives and
+    /// the arm: the torque scale and current-loop lag as given, and the delay beyond the
+    /// one period the synchronous RPDO already gives. The torque unit is the drives' own.
+    pub fn with_drive_effects(mut self, effects: DriveEffects<N>) -> Self {
+        self.drive_effects = SimDrive::new(bus_drive_effects(effects), self.period_secs);
+        self
+    }
+
+    /// The drive effects the bench applies (after [`bus_drive_effects`]).
+    pub fn drive_effects(&self) -> &DriveEffects<N> {
+        self.drive_effects.effects()
     }
 
     pub fn with_clock(mut self, clock: BenchClock) -> Self {
@@ -131,11 +157,15 @@ impl<const N: usize> VirtualBench<N> {
                 any_enabled |= d.enabled();
             }
             if any_enabled {
+                tau = self.drive_effects.torque_nm(&tau);
                 let t_s = (self.syncs - 1) as f64 * self.period_secs;
                 match self.arm.advance(&tau, t_s, self.period_secs) {
                     Ok(_) => {}
                     Err(_) => self.diverged = true,
                 }
+            } else {
+                // Brakes on: nothing in flight, the current loops at rest.
+                self.drive_effects.reset();
             }
             self.last_tau_nm = tau;
             for (p, t) in self.peak_tau_nm.iter_mut().zip(tau.iter()) {
@@ -152,6 +182,17 @@ impl<const N: usize> VirtualBench<N> {
             d.on_sync(q.get(*j).copied().unwrap_or(0.0), out);
         }
         self.poll(out);
+    }
+}
+
+/// A scenario's drive effects as the virtual bench applies them behind its drives: no
+/// torque unit (each drive rounds to its own, from its `[can]` settings) and one period
+/// less delay (the synchronous RPDO is the first).
+pub fn bus_drive_effects<const N: usize>(effects: DriveEffects<N>) -> DriveEffects<N> {
+    DriveEffects {
+        torque_quantum_nm: [0.0; N],
+        delay_periods: effects.delay_periods.saturating_sub(1),
+        ..effects
     }
 }
 

@@ -8,6 +8,11 @@
 //! direction) to rehearse the configuration mistakes the sim twin must catch; the
 //! description says so, so such a run is never mistaken for a clean one.
 //!
+//! The virtual arm has the scenario's `[arm_effects]` (friction, reflected inertia, torque
+//! scale, current-loop lag, delay) as the simulated arm does; the drives' torque unit and
+//! encoder counts are their `[can]` settings', and a synchronous RPDO is one period of
+//! delay (see [`VirtualBench`]).
+//!
 //! What differs from the real arm: the drives keep time in SYNCs, so a late period only
 //! lets the virtual arm's time slip (no overrun-storm fault); the virtual arm takes the
 //! scenario's disturbance; like the real arm it cannot be reset to its initial state.
@@ -96,8 +101,10 @@ impl<const N: usize> VirtualCanArm<N> {
             q_rad: scenario.initial_q_rad().component_mul(&sign),
             qdot_rad_s: scenario.initial.qdot_rad_s.component_mul(&sign),
         };
-        let arm = SimArm::new(scenario.arm, initial, scenario.disturbance, scenario.seed);
-        let mut bench = VirtualBench::new(arm, drives, period);
+        let arm = SimArm::new(scenario.arm, initial, scenario.disturbance, scenario.seed)
+            .with_joints(scenario.effects.joints);
+        let mut bench =
+            VirtualBench::new(arm, drives, period).with_drive_effects(scenario.effects.drive);
         // Powered on before the master is on the bus: their boot-up messages go unheard,
         // as on a bench switched on first; bring-up resets them.
         bench.power_on(&mut Vec::new());
@@ -141,6 +148,17 @@ impl<const N: usize> VirtualCanArm<N> {
     pub fn mismatch(&self) -> &[DriveMismatch; N] {
         &self.mismatch
     }
+
+    /// ", joint/drive effects on" when the virtual arm has friction, inertia or drive
+    /// effects beyond the bus's own.
+    fn effects_text(&self) -> &'static str {
+        let bench = self.bench.lock().unwrap_or_else(PoisonError::into_inner);
+        if bench.arm().joints().is_ideal() && bench.drive_effects().is_ideal() {
+            ""
+        } else {
+            ", joint/drive effects on"
+        }
+    }
 }
 
 impl<const N: usize> Plant<N> for VirtualCanArm<N> {
@@ -153,9 +171,10 @@ impl<const N: usize> Plant<N> for VirtualCanArm<N> {
             .map(|j| format!("node {} {:?}", j.node, j.profile).to_lowercase())
             .collect();
         let base = format!(
-            "virtual CAN arm (CanPlant on the in-memory bus with in-process virtual EPOS drives: {}; SYNC {} ms)",
+            "virtual CAN arm (CanPlant on the in-memory bus with in-process virtual EPOS drives: {}; SYNC {} ms{})",
             drives.join(", "),
-            self.plant.settings().bus.sync_period_secs * 1e3
+            self.plant.settings().bus.sync_period_secs * 1e3,
+            self.effects_text()
         );
         match mismatch_text(&self.mismatch) {
             Some(m) => format!("{base}; REHEARSAL MISMATCH, not a clean run: {m}"),

@@ -101,6 +101,10 @@ pub struct VirtualDrive {
     emcy_sent: bool,
     frozen_counts: Option<i32>,
     position_counts: i32,
+    /// The command the motor acts on. With a synchronous RPDO (transmission type 1–240,
+    /// what the master configures) the drive takes the received command at the next SYNC,
+    /// as CiA 301 specifies; so a torque sent after SYNC k acts from SYNC k + 1.
+    actuated_command: i16,
     /// A TPDO held back by the delay fault.
     held_tpdo: Option<CanFrame>,
     /// Frames the drive could not decode (counted, never a panic).
@@ -143,6 +147,7 @@ impl VirtualDrive {
             emcy_sent: false,
             frozen_counts: None,
             position_counts: 0,
+            actuated_command: 0,
             held_tpdo: None,
             garbled_frames: 0,
         }
@@ -195,6 +200,22 @@ impl VirtualDrive {
         self.get(epos::command_object(self.joint.profile)) as u16 as i16
     }
 
+    /// Whether RPDO1 is synchronous (transmission type 1–240): its data act at the next
+    /// SYNC. Asynchronous (254, 255) data act on reception.
+    fn rpdo_is_synchronous(&self) -> bool {
+        (1..=240).contains(&self.get(epos::RPDO1_TRANSMISSION))
+    }
+
+    /// The command the motor acts on now, in the drive's unit: the one taken at the last
+    /// SYNC with a synchronous RPDO, else the last one received.
+    pub fn actuated_command(&self) -> i16 {
+        if self.rpdo_is_synchronous() {
+            self.actuated_command
+        } else {
+            self.command()
+        }
+    }
+
     /// Whether this drive's motor is producing torque.
     pub fn enabled(&self) -> bool {
         self.state == Cia402State::OperationEnabled
@@ -207,7 +228,9 @@ impl VirtualDrive {
     /// and signs it.
     pub fn tau_nm(&self) -> f64 {
         if self.enabled() {
-            self.mismatch.sign() * self.mismatch.torque_scale * self.joint.tau_nm(self.command())
+            self.mismatch.sign()
+                * self.mismatch.torque_scale
+                * self.joint.tau_nm(self.actuated_command())
         } else {
             0.0
         }
@@ -454,9 +477,11 @@ impl VirtualDrive {
         self.state = next;
     }
 
-    /// At each SYNC: time-triggered faults, then TPDO1 with the encoder count of `q_rad`
+    /// At each SYNC: the command received since the last one is taken (a synchronous
+    /// RPDO), time-triggered faults, then TPDO1 with the encoder count of `q_rad`
     /// (quantised as an incremental encoder: the count below).
     pub fn on_sync(&mut self, q_rad: f64, out: &mut Vec<CanFrame>) {
+        self.actuated_command = self.command();
         self.syncs += 1;
         let t = self.sync_time_secs();
         if self.state == Cia402State::QuickStopActive {

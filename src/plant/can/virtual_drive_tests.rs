@@ -218,3 +218,72 @@ fn garbled_frames_are_counted_not_fatal() {
     }
     assert_eq!(d.garbled_frames, 3);
 }
+
+/// A drive configured as the master configures it (RPDO1 synchronous), operational and
+/// enabled in its profile's mode.
+fn configured_drive(rpdo_transmission: u8) -> VirtualDrive {
+    let s = example_bert2("mem").validate::<2>().unwrap();
+    let mut d = VirtualDrive::new(s.joints[1], 1e-3, DriveFaults::default(), 1);
+    d.power_on(&mut Vec::new());
+    for write in epos::configuration_writes(&s.joints[1], &s.bus) {
+        let data = if write.object == epos::RPDO1_TRANSMISSION {
+            SdoData::from_u8(rpdo_transmission)
+        } else {
+            write.data
+        };
+        let req = SdoRequest::Download {
+            index: write.object.index,
+            sub: write.object.sub,
+            data,
+        };
+        assert!(matches!(sdo(&mut d, req), SdoResponse::DownloadAck { .. }));
+    }
+    let start = Nmt {
+        command: NmtCommand::Start,
+        target: NmtTarget::All,
+    };
+    d.handle(&start.encode(), true, &mut Vec::new());
+    for w in [
+        controlword::SHUTDOWN,
+        controlword::SWITCH_ON,
+        controlword::ENABLE_OPERATION,
+    ] {
+        cw(&mut d, w);
+    }
+    assert!(d.enabled());
+    d
+}
+
+fn rpdo(d: &mut VirtualDrive, command: i16) {
+    let frame = RpdoCommand {
+        controlword: controlword::ENABLE_OPERATION,
+        command,
+    }
+    .encode(d.node());
+    d.handle(&frame, true, &mut Vec::new());
+}
+
+#[test]
+fn a_synchronous_rpdo_acts_from_the_next_sync() {
+    let mut d = configured_drive(epos::TRANSMISSION_SYNC_EVERY);
+    let per_mille = 0.128 * 160.0 / 1000.0;
+    d.on_sync(0.0, &mut Vec::new());
+    rpdo(&mut d, 500);
+    assert_eq!(d.tau_nm(), 0.0, "received after SYNC k: not yet acting");
+    d.on_sync(0.0, &mut Vec::new());
+    assert!((d.tau_nm() - 500.0 * per_mille).abs() < 1e-9);
+    rpdo(&mut d, -250);
+    assert!(
+        (d.tau_nm() - 500.0 * per_mille).abs() < 1e-9,
+        "held to the SYNC"
+    );
+    d.on_sync(0.0, &mut Vec::new());
+    assert!((d.tau_nm() + 250.0 * per_mille).abs() < 1e-9);
+}
+
+#[test]
+fn an_asynchronous_rpdo_acts_on_reception() {
+    let mut d = configured_drive(255);
+    rpdo(&mut d, 500);
+    assert!((d.tau_nm() - 500.0 * 0.128 * 160.0 / 1000.0).abs() < 1e-9);
+}
