@@ -10,8 +10,13 @@
 # own socket) and then against `adaptune virtual-drive --iface vcan0` running as a
 # separate process; and the EMCY one against a drive process started with
 # `--fault-node 2 --emcy-at-s 0.5`. Each run must report exactly the tests it was given as
-# passed (a filter that matched nothing would pass with 0 tests). Exit status: 0 when all
-# passed, non-zero otherwise.
+# passed (a filter that matched nothing would pass with 0 tests). Then `adaptune run
+# --plant can` against a virtual-drive process, and the interop with an independent stack,
+# python-canopen 2.4.1 on python-can 4.6.1 (tests/vcan/canopen/, put in the initramfs by
+# tests/vcan/canopen-root.sh): python-canopen as the master against `adaptune virtual-drive`,
+# and EPOS-like drives on python-canopen's LocalNode under `adaptune run --plant can` at a
+# 100 Hz SYNC. Each Python script declares its checks and fails if one failed or did not
+# run. Exit status: 0 when all passed, non-zero otherwise.
 #
 # Downloads and the extracted kernel are cached under target/vcan-cache.
 # Usage: tests/vcan/run-vm.sh            (from the repository root or anywhere)
@@ -38,14 +43,17 @@ fi
 KPKG=$(apt-cache depends linux-image-amd64 | awk '/Depends: linux-image-[0-9]/ {print $2; exit}')
 [[ -n "$KPKG" ]] || { log "cannot resolve linux-image-amd64"; exit 2; }
 KDIR="$CACHE/$KPKG"
-if [[ ! -f "$KDIR/ready" ]]; then
+MODULES="drivers/net/can/dev/can-dev.ko drivers/net/can/vcan.ko net/can/can.ko net/can/can-raw.ko net/can/can-bcm.ko"
+missing=0
+for m in $MODULES; do [[ -f "$KDIR/modules/$(basename "$m")" ]] || missing=1; done
+if [[ ! -f "$KDIR/ready" || $missing == 1 ]]; then
   log "downloading $KPKG"
   rm -rf "$KDIR" && mkdir -p "$KDIR"
   (cd "$KDIR" && apt-get download -qq -o APT::Sandbox::User=root "$KPKG")
   dpkg-deb -x "$KDIR"/*.deb "$KDIR/root"
   cp "$KDIR"/root/boot/vmlinuz-* "$KDIR/vmlinuz"
   mkdir -p "$KDIR/modules"
-  for m in drivers/net/can/dev/can-dev.ko drivers/net/can/vcan.ko net/can/can.ko net/can/can-raw.ko; do
+  for m in $MODULES; do
     found=$(find "$KDIR"/root/lib/modules/*/kernel -path "*/$m" | head -n1)
     [[ -n "$found" ]] || { log "module $m not in $KPKG"; exit 2; }
     cp "$found" "$KDIR/modules/"
@@ -98,6 +106,15 @@ strip --strip-debug -o "$R/bin/adaptune" "$ADAPTUNE_BIN"
 sed -e 's/^watchdog_cycles = .*/watchdog_cycles = 100/' \
     -e 's/^heartbeat_timeout_ms = .*/heartbeat_timeout_ms = 2000/' \
     "$ROOT/assets/can/bert2-vcan.toml" >"$R/bert2-vcan.toml"
+# The same arm at a 100 Hz SYNC for the Python drives, which Python under TCG keeps up with
+# (the velocity filter's cut-off below the 50 Hz Nyquist rate, SDO answers within 1 s).
+sed -e 's/^rate_hz = .*/rate_hz = 100.0/' -e 's/^sync_period_ms = .*/sync_period_ms = 10.0/' \
+    -e 's/^tpdo_deadline_ms = .*/tpdo_deadline_ms = 8.0/' \
+    -e 's/^\[can.bus\]$/&\nsdo_timeout_ms = 1000\nvelocity_cutoff_hz = 20.0/' \
+    "$R/bert2-vcan.toml" >"$R/canopen-vcan.toml"
+# The Python drives have no arm: they stand at this pose, which the run holds.
+printf '\n[demand]\ntype = "hold"\nq_deg = [1.0, -4.0]\n' >>"$R/canopen-vcan.toml"
+"$ROOT/tests/vcan/canopen-root.sh" "$CACHE" "$R"
 for bin in "$TEST_BIN" "$ADAPTUNE_BIN"; do
   for lib in $(ldd "$bin" | grep -o '/[^ ]*'); do
     cp --parents -L "$lib" "$R/"
@@ -114,7 +131,7 @@ report() {
   printf "\\$(printf '%03o' "$1")" | dd of=/dev/port bs=1 seek=244 count=1 2>/dev/null
   poweroff -f
 }
-for m in can-dev vcan can can-raw; do
+for m in can-dev vcan can can-raw can-bcm; do
   insmod /lib/can/$m.ko || { echo "VM: insmod $m failed"; report 1; }
 done
 ip link add dev vcan0 type vcan && ip link set up vcan0 || { echo "VM: no vcan0"; report 1; }
@@ -161,8 +178,31 @@ rows=$(($(wc -l </tmp/can.csv) - 1))
 echo "VM: adaptune run --plant can: exit $r4, $rows CSV rows (expected 2000)"
 [ "$rows" = 2000 ] || r4=1
 kill $drive_pid 2>/dev/null
+wait $drive_pid 2>/dev/null
+export PYTHONPATH=/canopen:/opt/canopen PYTHONDONTWRITEBYTECODE=1 PYTHONUNBUFFERED=1
+echo "VM: python-canopen as the master against adaptune virtual-drive (node 1 EPOS2, node 2 EPOS4)"
+/bin/adaptune virtual-drive --iface vcan0 --preset /bert2-vcan.toml &
+drive_pid=$!
+sleep 1
+/usr/bin/python3 /canopen/master_checks.py vcan0 /bert2-vcan.toml
+r5=$?
+kill $drive_pid 2>/dev/null
+wait $drive_pid 2>/dev/null
+echo "VM: EPOS-like drives on python-canopen's LocalNode under adaptune run --plant can (SYNC 100 Hz)"
+/usr/bin/python3 /canopen/epos_drives.py vcan0 /canopen-vcan.toml /tmp/py.csv /tmp/drives.ready &
+py_pid=$!
+n=0
+while [ ! -e /tmp/drives.ready ] && [ $n -lt 300 ]; do sleep 0.1; n=$((n + 1)); done
+/bin/adaptune run --plant can --iface vcan0 --preset /canopen-vcan.toml --algo novel --duration 2 \
+  --overrun-storm-per-s 0 --csv /tmp/py.csv
+r6=$?
+kill -TERM $py_pid 2>/dev/null
+wait $py_pid
+r7=$?
 echo "VM: in-process drives: exit $r1; external virtual-drive: exit $r2; external with EMCY: exit $r3; CLI run: exit $r4"
-if [ "$r1" = 0 ] && [ "$r2" = 0 ] && [ "$r3" = 0 ] && [ "$r4" = 0 ]; then report 0; else report 1; fi
+echo "VM: python-canopen master: exit $r5; adaptune run on python-canopen drives: exit $r6; their checks: exit $r7"
+if [ "$r1" = 0 ] && [ "$r2" = 0 ] && [ "$r3" = 0 ] && [ "$r4" = 0 ] && [ "$r5" = 0 ] && [ "$r6" = 0 ] \
+  && [ "$r7" = 0 ]; then report 0; else report 1; fi
 INIT
 chmod +x "$R/init"
 (cd "$R" && find . | cpio -o -H newc --quiet | gzip -1 >"$WORK/initramfs.cpio.gz")
@@ -170,14 +210,14 @@ chmod +x "$R/init"
 # --- 5. Boot ----------------------------------------------------------------------
 log "booting $(basename "$KERNEL") under TCG"
 set +e
-timeout 300 qemu-system-x86_64 -accel tcg -M q35 -m 512 -smp 1 -nodefaults -display none -monitor none \
+timeout 300 qemu-system-x86_64 -accel tcg -M q35 -m 768 -smp 1 -nodefaults -display none -monitor none \
   -serial stdio -no-reboot -device isa-debug-exit,iobase=0xf4,iosize=0x04 \
   -kernel "$KERNEL" -initrd "$WORK/initramfs.cpio.gz" -append 'console=ttyS0 quiet panic=-1'
 status=$?
 set -e
 # Only the agreed pass code counts: 0 written → exit 1. A panic or timeout is a failure.
 if [[ $status -eq 1 ]]; then
-  log "PASS: SocketCAN tests passed on vcan0"
+  log "PASS: SocketCAN tests and the python-canopen interop passed on vcan0"
   exit 0
 fi
 log "FAIL: QEMU exit status $status (1 = pass, 3 = tests failed, 0 = kernel panic, 124 = timeout)"
