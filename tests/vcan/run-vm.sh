@@ -4,8 +4,9 @@
 # QEMU TCG, Debian's 6.1 kernel with its CAN modules (apt-get download, not installed),
 # a busybox initramfs, and isa-debug-exit for the result.
 #
-# Inside the VM, /init loads can-dev, vcan, can, can-raw, creates vcan0 and runs the
-# test binary's ignored tests (they are #[ignore]d because they need vcan) three times:
+# Inside the VM, /init loads can-dev, vcan, can, can-raw and can-bcm (python-can's periodic
+# sends), creates vcan0 and runs the test binary's ignored tests (they are #[ignore]d
+# because they need vcan) three times:
 # the two with healthy drives, with the virtual drives on a thread in the test (over their
 # own socket) and then against `adaptune virtual-drive --iface vcan0` running as a
 # separate process; and the EMCY one against a drive process started with
@@ -18,7 +19,7 @@
 # 100 Hz SYNC. Each Python script declares its checks and fails if one failed or did not
 # run. Exit status: 0 when all passed, non-zero otherwise.
 #
-# Downloads and the extracted kernel are cached under target/vcan-cache.
+# Downloads, the extracted kernel and the Python venv are cached under target/vcan-cache.
 # Usage: tests/vcan/run-vm.sh            (from the repository root or anywhere)
 set -euo pipefail
 

@@ -44,7 +44,7 @@ def _record(dictionary, index, name, members):
 
 
 def _pdo(dictionary, com_index, map_index, cob_id, name):
-    u8, u16, u32 = od.UNSIGNED8, od.UNSIGNED16, od.UNSIGNED32
+    u8, u32 = od.UNSIGNED8, od.UNSIGNED32
     _record(
         dictionary,
         com_index,

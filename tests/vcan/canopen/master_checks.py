@@ -178,7 +178,7 @@ def cia402_over_sdo(c, net, node, joint):
     c.equal("cia402.fault_reset", node.state, "SWITCH ON DISABLED", "after controlword 0x80")
 
 
-def pdo_cycle(c, net, node, hb, joint):
+def pdo_cycle(c, net, node, joint):
     profile = joint["profile"]
     command, effort = epos_od.PROFILES[profile]["command"], epos_od.PROFILES[profile]["effort"]
     rpdo, tpdo = node.rpdo[1], node.tpdo[1]
@@ -253,7 +253,7 @@ def main():
                 nmt_and_sdo(c, net, node, hb, j)
                 heartbeat_states(c, node, hb)
                 cia402_over_sdo(c, net, node, j)
-                pdo_cycle(c, net, node, hb, j)
+                pdo_cycle(c, net, node, j)
         finally:
             net.disconnect()
 
