@@ -19,8 +19,14 @@ PER_PROFILE_CHECKS = {"epos4": ["sdo.rated_torque_read"]}
 
 
 def read_csv(path):
-    with open(path, newline="") as f:
-        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    """The run's rows; none if the run wrote no CSV (it failed), so the checks still say
+    what the drives saw."""
+    try:
+        with open(path, newline="") as f:
+            return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    except FileNotFoundError:
+        print(f"python-canopen drives: no {path}: the run wrote no samples", flush=True)
+        return []
 
 
 def check_global(c, bus, drives, rows):
