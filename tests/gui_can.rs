@@ -497,3 +497,61 @@ fn the_can_panel_sets_the_overrun_storm_limit_the_can_backend_gets() {
     assert_eq!(h.state().plant.overrun_storm_per_s, None);
     assert_eq!(config(&h), Some(100));
 }
+
+/// With the disturbance switched on beside the virtual CAN arm, the twin's figures are
+/// judged against the disturbance's allowance, as `adaptune run` judges them (#22 §5):
+/// the allowance is shown, and a clean run names no joint.
+#[test]
+fn the_twin_beside_the_virtual_can_arm_allows_for_the_disturbance() {
+    use adaptune::gui::plant_panel::VIRTUAL_CAN_LABEL;
+    let mut h = harness(app());
+    // A short scenario keeps the calibration's 16 simulated runs quick.
+    h.state_mut().session.scenario.duration_s = 6.0;
+    h.run_steps(2);
+    h.get_by_label(VIRTUAL_CAN_LABEL).click();
+    h.run_steps(2);
+    h.get_by_label(CONNECT_LABEL).click();
+    let up = frames_until(&mut h, Duration::from_secs(15), |app| {
+        matches!(app.plant.link, CanLink::Connected(_))
+    });
+    assert!(up, "bring-up: {:?}", h.state().plant.link);
+    h.state_mut().session.request_disturbance(true);
+    let on = frames_until(&mut h, Duration::from_secs(5), |app| {
+        app.session.scenario.disturbance.enabled
+    });
+    assert!(on, "the disturbance switched on");
+    h.get_by_label("Start").click();
+    let running = frames_until(&mut h, Duration::from_secs(10), |app| {
+        app.session.state == RunState::Running && app.session.blocks_received > 20
+    });
+    assert!(running, "{:?}", h.state().session.event_log);
+    // Calibrating, no joint is named ("calibrating what it alone accounts for"); with the
+    // short scenario that may be over by the first frame, so only the end is asserted.
+    let named = "the model predicts the arm ";
+    // Four seconds of the arm with the disturbance (a twin error of degrees, which
+    // names both joints when nothing allows for it).
+    let long_enough = frames_until(&mut h, Duration::from_secs(60), |app| {
+        app.session.latest.is_some_and(|x| x.t_s >= 4.0)
+    });
+    assert!(long_enough, "{:?}", h.state().session.event_log);
+    let end = Instant::now() + Duration::from_secs(180);
+    while h
+        .query_by_label_contains("the disturbance alone accounts for")
+        .is_none()
+    {
+        assert!(
+            Instant::now() < end,
+            "the allowance is shown once calibrated"
+        );
+        h.run_steps(1);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(
+        h.query_all_by_label_contains(named).count(),
+        0,
+        "a clean run with the disturbance names no joint: {:?}",
+        h.state().session.metrics.finish().twin_rms_rad
+    );
+    h.state_mut().session.request_disturbance(false);
+    h.run_steps(2);
+}

@@ -15,6 +15,8 @@ use egui::RichText;
 pub struct MetricsPanel {
     /// The CPU time of the last frames' `ui` (ms), newest last.
     frame_ms: std::collections::VecDeque<f64>,
+    /// The sim twin's allowance for the disturbance, calibrated in the background.
+    twin_allowance: super::twin_allowance::TwinAllowanceJob,
 }
 
 impl MetricsPanel {
@@ -109,7 +111,11 @@ impl MetricsPanel {
         for e in &m.implausible_estimates {
             ui.colored_label(PENDING_AMBER, format!("WARNING: {e}"));
         }
-        super::twin_view::metrics_ui(ui, &m);
+        let ctx = ui.ctx().clone();
+        let allowance = self
+            .twin_allowance
+            .view(session, move || ctx.request_repaint());
+        super::twin_view::metrics_ui(ui, &m, allowance);
         super::reference::panel::ui(ui, session);
 
         ui.add_space(6.0);

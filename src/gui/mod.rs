@@ -45,6 +45,7 @@ pub mod tune_job;
 pub mod tune_panel;
 pub mod tune_plots;
 pub mod tune_setup;
+pub mod twin_allowance;
 pub mod twin_view;
 pub mod virtual_can_panel;
 pub mod window;

@@ -3,9 +3,10 @@
 //! on the joint plot its dashed traces. Shown only when a twin runs beside the plant (the
 //! CAN arm, real or virtual).
 
-use super::gains_panel::{ERROR_RED, OK_GREEN};
+use super::gains_panel::{ERROR_RED, OK_GREEN, PENDING_AMBER};
 use super::plots::defs::{Style, Trace};
 use super::session::Session;
+use super::twin_allowance::AllowanceView;
 use crate::metrics::Metrics;
 use crate::twin::check;
 use eframe::egui;
@@ -32,8 +33,9 @@ pub fn line_style(style: Style) -> LineStyle {
     }
 }
 
-/// The twin's lines for this epoch's metrics (nothing when no twin ran).
-pub fn metrics_ui(ui: &mut egui::Ui, m: &Metrics) {
+/// The twin's lines for this epoch's metrics (nothing when no twin ran), judged against
+/// the disturbance's `allowance` when it is on.
+pub fn metrics_ui(ui: &mut egui::Ui, m: &Metrics, allowance: AllowanceView<'_>) {
     if m.twin_rms_rad.is_none() {
         return;
     }
@@ -41,7 +43,31 @@ pub fn metrics_ui(ui: &mut egui::Ui, m: &Metrics) {
     for line in check::summary_lines::<2>(m) {
         ui.label(RichText::new(line).small());
     }
-    let findings = check::findings::<2>(m, None);
+    let allowed = match allowance {
+        AllowanceView::NotNeeded => None,
+        AllowanceView::Ready(a) => {
+            ui.label(RichText::new(a.describe()).small().weak());
+            Some(a)
+        }
+        AllowanceView::Calibrating => {
+            ui.label(
+                RichText::new(
+                    "the disturbance is on: calibrating what it alone accounts for                      (16 simulated runs); no joint is named until then",
+                )
+                .small()
+                .color(PENDING_AMBER),
+            );
+            return;
+        }
+        AllowanceView::Failed(e) => {
+            ui.colored_label(
+                ERROR_RED,
+                format!("the disturbance's allowance could not be calibrated: {e}"),
+            );
+            return;
+        }
+    };
+    let findings = check::findings::<2>(m, allowed);
     if findings.is_empty() {
         ui.colored_label(
             OK_GREEN,

@@ -191,6 +191,8 @@ pub struct Session {
     pub epoch_log: EpochLog,
     /// The pinned A/B reference, if any (kept across a plant swap).
     pub reference: Option<Reference>,
+    /// The sim twin's settings when one runs beside the plant (a CAN arm).
+    pub twin_settings: Option<crate::twin::TwinSettings>,
 }
 
 impl Session {

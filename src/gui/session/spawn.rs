@@ -54,6 +54,7 @@ impl Session {
         plant: P,
     ) -> Result<Self, BackendError> {
         let (scenario, end_action) = (config.scenario.clone(), config.end_action);
+        let twin_settings = config.twin;
         let clock = config.clock.clone();
         config.on_telemetry = on_telemetry;
         let real_arm = plant.deadlines_matter();
@@ -101,6 +102,7 @@ impl Session {
             drives: None,
             epoch_log: EpochLog::default(),
             reference: None,
+            twin_settings,
         })
     }
 
