@@ -245,13 +245,19 @@ fn parse_values(text: &str) -> Result<Values, String> {
     let hi = number(parts.next().unwrap_or(""), "the range's end")?;
     let mut count = None;
     let mut log = false;
+    let mut spacing: Option<&str> = None;
     for part in parts {
         let part = part.trim();
-        if part == "log" {
-            log = true;
-        } else if part == "lin" {
-            log = false;
-        } else if count.is_none() && !log {
+        if part == "log" || part == "lin" {
+            // One spacing, given once: `:log:log` or `:lin:log` is a typo, not a range.
+            if let Some(first) = spacing {
+                return Err(format!(
+                    "`:{part}` after `:{first}`: give the spacing once; a range is LO..HI:COUNT or LO..HI:COUNT:log"
+                ));
+            }
+            spacing = Some(part);
+            log = part == "log";
+        } else if count.is_none() && spacing.is_none() {
             let n: usize = part
                 .parse()
                 .map_err(|_| format!("`{part}` is neither a point count (2 or more) nor `log`"))?;
@@ -283,6 +289,22 @@ fn parse_values(text: &str) -> Result<Values, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_spacing_given_twice_is_refused() {
+        for text in [
+            "kr1=1..20:8:log:log",
+            "kr1=1..20:8:lin:log",
+            "kr1=1..20:log:lin",
+        ] {
+            let e = Vary::parse(text).expect_err(text);
+            assert!(
+                e.to_string().contains("give the spacing once"),
+                "{text}: {e}"
+            );
+        }
+        assert!(Vary::parse("kr1=1..20:8:lin").is_ok());
+    }
 
     #[test]
     fn a_list_a_linear_and_a_log_range() {
