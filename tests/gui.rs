@@ -474,7 +474,7 @@ fn the_plots_draw_ten_minutes_of_1khz_history_in_bounded_points() {
         follow_points > 1000,
         "the follow window is drawn: {follow_points}"
     );
-    h.get_by_label("show all (10 min)").click();
+    h.get_by_label("show all").click();
     h.run_steps(3);
     let state = h.state();
     assert!(!state.plots.follow);

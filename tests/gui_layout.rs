@@ -1,7 +1,8 @@
 //! The window's layout at the bench's sizes (egui_kittest, no display): at 1280×800 and
 //! 1600×1000 the plots stay whole, beside the panels and inside the window, nothing is
 //! cut at the window's edge, the E-STOP never moves whatever the run state, the gain rows
-//! line up in columns, and no text is smaller than 11 px.
+//! line up in columns, no text is smaller than 11 px, the plots' toolbar is one row and
+//! no plot title is cut.
 
 mod gui_support;
 
@@ -143,4 +144,35 @@ fn no_text_is_smaller_than_eleven_pixels() {
         assert!(font.size >= 11.0, "{text_style:?} is {} px", font.size);
     }
     const { assert!(adaptune::gui::plots::markers::LABEL_SIZE >= 11.0) };
+}
+
+#[test]
+fn the_plot_toolbar_is_one_row_and_no_plot_title_is_cut() {
+    for size in SIZES {
+        let mut h = harness_sized(app(false), size);
+        settle(&mut h);
+        let labels = [
+            "follow",
+            "freeze view",
+            "show all",
+            adaptune::gui::plots::VIEW_MENU_LABEL,
+            "Export",
+            "Replay…",
+        ];
+        let rows: Vec<(&str, f32)> = labels
+            .iter()
+            .map(|l| (*l, h.get_by_label(l).rect().center().y))
+            .collect();
+        for (label, y) in &rows {
+            assert!(
+                (y - rows[0].1).abs() < 4.0,
+                "{size:?}: {label} is on another row than follow: {rows:?}"
+            );
+        }
+        assert_eq!(
+            h.state().plots.last_titles_cut,
+            Vec::<&str>::new(),
+            "{size:?}: plot titles cut"
+        );
+    }
 }

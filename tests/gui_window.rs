@@ -270,9 +270,17 @@ fn the_smooth_lines_switch_turns_the_feathering_on_and_off() {
     // As the window starts on a software renderer.
     set_smooth_lines(&h.ctx, false);
     h.run_steps(1);
+    // It lives in the plots' View menu.
+    let view = adaptune::gui::plots::VIEW_MENU_LABEL;
+    h.get_by_label(view).click();
+    h.run_steps(2);
     h.get_by_label("smooth lines").click();
     h.run_steps(2);
     assert!(smooth_lines(&h.ctx), "on after a click");
+    if h.query_by_label("smooth lines").is_none() {
+        h.get_by_label(view).click();
+        h.run_steps(2);
+    }
     h.get_by_label("smooth lines").click();
     h.run_steps(2);
     assert!(!smooth_lines(&h.ctx), "off after another");

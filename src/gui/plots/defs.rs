@@ -169,7 +169,7 @@ pub const PLOTS: [PlotDef; 8] = [
     },
     PlotDef {
         id: "w_err",
-        title: "WΘ − N, param. error ((N·m)²/kg)",
+        title: "WΘ − N ((N·m)²/kg)",
         unit: W_ERR_UNIT,
         traces: &[
             tr(Series::WErr2, "(WΘ−N)2", JOINT2, Style::Band),

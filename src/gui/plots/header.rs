@@ -45,18 +45,24 @@ impl PlotsPanel {
                     self.hidden[k] = shown;
                 }
             }
-            if def.has_band() {
-                ui.label(
-                    RichText::new(mean_label(self.mean_window_shown_s))
-                        .small()
-                        .weak(),
-                )
-                .on_hover_text("the light band is the min and max, the line the moving mean");
-            }
             let (title, colour) = self.title(def, session);
             let mut text = RichText::new(title).small().strong();
             if let Some(c) = colour {
                 text = text.color(c);
+            }
+            let mean = RichText::new(mean_label(self.mean_window_shown_s))
+                .small()
+                .weak();
+            let gap = ui.spacing().item_spacing.x;
+            let title_w = text_width(ui, &text);
+            // The title comes first: the "mean over" note (also in the View menu) gives way
+            // when both do not fit.
+            if def.has_band() && title_w + gap + text_width(ui, &mean) <= ui.available_width() {
+                ui.label(mean)
+                    .on_hover_text("the light band is the min and max, the line the moving mean");
+            }
+            if title_w > ui.available_width() + 0.5 {
+                self.last_titles_cut.push(def.title);
             }
             ui.with_layout(egui::Layout::left_to_right(egui::Align::Center), |ui| {
                 ui.add(egui::Label::new(text).truncate());
@@ -83,4 +89,17 @@ impl PlotsPanel {
         }
         (def.title.to_string(), None)
     }
+}
+
+/// The width `text` takes on one line in `ui` (points).
+fn text_width(ui: &egui::Ui, text: &RichText) -> f32 {
+    egui::WidgetText::from(text.clone())
+        .into_galley(
+            ui,
+            Some(egui::TextWrapMode::Extend),
+            f32::INFINITY,
+            egui::FontSelection::Default,
+        )
+        .size()
+        .x
 }

@@ -79,6 +79,8 @@ pub struct PlotsPanel {
     ghosts: Vec<Vec<PlotPoint>>,
     /// Ghost points handed to egui_plot in the last frame.
     pub last_ghost_points: usize,
+    /// The plot titles that did not fit their header in the last frame (drawn cut, "…").
+    pub last_titles_cut: Vec<&'static str>,
 }
 
 impl Default for PlotsPanel {
@@ -98,6 +100,7 @@ impl Default for PlotsPanel {
             last_labels: Vec::new(),
             plots_rect: None,
             ghosts: (0..SERIES_COUNT).map(|_| Vec::new()).collect(),
+            last_titles_cut: Vec::new(),
             last_ghost_points: 0,
         }
     }
@@ -117,6 +120,9 @@ fn log_label(v: f64) -> String {
 }
 
 /// "mean over 0.1 s".
+/// The plots' View menu (the moving mean, smooth lines, the frame rate).
+pub const VIEW_MENU_LABEL: &str = "View ▾";
+
 pub fn mean_label(window_s: f64) -> String {
     format!("mean over {} s", super::style::sig4(window_s))
 }
@@ -149,16 +155,20 @@ impl PlotsPanel {
         session: &Session,
         extra: impl FnOnce(&mut egui::Ui, &Session),
     ) {
-        ui.horizontal_wrapped(|ui| {
+        // One row at the bench's sizes: what a run needs at hand, then the View menu with
+        // the rest, then the window's own buttons (`extra`). Wider windows show the
+        // history line too.
+        ui.horizontal(|ui| {
             ui.checkbox(&mut self.follow, "follow")
                 .on_hover_text("Keep the newest window in view (zoom or drag to leave)");
-            let l = ui.label("window (s)");
             ui.add(
                 egui::DragValue::new(&mut self.window_s)
                     .range(0.5..=3600.0)
-                    .speed(0.5),
+                    .speed(0.5)
+                    .prefix("window ")
+                    .suffix(" s"),
             )
-            .labelled_by(l.id);
+            .on_hover_text("The time span the plots follow (s)");
             let mut frozen = self.frozen_at_s.is_some();
             if ui
                 .checkbox(&mut frozen, "freeze view")
@@ -167,9 +177,37 @@ impl PlotsPanel {
             {
                 self.frozen_at_s = frozen.then(|| session.history.latest_t_s());
             }
-            if ui.button("show all (10 min)").clicked() {
+            if ui
+                .button("show all")
+                .on_hover_text("The whole stored history, up to 10 minutes")
+                .clicked()
+            {
                 self.show_all(&session.history);
             }
+            ui.menu_button(VIEW_MENU_LABEL, |ui| self.view_menu(ui, session))
+                .response
+                .on_hover_text("The moving mean, smooth lines, the frame rate, the history");
+            extra(ui, session);
+            if ui.available_width() > 360.0 {
+                ui.label(self.history_text(session).small().weak())
+                    .on_hover_text(format!("{} points drawn", self.last_points_drawn));
+            }
+        });
+    }
+
+    /// "history 11 s of 614 s · drag to pan, scroll to zoom, double-click to follow".
+    fn history_text(&self, session: &Session) -> RichText {
+        RichText::new(format!(
+            "history {:.0} s of {:.0} s · drag to pan, scroll to zoom, double-click to follow",
+            session.history.latest_t_s() - session.history.oldest_t_s(),
+            session.history.capacity() as f64 / super::history::STORED_RATE_HZ,
+        ))
+    }
+
+    /// The View menu: the moving mean's window, smooth lines, the frame-rate cap and the
+    /// history line.
+    fn view_menu(&mut self, ui: &mut egui::Ui, session: &Session) {
+        ui.horizontal(|ui| {
             let l = ui.label("mean over (s)");
             ui.add(
                 egui::DragValue::new(&mut self.mean_window_s)
@@ -182,18 +220,20 @@ impl PlotsPanel {
                 "The line drawn over a chattering signal is its moving mean over this \
                  window (centred); the light band is its min and max",
             );
-            let ctx = ui.ctx().clone();
-            let mut smooth = super::renderer::smooth_lines(&ctx);
-            if ui
-                .checkbox(&mut smooth, "smooth lines")
-                .on_hover_text(
-                    "Anti-aliased edges. A software renderer (llvmpipe, over VNC or in a VM) \
-                     draws the plots about 10% faster without; off there by default",
-                )
-                .changed()
-            {
-                super::renderer::set_smooth_lines(&ctx, smooth);
-            }
+        });
+        let ctx = ui.ctx().clone();
+        let mut smooth = super::renderer::smooth_lines(&ctx);
+        if ui
+            .checkbox(&mut smooth, "smooth lines")
+            .on_hover_text(
+                "Anti-aliased edges. A software renderer (llvmpipe, over VNC or in a VM) \
+                 draws the plots about 10% faster without; off there by default",
+            )
+            .changed()
+        {
+            super::renderer::set_smooth_lines(&ctx, smooth);
+        }
+        ui.horizontal(|ui| {
             let mut hz = super::repaint::max_hz();
             let l = ui.label("max frames/s");
             if ui
@@ -207,18 +247,13 @@ impl PlotsPanel {
             {
                 super::repaint::set_max_hz(hz);
             }
-            extra(ui, session);
-            ui.label(
-                RichText::new(format!(
-                    "history {:.0} s of {:.0} s · drag to pan, scroll to zoom, double-click to follow",
-                    session.history.latest_t_s() - session.history.oldest_t_s(),
-                    session.history.capacity() as f64 / super::history::STORED_RATE_HZ,
-                ))
+        });
+        ui.label(self.history_text(session).small().weak());
+        ui.label(
+            RichText::new(format!("{} points drawn", self.last_points_drawn))
                 .small()
                 .weak(),
-            )
-            .on_hover_text(format!("{} points drawn", self.last_points_drawn));
-        });
+        );
     }
 
     /// The x range to show this frame.
@@ -274,6 +309,7 @@ impl PlotsPanel {
         extra: impl FnOnce(&mut egui::Ui, &Session),
     ) {
         self.toolbar(ui, session, extra);
+        self.last_titles_cut.clear();
         let history = &session.history;
         let end = self.frozen_at_s.unwrap_or_else(|| history.latest_t_s());
         let (x0, x1) = self.x_range(history);
