@@ -17,6 +17,7 @@
 //! - [`recorded`]: sessions read back from `.rrd` or CSV, for replay and compare;
 //! - [`identify`]: the arm's masses, friction, inertia, torque scale and delay fitted to a
 //!   recorded session;
+//! - [`plot`]: image files of results (the identification's fit and validation as a PNG);
 //! - [`replay`]: the estimator re-run open loop on a recorded session;
 //! - [`run`]: the run API: a scenario run on any plant, its typed outcome and errors, and
 //!   the stop request (signals) beside it; every command, sweeps and the GUI call it;
@@ -35,6 +36,7 @@ pub mod metrics;
 pub mod model;
 pub mod numfmt;
 pub mod plant;
+pub mod plot;
 pub mod record;
 pub mod recorded;
 pub mod replay;

@@ -1,6 +1,7 @@
 //! `adaptune identify SESSION`: the arm identified from a recorded session (the library's
 //! [`crate::identify`]), printed as a parameter table with ±2σ, the condition number, R²
-//! and the held-out validation, or as JSON; `--out` writes an arm file.
+//! and the held-out validation, or as JSON; `--out` writes an arm file and `--plot` a PNG
+//! of the fit and the validation.
 
 use crate::config::arm_file::arm_file_text;
 use crate::files::output_plan::{OutputKind, PlannedInput, PlannedOutput, check_plan};
@@ -51,6 +52,10 @@ pub struct IdentifyArgs {
     /// Write the identified arm here ([arm] and [arm_effects]), for `--arm FILE`.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Draw the fit and the validation here, as a PNG: per joint, the recorded against the
+    /// fitted torque, and the held-out q (recorded, identified arm, nominal arm).
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
     /// Print the result as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -82,9 +87,9 @@ fn options(args: &IdentifyArgs) -> anyhow::Result<IdentifyOptions> {
     Ok(o)
 }
 
-/// The whole `adaptune identify` command.
-pub fn identify_command(args: &IdentifyArgs) -> anyhow::Result<()> {
-    let opts = options(args)?;
+/// The command's files, checked before any work: the outputs may not overwrite the
+/// session, its scenario or a file that is not an earlier output of the same kind.
+fn check_outputs(args: &IdentifyArgs) -> anyhow::Result<()> {
     let mut inputs = vec![
         PlannedInput {
             path: args.session.clone(),
@@ -103,17 +108,35 @@ pub fn identify_command(args: &IdentifyArgs) -> anyhow::Result<()> {
             role: "the scenario file this identification reads".into(),
         });
     }
-    let outputs: Vec<PlannedOutput> = [("--out", OutputKind::ArmFile, &args.out)]
-        .into_iter()
-        .filter_map(|(flag, kind, path)| {
-            path.as_ref().map(|path| PlannedOutput {
-                flag: flag.into(),
-                kind,
-                path: path.clone(),
-            })
+    if let Some(p) = &args.plot
+        && !p.extension().is_some_and(|x| x.eq_ignore_ascii_case("png"))
+    {
+        bail!(
+            "--plot {}: the plot is a PNG image; give a file name ending in .png",
+            p.display()
+        );
+    }
+    let outputs: Vec<PlannedOutput> = [
+        ("--out", OutputKind::ArmFile, &args.out),
+        ("--plot", OutputKind::Plot, &args.plot),
+    ]
+    .into_iter()
+    .filter_map(|(flag, kind, path)| {
+        path.as_ref().map(|path| PlannedOutput {
+            flag: flag.into(),
+            kind,
+            path: path.clone(),
         })
-        .collect();
+    })
+    .collect();
     check_plan(&outputs, &inputs)?;
+    Ok(())
+}
+
+/// The whole `adaptune identify` command.
+pub fn identify_command(args: &IdentifyArgs) -> anyhow::Result<()> {
+    let opts = options(args)?;
+    check_outputs(args)?;
     let given = match &args.scenario {
         Some(name) => Some(crate::config::load_scenario(name)?),
         None => None,
@@ -136,6 +159,12 @@ pub fn identify_command(args: &IdentifyArgs) -> anyhow::Result<()> {
         crate::files::atomic::write_atomic(out, text.as_bytes())
             .with_context(|| format!("--out {}: cannot write the arm file", out.display()))?;
     }
+    if let Some(path) = &args.plot {
+        let png = crate::plot::identify_png::identify_png(&rec.path, &ident)
+            .with_context(|| format!("--plot {}", path.display()))?;
+        crate::files::atomic::write_atomic(path, &png)
+            .with_context(|| format!("--plot {}: cannot write the plot", path.display()))?;
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&json_of(&rec, &ident))?);
     } else {
@@ -143,6 +172,9 @@ pub fn identify_command(args: &IdentifyArgs) -> anyhow::Result<()> {
     }
     if let Some(p) = &args.out {
         eprintln!("wrote {} (--out)", p.display());
+    }
+    if let Some(p) = &args.plot {
+        eprintln!("wrote {} (--plot)", p.display());
     }
     Ok(())
 }

@@ -5,7 +5,8 @@
 //! - two outputs may not be the same file;
 //! - an existing file is replaced only if it is empty or an earlier adaptune output of the
 //!   same kind (an adaptune CSV, a Rerun recording, a sidecar, a sweep CSV, a sweep's
-//!   preset); anything else (a scenario, a document) is refused, naming the path;
+//!   preset, an identified arm, a plot); anything else (a scenario, a document, a PNG
+//!   from elsewhere) is refused, naming the path;
 //! - a device, FIFO, socket or directory is never an output file.
 
 use std::fs::File;
@@ -21,6 +22,13 @@ pub const PRESET_HEADER: &str = "# Written by adaptune sweep";
 
 /// The first line of a preset `adaptune tune --best-preset` writes.
 pub const TUNE_PRESET_HEADER: &str = "# Written by adaptune tune";
+
+/// The `Software` text chunk of a plot adaptune writes (`identify --plot`), by which a
+/// later run knows it may replace the PNG.
+pub const PLOT_SOFTWARE: &str = "adaptune identify";
+
+/// The eight bytes every PNG file starts with.
+const PNG_SIGNATURE: &[u8] = b"\x89PNG\r\n\x1a\n";
 
 /// What an output file holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,6 +47,8 @@ pub enum OutputKind {
     ArmFile,
     /// One row per evaluation of a tune (`tune --history`).
     TuneHistory,
+    /// A PNG plot (`identify --plot`).
+    Plot,
 }
 
 impl OutputKind {
@@ -52,6 +62,7 @@ impl OutputKind {
             OutputKind::Preset => "a preset adaptune sweep or tune wrote",
             OutputKind::ArmFile => "an arm file adaptune identify wrote",
             OutputKind::TuneHistory => "an adaptune tune history",
+            OutputKind::Plot => "a plot adaptune identify wrote",
         }
     }
 
@@ -82,6 +93,12 @@ impl OutputKind {
             }
             OutputKind::TuneHistory => {
                 head.starts_with(crate::tune::history::HISTORY_HEADER.as_bytes())
+            }
+            // The Software chunk comes right after the image header, in the first bytes.
+            OutputKind::Plot => {
+                let chunk = format!("tEXtSoftware\0{PLOT_SOFTWARE}");
+                head.starts_with(PNG_SIGNATURE)
+                    && head.windows(chunk.len()).any(|w| w == chunk.as_bytes())
             }
         }
     }

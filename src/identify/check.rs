@@ -9,7 +9,8 @@ use crate::model::{ArmModel, ArmState, JointModel, VecN, rk4_step_joints};
 use crate::recorded::Recorded;
 use crate::scenario::DriveEffects;
 
-/// The validation's q per joint against the recording, decimated for a plot.
+/// The validation's q per joint against the recording, at every predicted sample (a plot
+/// reduces it to its envelope per pixel column, not to every Nth sample).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ValidationTrace {
     /// (t s, recorded q, identified arm's q, nominal arm's q) per joint, in degrees.
@@ -137,10 +138,9 @@ pub(super) fn validate(
     let horizon = (horizon_s * rate).round().max(2.0) as usize;
     let id = predict(rec, range.clone(), &identified(rec, ident), horizon);
     let nom = predict(rec, range.clone(), &nominal(rec), horizon);
-    let step = (range.len() / 4000).max(1);
     let mut trace = ValidationTrace::default();
-    for k in (0..range.len()).step_by(step) {
-        let (Some(a), Some(b)) = (id[k], nom[k]) else {
+    for (k, (a, b)) in id.iter().zip(&nom).enumerate() {
+        let (Some(a), Some(b)) = (a, b) else {
             continue;
         };
         let s = &rec.samples[range.start + k];

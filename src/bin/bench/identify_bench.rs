@@ -1,7 +1,8 @@
-//! `adaptune-bench identify [--file PATH]`: reading a recorded session and identifying its
-//! arm, timed apart, then the whole `adaptune identify` process. Without a file it first
-//! records a 10-minute, 1 kHz session of the bench preset (SR demand, the disturbance on)
-//! on an arm whose parameters differ from the nominal ones.
+//! `adaptune-bench identify [--file PATH]`: reading a recorded session, identifying its
+//! arm and drawing its `--plot` PNG, timed apart, then the whole `adaptune identify`
+//! process. Without a file it first records a 10-minute, 1 kHz session of the bench
+//! preset (SR demand, the disturbance on) on an arm whose parameters differ from the
+//! nominal ones.
 
 use super::median;
 use adaptune::identify::{IdentifyOptions, identify};
@@ -35,7 +36,7 @@ pub fn bench_identify(args: &[String]) -> anyhow::Result<()> {
         record_ten_minutes,
     )?;
     let bytes = std::fs::metadata(&path)?.len();
-    let (mut read_s, mut identify_s) = (Vec::new(), Vec::new());
+    let (mut read_s, mut identify_s, mut plot_s) = (Vec::new(), Vec::new(), Vec::new());
     let mut samples = 0;
     for _ in 0..3 {
         let start = Instant::now();
@@ -43,8 +44,11 @@ pub fn bench_identify(args: &[String]) -> anyhow::Result<()> {
         read_s.push(start.elapsed().as_secs_f64());
         samples = rec.samples.len();
         let start = Instant::now();
-        black_box(identify(&rec, &IdentifyOptions::default())?);
+        let ident = black_box(identify(&rec, &IdentifyOptions::default())?);
         identify_s.push(start.elapsed().as_secs_f64());
+        let start = Instant::now();
+        black_box(adaptune::plot::identify_png::identify_png(&path, &ident)?);
+        plot_s.push(start.elapsed().as_secs_f64());
     }
     println!(
         "{} ({:.0} MB, {samples} samples): read median {:.3} s, identify (fit, delay search over 0–3 periods, validation) median {:.3} s",
@@ -52,6 +56,10 @@ pub fn bench_identify(args: &[String]) -> anyhow::Result<()> {
         bytes as f64 / 1e6,
         median(read_s),
         median(identify_s),
+    );
+    println!(
+        "the --plot PNG (envelopes, drawing, PNG encoding, in memory): median {:.3} s",
+        median(plot_s)
     );
     let args = ["identify".as_ref(), path.as_os_str()];
     let whole_s = super::median_process_s(&args, 3)?;
