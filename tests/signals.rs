@@ -46,7 +46,8 @@ fn wait_for_bytes(path: &Path, bytes: u64) {
 fn whole_rows(path: &Path) -> usize {
     let text = std::fs::read_to_string(path).expect("csv");
     assert!(text.ends_with('\n'), "{} ends mid-row", path.display());
-    let mut lines = text.lines();
+    // A sweep CSV's first line is its `#` provenance, not a row.
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let columns = lines.next().expect("header").split(',').count();
     lines
         .inspect(|line| assert_eq!(line.split(',').count(), columns, "a cut row: {line}"))

@@ -32,7 +32,8 @@ fn path_str(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
 
-/// A sweep CSV as a header and rows of cells (the files here hold no quoted commas).
+/// A sweep CSV as a header and rows of cells (the files here hold no quoted commas),
+/// after its `#` provenance line.
 struct Csv {
     header: Vec<String>,
     rows: Vec<Vec<String>>,
@@ -60,7 +61,8 @@ fn fields(line: &str) -> Vec<String> {
 impl Csv {
     fn read(path: &Path) -> Csv {
         let text = std::fs::read_to_string(path).expect("the CSV was written");
-        let mut lines = text.lines();
+        // The first line is the sweep's provenance (tests/sweep_provenance.rs checks it).
+        let mut lines = text.lines().skip_while(|l| l.starts_with('#'));
         let header = lines
             .next()
             .expect("a header")

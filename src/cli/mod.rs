@@ -16,6 +16,7 @@ mod run;
 pub mod side_by_side;
 mod sweep;
 mod sweep_best;
+mod sweep_merge;
 mod sweep_report;
 mod sweep_select;
 mod table;

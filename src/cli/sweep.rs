@@ -10,14 +10,14 @@ use crate::config::{ConfigError, load_scenario_file};
 use crate::control::Algorithm;
 use crate::run::{Interrupt, RunError};
 use crate::scenario::Scenario;
-use crate::sweep::csv::{read_csv, to_csv};
+use crate::sweep::csv::to_csv;
+use crate::sweep::provenance::{Provenance, content_hash};
 use crate::sweep::run::JobsCap;
 use crate::sweep::{
     Objective, PointSummary, Ranking, Row, RunOptions, Shard, SweepPlan, Vary, grid,
     latin_hypercube, parse_seeds, rank_with, run_baseline, run_sweep,
 };
 use anyhow::{Context, bail};
-use std::collections::HashMap;
 use std::path::PathBuf;
 
 #[derive(Debug, Clone, clap::Args)]
@@ -56,9 +56,10 @@ pub struct SweepArgs {
     /// The adaptation law; defaults to the scenario's own.
     #[arg(long, value_enum)]
     pub algo: Option<SweepAlgo>,
-    /// What to minimise: a weighted sum of metric columns.
-    #[arg(long, default_value = crate::sweep::DEFAULT_OBJECTIVE, allow_hyphen_values = true)]
-    pub objective: String,
+    /// What to minimise: a weighted sum of metric columns (default:
+    /// iae_m1_kg + iae_m2_kg; with --merge, the shards' own).
+    #[arg(long, allow_hyphen_values = true)]
+    pub objective: Option<String>,
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N", allow_negative_numbers = true, value_parser = super::whole_number::<usize>)]
     pub jobs: Option<usize>,
@@ -105,7 +106,7 @@ impl From<SweepAlgo> for Algorithm {
 }
 
 /// The scenario with the command line's overrides, validated.
-fn load_base(args: &SweepArgs, name: &str) -> Result<Scenario<2>, ConfigError> {
+pub(super) fn load_base(args: &SweepArgs, name: &str) -> Result<Scenario<2>, ConfigError> {
     let (mut file, origin) = load_scenario_file(name)?;
     if let Some(d) = args.duration {
         file.duration_s = d;
@@ -178,14 +179,18 @@ pub fn plan_for(args: &SweepArgs) -> anyhow::Result<SweepPlan> {
 
 /// The whole `adaptune sweep` command.
 pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
-    let ranking = args.select.ranking(Objective::parse(&args.objective)?)?;
+    let objective_text = args
+        .objective
+        .as_deref()
+        .unwrap_or(crate::sweep::DEFAULT_OBJECTIVE);
+    let ranking = args.select.ranking(Objective::parse(objective_text)?)?;
     let objective = &ranking.objective;
     if args.jobs == Some(0) {
         bail!("--jobs 0: give at least 1 worker thread (default: all cores)");
     }
     check_writable(args)?;
     if !args.merge.is_empty() {
-        return merge_command(args, &ranking);
+        return super::sweep_merge::merge_command(args, ranking);
     }
     let plan = plan_for(args)?;
     let interrupt = Interrupt::install().context("cannot install the Ctrl-C handler")?;
@@ -233,8 +238,10 @@ pub fn sweep_command(args: &SweepArgs) -> anyhow::Result<()> {
     let mut baseline = baseline;
     let base_point = rank_with(&mut baseline, &ranking).into_iter().next();
     let names = plan.names();
+    let provenance = provenance_of(args, &plan.base, &plan.seeds, &ranking);
     finish(
         args,
+        &provenance,
         &ranking,
         &names,
         &rows,
@@ -324,10 +331,34 @@ fn check_writable(args: &SweepArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The provenance line of a sweep of `base` with these seeds, ranked by `ranking`.
+pub(super) fn provenance_of(
+    args: &SweepArgs,
+    base: &Scenario<2>,
+    seeds: &[u64],
+    ranking: &Ranking,
+) -> Provenance {
+    let name = args.scenario.as_deref().map_or(base.name.clone(), |s| {
+        std::path::Path::new(s)
+            .file_stem()
+            .map_or(s.to_string(), |f| f.to_string_lossy().into_owned())
+    });
+    Provenance {
+        scenario: name,
+        scenario_hash: content_hash(&crate::config::scenario_to_toml(base)),
+        rate_hz: base.rate_hz,
+        algorithm: base.algorithm.to_string(),
+        duration_s: base.duration_s,
+        seeds: seeds.to_vec(),
+        objective: ranking.objective.to_string(),
+    }
+}
+
 /// Writes the CSV and the best preset, then prints the summary or the JSON.
 #[allow(clippy::too_many_arguments)]
-fn finish(
+pub(super) fn finish(
     args: &SweepArgs,
+    provenance: &Provenance,
     ranking: &Ranking,
     names: &[String],
     rows: &[Row],
@@ -337,7 +368,7 @@ fn finish(
     axes: Option<&[Vary]>,
 ) -> anyhow::Result<()> {
     if let Some(path) = &args.csv {
-        crate::files::atomic::write_atomic(path, to_csv(names, rows).as_bytes())
+        crate::files::atomic::write_atomic(path, to_csv(provenance, names, rows).as_bytes())
             .with_context(|| format!("cannot write the CSV file {}", path.display()))?;
         eprintln!("wrote {} ({} rows)", path.display(), rows.len());
     }
@@ -371,89 +402,4 @@ pub(super) fn write_stdout(text: &str) -> anyhow::Result<()> {
         }
         _ => Ok(()),
     }
-}
-
-/// `--merge A.csv B.csv …`: the shards' rows ranked as one sweep.
-fn merge_command(args: &SweepArgs, ranking: &Ranking) -> anyhow::Result<()> {
-    let mut names: Option<(Vec<String>, PathBuf)> = None;
-    let mut rows: Vec<Row> = Vec::new();
-    let mut seen: HashMap<(Vec<u64>, u64), PathBuf> = HashMap::new();
-    for path in &args.merge {
-        let csv = read_csv(path)?;
-        match &names {
-            None => names = Some((csv.names.clone(), path.clone())),
-            Some((n, first)) if *n != csv.names => bail!(
-                "{} varies {} but {} varies {}: merge the shards of one sweep",
-                path.display(),
-                csv.names.join(", "),
-                first.display(),
-                n.join(", ")
-            ),
-            Some(_) => {}
-        }
-        for row in csv.rows {
-            let key = (row.values.iter().map(|x| x.to_bits()).collect(), row.seed);
-            if let Some(other) = seen.insert(key, path.clone()) {
-                bail!(
-                    "{} and {} both hold the point {:?} with seed {}: give each shard once",
-                    other.display(),
-                    path.display(),
-                    row.values,
-                    row.seed
-                );
-            }
-            rows.push(row);
-        }
-    }
-    let (names, _) = names.context("--merge needs at least one CSV")?;
-    let points = rank_with(&mut rows, ranking);
-    let (base, axes, baseline) = match &args.scenario {
-        Some(name) => {
-            let base = load_base(args, name)?;
-            let axes = names
-                .iter()
-                .map(|n| {
-                    crate::sweep::vary::targets_of(n)
-                        .map(|targets| Vary {
-                            name: n.clone(),
-                            targets,
-                            values: crate::sweep::Values::List(Vec::new()),
-                        })
-                        .with_context(|| format!("the CSVs vary `{n}`, which is not a gain"))
-                })
-                .collect::<anyhow::Result<Vec<_>>>()?;
-            let seeds: Vec<u64> = {
-                let mut s: Vec<u64> = rows.iter().map(|r| r.seed).collect();
-                s.sort_unstable();
-                s.dedup();
-                s
-            };
-            let plan = SweepPlan {
-                base: base.clone(),
-                axes: axes.clone(),
-                points: Vec::new(),
-                seeds,
-            };
-            let mut b = run_baseline(&plan, &Interrupt::never().flag());
-            let bp = rank_with(&mut b, ranking).into_iter().next();
-            (Some(base), Some(axes), bp)
-        }
-        None => (None, None, None),
-    };
-    eprintln!(
-        "merged {} rows ({} points) from {} files",
-        rows.len(),
-        points.len(),
-        args.merge.len()
-    );
-    finish(
-        args,
-        ranking,
-        &names,
-        &rows,
-        &points,
-        baseline.as_ref(),
-        base.as_ref(),
-        axes.as_deref(),
-    )
 }

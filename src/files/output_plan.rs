@@ -27,6 +27,9 @@ pub const TUNE_PRESET_HEADER: &str = "# Written by adaptune tune";
 /// later run knows it may replace the PNG.
 pub const PLOT_SOFTWARE: &str = "adaptune identify";
 
+/// The first line of a sweep CSV: its provenance (`crate::sweep::provenance`).
+pub const SWEEP_PROVENANCE_PREFIX: &str = "# adaptune sweep provenance:";
+
 /// The eight bytes every PNG file starts with.
 const PNG_SIGNATURE: &[u8] = b"\x89PNG\r\n\x1a\n";
 
@@ -81,7 +84,12 @@ impl OutputKind {
             OutputKind::Rrd => head.len() >= 4 && &head[..3] == b"RRF",
             OutputKind::ScenarioBeside => head.starts_with(BESIDE_HEADER.as_bytes()),
             OutputKind::SweepCsv => {
-                let line = String::from_utf8_lossy(first_line);
+                let mut lines = head.split(|b| *b == b'\n');
+                let mut header = lines.next().unwrap_or(&[]);
+                if header.starts_with(SWEEP_PROVENANCE_PREFIX.as_bytes()) {
+                    header = lines.next().unwrap_or(&[]);
+                }
+                let line = String::from_utf8_lossy(header);
                 line.contains("seed,status,message,") && line.trim_end().ends_with(",rank")
             }
             OutputKind::Preset => {

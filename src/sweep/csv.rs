@@ -4,6 +4,7 @@
 //! merged file ranks bit for bit as the sweep did; a value a run does not have is an empty
 //! cell. Text cells are quoted as RFC 4180 says when they hold a comma, quote or newline.
 
+use super::provenance::{PREFIX, Provenance};
 use super::row::{METRICS, Row, Status};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -37,9 +38,12 @@ fn opt(x: Option<f64>) -> String {
     x.map(|x| x.to_string()).unwrap_or_default()
 }
 
-/// The whole file: the header and the rows as given (ranked rows are in rank order).
-pub fn to_csv(names: &[String], rows: &[Row]) -> String {
-    let mut out = header(names)
+/// The whole file: the provenance line, the header and the rows as given (ranked rows
+/// are in rank order).
+pub fn to_csv(provenance: &Provenance, names: &[String], rows: &[Row]) -> String {
+    let mut out = provenance.line();
+    out.push('\n');
+    out += &header(names)
         .iter()
         .map(|c| quote(c))
         .collect::<Vec<_>>()
@@ -68,10 +72,12 @@ pub struct CsvError {
     pub message: String,
 }
 
-/// A sweep CSV read back: its axis names and its rows (rank and Pareto as written; a
-/// merge ranks them again).
+/// A sweep CSV read back: its provenance (none in a file of an adaptune from before it
+/// was written), its axis names and its rows (rank and Pareto as written; a merge ranks
+/// them again).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepCsv {
+    pub provenance: Option<Provenance>,
     pub names: Vec<String>,
     pub rows: Vec<Row>,
 }
@@ -137,7 +143,23 @@ pub fn parse_csv(text: &str, origin: &str) -> Result<SweepCsv, CsvError> {
         line,
         message,
     };
-    let recs = records(text).map_err(|(l, m)| err(Some(l), m))?;
+    // The provenance line and any other `#` lines before the header; line numbers in
+    // messages stay those of the file.
+    let mut provenance = None;
+    let mut body = text;
+    let mut skipped = 0;
+    while body.starts_with('#') {
+        let (line, rest) = body.split_once('\n').unwrap_or((body, ""));
+        if line.starts_with(PREFIX) {
+            provenance = Some(
+                Provenance::parse(line.trim_end_matches('\r'))
+                    .map_err(|m| err(Some(skipped + 1), m))?,
+            );
+        }
+        body = rest;
+        skipped += 1;
+    }
+    let recs = records(body).map_err(|(l, m)| err(Some(l + skipped), m))?;
     let mut recs = recs
         .into_iter()
         .filter(|(_, r)| !(r.len() == 1 && r[0].is_empty()));
@@ -148,7 +170,7 @@ pub fn parse_csv(text: &str, origin: &str) -> Result<SweepCsv, CsvError> {
     let seed_at = head.iter().position(|c| c == "seed");
     let Some(seed_at) = seed_at.filter(|&i| head[i..] == fixed[..]) else {
         return Err(err(
-            Some(1),
+            Some(skipped + 1),
             format!(
                 "not a sweep CSV: the header must be the varied names, then {}",
                 fixed.join(",")
@@ -158,7 +180,7 @@ pub fn parse_csv(text: &str, origin: &str) -> Result<SweepCsv, CsvError> {
     let names: Vec<String> = head[..seed_at].to_vec();
     let mut rows = Vec::new();
     for (line, rec) in recs {
-        let at = |m: String| err(Some(line), m);
+        let at = |m: String| err(Some(line + skipped), m);
         if rec.len() != head.len() {
             return Err(at(format!(
                 "{} cells, but the header has {}",
@@ -203,7 +225,11 @@ pub fn parse_csv(text: &str, origin: &str) -> Result<SweepCsv, CsvError> {
         row.rank = rec[after + 2].parse().unwrap_or(0);
         rows.push(row);
     }
-    Ok(SweepCsv { names, rows })
+    Ok(SweepCsv {
+        provenance,
+        names,
+        rows,
+    })
 }
 
 /// Reads a sweep CSV file.
@@ -222,6 +248,18 @@ pub fn read_csv(path: &Path) -> Result<SweepCsv, CsvError> {
 mod tests {
     use super::*;
 
+    fn provenance() -> Provenance {
+        Provenance {
+            scenario: "table4".into(),
+            scenario_hash: "0123456789abcdef".into(),
+            rate_hz: 1000.0,
+            algorithm: "novel".into(),
+            duration_s: 0.5,
+            seeds: vec![1],
+            objective: "iae_m1_kg".into(),
+        }
+    }
+
     #[test]
     fn a_file_reads_back_bit_for_bit() {
         let mut ok = Row::new(vec![0.1 + 0.2, 1e-7], 3, Status::Ok, String::new());
@@ -238,12 +276,15 @@ mod tests {
         );
         bad.rank = 2;
         let names = vec!["omega1".to_string(), "kappa_s".to_string()];
-        let text = to_csv(&names, &[ok.clone(), bad.clone()]);
+        let text = to_csv(&provenance(), &names, &[ok.clone(), bad.clone()]);
         assert!(
-            text.starts_with("omega1,kappa_s,seed,status,message,iae_m1_kg,"),
+            text.lines()
+                .nth(1)
+                .is_some_and(|l| l.starts_with("omega1,kappa_s,seed,status,message,iae_m1_kg,")),
             "{text}"
         );
         let back = parse_csv(&text, "t.csv").expect("reads");
+        assert_eq!(back.provenance, Some(provenance()));
         assert_eq!(back.names, names);
         assert_eq!(back.rows, vec![ok, bad]);
     }
@@ -255,9 +296,9 @@ mod tests {
             e.to_string().starts_with("run.csv:1: not a sweep CSV"),
             "{e}"
         );
-        let good = to_csv(&["kr1".into()], &[]);
+        let good = to_csv(&provenance(), &["kr1".into()], &[]);
         let e = parse_csv(&format!("{good}2,1,ok\n"), "s.csv").expect_err("short");
-        assert!(e.to_string().starts_with("s.csv:2: 3 cells"), "{e}");
+        assert!(e.to_string().starts_with("s.csv:3: 3 cells"), "{e}");
         let row = "x,1,ok,,0,0,0,0,0,0,0,0,,,,0,false,1";
         let e = parse_csv(&format!("{good}{row}\n"), "s.csv").expect_err("number");
         assert!(e.to_string().contains("kr1: `x` is not a number"), "{e}");

@@ -4,6 +4,7 @@
 //! hypercube, shards: [`points`]), the objective ([`objective`]), the requirements
 //! ([`require`], shared with the tuner), what a point is ranked by ([`ranking`]), ranking
 //! and the Pareto front ([`rank`]), the CSV and its reader for `--merge` ([`csv`]), the
+//! provenance line of its first row that `--merge` checks ([`provenance`]), the
 //! points of an earlier CSV (`--points`, [`listed`]), a local grid (`--around`,
 //! [`around`]), the seeds ([`seeds`]),
 //! and the runner that runs each point as one headless run of the one engine on a rayon
@@ -16,6 +17,7 @@ pub mod csv;
 pub mod listed;
 pub mod objective;
 pub mod points;
+pub mod provenance;
 pub mod rank;
 pub mod ranking;
 pub mod require;
