@@ -28,6 +28,17 @@ impl<P: Plant<N>, const N: usize> Worker<P, N> {
             }
             Command::SetDemand(spec) => self.set_demand(*spec),
             Command::SetScenario(scenario) => self.set_scenario(*scenario),
+            Command::SetTwinModel(model) => match &mut self.twin {
+                Some(twin) => {
+                    twin.set_twin_model(*model);
+                    let (k, epoch) = (self.k(), self.epoch);
+                    self.emit(Event::TwinModelChanged { k, epoch });
+                }
+                None => self.refuse(
+                    "set twin model",
+                    "no sim twin runs beside this plant (only the CAN arm has one)".into(),
+                ),
+            },
             Command::SetDisturbance(enabled) => {
                 match self.engine.plant_mut().set_disturbance(enabled) {
                     Ok(()) => {

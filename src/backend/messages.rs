@@ -90,6 +90,9 @@ pub enum Command<const N: usize> {
     SetDemand(Box<DemandSpec>),
     /// A whole new scenario: gains, demand, disturbance, rate, duration, seed. Resets.
     SetScenario(Box<Scenario<N>>),
+    /// Another model for the sim twin beside the plant (an identified arm), from the next
+    /// sample on; the run goes on. Refused where no twin runs.
+    SetTwinModel(Box<crate::twin::TwinModel<N>>),
     SetDisturbance(bool),
     SetEndAction(EndAction),
     EStop,
@@ -183,6 +186,12 @@ pub enum Event<const N: usize> {
     ScenarioChanged {
         name: String,
         rate_hz: f64,
+    },
+    /// The sim twin took another model (`SetTwinModel`): its predictions from sample `k`
+    /// of epoch `epoch` on are the new model's.
+    TwinModelChanged {
+        k: u64,
+        epoch: u32,
     },
     /// Estimates and states back to initial; a new epoch starts at sample 0, run with
     /// `scenario` (its gains, algorithm, rate and initial state are those in force).

@@ -190,11 +190,7 @@ pub fn arm_text(rec: &Recorded<2>, ident: &Identified) -> String {
 }
 
 fn origin_word(o: Origin) -> &'static str {
-    match o {
-        Origin::Fitted => "fitted",
-        Origin::Held => "held",
-        Origin::Anchor => "anchor (held)",
-    }
+    o.word()
 }
 
 /// The printed report.

@@ -24,16 +24,16 @@ pub struct ArmFileDoc {
     pub arm_effects: Option<ArmEffectsFile>,
 }
 
-/// The text of an arm file: the header, `comments` (one `#` line each), then the arm.
-pub fn arm_file_text(
-    comments: &[String],
+/// The arm file of an arm: its `[arm]` (the preset and masses) and `[arm_effects]`
+/// (friction, reflected inertia, torque scale, delay).
+pub fn arm_file_doc(
     preset: &str,
     arm: &ArmModel<2>,
     joints: &JointModel<2>,
     drive: &DriveEffects<2>,
-) -> String {
+) -> ArmFileDoc {
     let f = &joints.friction;
-    let doc = ArmFileDoc {
+    ArmFileDoc {
         arm: ArmFile {
             preset: preset.into(),
             masses_kg: Some(arm.masses_kg.iter().copied().collect()),
@@ -47,7 +47,18 @@ pub fn arm_file_text(
             delay_periods: Some(drive.delay_periods as u64),
             ..ArmEffectsFile::default()
         }),
-    };
+    }
+}
+
+/// The text of an arm file: the header, `comments` (one `#` line each), then the arm.
+pub fn arm_file_text(
+    comments: &[String],
+    preset: &str,
+    arm: &ArmModel<2>,
+    joints: &JointModel<2>,
+    drive: &DriveEffects<2>,
+) -> String {
+    let doc = arm_file_doc(preset, arm, joints, drive);
     let mut text = format!("{ARM_FILE_HEADER}\n");
     for c in comments {
         for line in c.lines() {

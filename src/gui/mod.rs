@@ -10,6 +10,7 @@
 //! and the side panels shrink with the window, or fold away, so the plots stay whole.
 
 use eframe::egui;
+pub mod arm_override_view;
 pub mod arm_view;
 pub mod can_drives;
 pub mod display;
@@ -21,6 +22,9 @@ pub mod gain_slider;
 pub mod gains_panel;
 pub mod help;
 pub mod history;
+pub mod identify_job;
+pub mod identify_plots;
+pub mod identify_view;
 pub mod metrics_panel;
 pub mod plant_panel;
 pub mod plots;
@@ -290,6 +294,7 @@ impl AdaptuneApp {
             .show(ui, |ui| {
                 let preset = self.presets.path.clone();
                 self.plant.ui(ui, &mut self.session, &preset);
+                arm_override_view::ui(ui, &mut self.session);
                 ui.add_space(4.0);
                 self.run.ui(ui, &mut self.session);
                 ui.separator();

@@ -53,6 +53,9 @@ pub fn socketcan_opener() -> BusOpener {
     })
 }
 
+/// What "Back to simulation" restores.
+type SimToRestore = (Scenario<2>, EndAction, Option<super::session::ArmOverride>);
+
 /// Which plant the user is looking at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlantChoice {
@@ -104,8 +107,9 @@ pub struct PlantPanel {
     /// The overrun-storm fault's limit: missed deadlines in one second (0: never);
     /// `None` is the default, 10% of the rate.
     pub overrun_storm_per_s: Option<u64>,
-    /// The simulation to restore: its scenario and end action when Connect replaced it.
-    sim: Option<(Scenario<2>, EndAction)>,
+    /// The simulation to restore: its scenario, end action and arm override ("Use this
+    /// arm") when Connect replaced it.
+    sim: Option<SimToRestore>,
     can_loaded: bool,
 }
 
@@ -485,7 +489,11 @@ impl PlantPanel {
             .can
             .twin_settings(scenario.rate_hz, false)
             .map_err(|e| format!("the sim twin: {e}"))?;
-        let sim = (scenario.clone(), session.end_action);
+        let sim_arm = session
+            .arm_override
+            .clone()
+            .filter(|o| o.target == super::session::ArmTarget::Sim);
+        let sim = (scenario.clone(), session.end_action, sim_arm);
         // The arm over CAN takes no simulated disturbance at first (the virtual arm can
         // have it switched on); a run stops at the scenario's end.
         scenario.disturbance.enabled = false;
@@ -553,15 +561,16 @@ impl PlantPanel {
         if self.link == CanLink::Off {
             return Ok(());
         }
-        let (scenario, end_action) = self
+        let (scenario, end_action, arm) = self
             .sim
             .take()
-            .unwrap_or_else(|| (session.scenario.clone(), EndAction::Continue));
+            .unwrap_or_else(|| (session.scenario.clone(), EndAction::Continue, None));
         let stopped = session.shutdown();
         let mut sim = Session::spawn(scenario, self.sim_pacing, end_action, repaint)
             .map_err(|e| format!("cannot restart the simulation: {e}"))?;
         sim.command(Command::Start, "start");
         sim.reference = session.reference.take();
+        sim.arm_override = arm;
         *session = sim;
         if let Err(e) = stopped {
             // The drives' quick stop and disable may not have happened: say so loudly.

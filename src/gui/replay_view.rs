@@ -238,6 +238,8 @@ pub struct ReplayView {
     confirm: bool,
     /// The recording last offered in the path field (the one just saved).
     offered: Option<PathBuf>,
+    /// "Identify…": the loaded session's arm, in its own window.
+    pub identify: super::identify_view::IdentifyView,
 }
 
 impl ReplayView {
@@ -403,6 +405,7 @@ impl ReplayView {
 
     pub fn show(&mut self, ctx: &egui::Context, session: &mut Session, can_arm: bool) {
         self.poll();
+        self.identify.show(ctx, session, can_arm);
         if !self.open {
             return;
         }
@@ -481,6 +484,21 @@ impl ReplayView {
                 self.confirm = false;
             }
             pin_button(ui, loaded_reference(&self.loaded), session);
+            if ui
+                .add_enabled(
+                    !self.identify.busy(),
+                    egui::Button::new(super::identify_view::IDENTIFY_LABEL),
+                )
+                .on_hover_text(
+                    "Fit the arm (masses, friction, inertia, torque scale, delay) to this \
+                     session, and offer it as the arm to run on",
+                )
+                .clicked()
+                && let Some(l) = &self.loaded
+            {
+                let ctx = ui.ctx().clone();
+                self.identify.start(Arc::clone(&l.rec), Some(&ctx));
+            }
         });
     }
 }

@@ -117,6 +117,8 @@ struct JobSetup {
     live_values: Vec<f64>,
     rate_hz: f64,
     duration_s: f64,
+    /// The arm the sweep simulates (the live one, or an identified one in force).
+    arm: crate::gui::session::ArmParts,
 }
 
 /// The Sweep window's state.
@@ -257,6 +259,11 @@ impl SweepPanel {
         }
     }
 
+    /// The arm the running sweep simulates.
+    pub fn running_arm(&self) -> Option<&crate::gui::session::ArmParts> {
+        self.job.as_ref().and(self.setup.as_ref()).map(|s| &s.arm)
+    }
+
     /// Starts the sweep from the live scenario and confirmed gains.
     pub fn start(&mut self, session: &Session, ctx: Option<&egui::Context>) -> Result<(), String> {
         let objective = Objective::parse(&self.objective_text).map_err(|e| e.to_string())?;
@@ -280,7 +287,8 @@ impl SweepPanel {
                 num(hi)
             ));
         }
-        let mut base = session.scenario.clone();
+        // The live scenario, on an identified arm if one is in force ("Use this arm").
+        let mut base = session.model_scenario();
         base.gains = session.confirmed;
         base.duration_s = self.duration_s;
         let seeds = if self.seeds_text.trim().is_empty() {
@@ -311,6 +319,7 @@ impl SweepPanel {
             base_gains: plan.base.gains,
             rate_hz: plan.base.rate_hz,
             duration_s: plan.base.duration_s,
+            arm: crate::gui::session::ArmParts::of(&plan.base),
         };
         self.job = Some(SweepJob::start(plan, BACKGROUND, repaint)?);
         self.setup = Some(setup);

@@ -154,12 +154,19 @@ impl TunePanel {
         }
     }
 
+    /// The problem of the running tune (its base scenario holds the arm it simulates).
+    pub fn running_problem(&self) -> Option<&crate::tune::Problem> {
+        self.started.as_ref().map(|s| &s.problem)
+    }
+
     /// Starts the tune from the live scenario and confirmed gains.
     pub fn start(&mut self, session: &Session, ctx: Option<&egui::Context>) -> Result<(), String> {
         self.ensure_setup(session);
         let setup = self.setup.as_ref().ok_or("no set-up")?;
         let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
-        let (problem, options) = setup.plan(&session.scenario, &session.confirmed, cores)?;
+        // On an identified arm if one is in force ("Use this arm").
+        let (problem, options) =
+            setup.plan(&session.model_scenario(), &session.confirmed, cores)?;
         let repaint = ctx.map(|c| {
             let c = c.clone();
             Arc::new(move || c.request_repaint()) as Arc<dyn Fn() + Send + Sync>

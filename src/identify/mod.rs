@@ -130,6 +130,17 @@ pub enum Origin {
     Anchor,
 }
 
+impl Origin {
+    /// How the report says it: "fitted", "held", "anchor (held)".
+    pub fn word(self) -> &'static str {
+        match self {
+            Origin::Fitted => "fitted",
+            Origin::Held => "held",
+            Origin::Anchor => "anchor (held)",
+        }
+    }
+}
+
 /// One parameter of the identified arm.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {

@@ -143,6 +143,11 @@ impl<const N: usize> Worker<N> {
                 self.push_text(t, wall, text, TextLogLevel::WARN);
                 false
             }
+            Event::TwinModelChanged { k, epoch } => {
+                let text = format!("the sim twin took another model at sample {k}");
+                self.at_sample(Some(epoch), k, Text(text, TextLogLevel::INFO));
+                false
+            }
             Event::Pong(_) => false,
             Event::ShutdownAck => true,
             Event::Crashed { message } => {

@@ -28,10 +28,10 @@
 pub mod allowance;
 pub mod check;
 
-use crate::model::{ArmModel, ArmState, VecN};
+use crate::model::{ArmModel, ArmState, JointModel, VecN};
 use crate::plant::SimArm;
 use crate::sample::{Sample, flags};
-use crate::scenario::DisturbanceSpec;
+use crate::scenario::{DisturbanceSpec, Scenario};
 
 pub use crate::scenario::twin_settings::{
     DEFAULT_HORIZON_S, DISTURBED_HORIZON_S, MAX_HORIZON_S, TwinError, TwinMasses, TwinSettings,
@@ -48,11 +48,45 @@ const MIN_FIT_SAMPLES: usize = 8;
 /// not used (the estimates start at zero, which no arm can be integrated with).
 pub const MIN_ESTIMATE_FRACTION: f64 = 0.05;
 
+/// What the twin integrates: the arm, its joints' friction and reflected inertia, and
+/// the drive's torque scale and delay (periods). The scenario's arm alone (ideal joints and
+/// drive) is the nominal model being checked; an identified arm brings all of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwinModel<const N: usize> {
+    pub arm: ArmModel<N>,
+    pub joints: JointModel<N>,
+    pub torque_scale: [f64; N],
+    pub delay_periods: usize,
+}
+
+impl<const N: usize> TwinModel<N> {
+    /// `arm` with ideal joints and drive.
+    pub fn nominal(arm: ArmModel<N>) -> Self {
+        Self {
+            arm,
+            joints: JointModel::IDEAL,
+            torque_scale: [1.0; N],
+            delay_periods: 0,
+        }
+    }
+
+    /// A scenario's arm with its joint effects, torque scale and delay (at most the ring
+    /// of recent samples the twin keeps).
+    pub fn of_scenario(s: &Scenario<N>) -> Self {
+        Self {
+            arm: s.arm,
+            joints: s.effects.joints,
+            torque_scale: s.effects.drive.torque_scale,
+            delay_periods: s.effects.drive.delay_periods.min(FIT_WINDOW - 1),
+        }
+    }
+}
+
 /// The twin itself.
 #[derive(Debug, Clone)]
 pub struct Twin<const N: usize> {
     arm: SimArm<N>,
-    nominal_kg: VecN<N>,
+    model: TwinModel<N>,
     settings: TwinSettings,
     dt_secs: f64,
     horizon_samples: u64,
@@ -113,8 +147,13 @@ impl<const N: usize> Recent<N> {
 }
 
 impl<const N: usize> Twin<N> {
-    /// A twin of `model` at the controller's rate.
-    pub fn new(model: ArmModel<N>, settings: TwinSettings, rate_hz: f64) -> Self {
+    /// A twin of `arm` (ideal joints and drive) at the controller's rate.
+    pub fn new(arm: ArmModel<N>, settings: TwinSettings, rate_hz: f64) -> Self {
+        Self::of_model(TwinModel::nominal(arm), settings, rate_hz)
+    }
+
+    /// A twin of a whole model (an identified arm) at the controller's rate.
+    pub fn of_model(model: TwinModel<N>, settings: TwinSettings, rate_hz: f64) -> Self {
         let rest = ArmState {
             q_rad: VecN::<N>::zeros(),
             qdot_rad_s: VecN::<N>::zeros(),
@@ -124,8 +163,8 @@ impl<const N: usize> Twin<N> {
             ..DisturbanceSpec::default()
         };
         Self {
-            arm: SimArm::new(model, rest, off, 0),
-            nominal_kg: model.masses_kg,
+            arm: SimArm::new(model.arm, rest, off, 0).with_joints(model.joints),
+            model,
             settings,
             dt_secs: 1.0 / rate_hz,
             horizon_samples: (settings.horizon_s * rate_hz).round().max(1.0) as u64,
@@ -141,6 +180,24 @@ impl<const N: usize> Twin<N> {
     /// A new scenario's arm model and rate; the next sample starts a horizon.
     pub fn set_model(&mut self, model: ArmModel<N>, rate_hz: f64) {
         *self = Self::new(model, self.settings, rate_hz);
+    }
+
+    /// Another whole model at the same rate (an identified arm); the next sample starts a
+    /// horizon.
+    pub fn set_twin_model(&mut self, model: TwinModel<N>) {
+        *self = Self::of_model(model, self.settings, 1.0 / self.dt_secs);
+    }
+
+    pub fn model(&self) -> &TwinModel<N> {
+        &self.model
+    }
+
+    /// The torque at the joints over the period after the `i`-th oldest held sample: the
+    /// command `delay_periods` samples before it (the oldest held one where there are
+    /// fewer), scaled by the drive.
+    fn joint_torque(&self, i: usize) -> VecN<N> {
+        let tau = self.recent.tau[self.recent.at(i.saturating_sub(self.model.delay_periods))];
+        VecN::<N>::from_fn(|j, _| tau[j] * self.model.torque_scale[j])
     }
 
     /// The next sample starts a new horizon (after a pause, a reset, a fault: the arm may
@@ -162,7 +219,7 @@ impl<const N: usize> Twin<N> {
             self.start_k = Some(k);
             if self.settings.masses == TwinMasses::Estimates {
                 self.arm.arm.masses_kg = VecN::<N>::from_fn(|i, _| {
-                    let (est, nominal) = (sample.theta_hat_kg[i], self.nominal_kg[i]);
+                    let (est, nominal) = (sample.theta_hat_kg[i], self.model.arm.masses_kg[i]);
                     if est.is_finite() && est >= MIN_ESTIMATE_FRACTION * nominal {
                         est
                     } else {
@@ -177,7 +234,8 @@ impl<const N: usize> Twin<N> {
         sample.flags |= flags::TWIN;
         // The twin has no disturbance (disabled noise is zero at any time), so its time is
         // irrelevant. A step that diverges ends the horizon: the next sample starts one.
-        if self.arm.advance(&sample.tau_nm, 0.0, self.dt_secs).is_err() {
+        let tau = self.joint_torque(self.recent.len - 1);
+        if self.arm.advance(&tau, 0.0, self.dt_secs).is_err() {
             self.start_k = None;
         }
     }
@@ -253,7 +311,7 @@ impl<const N: usize> Twin<N> {
         for (j, slot) in out.iter_mut().enumerate().take(m + 1) {
             *slot = f(&self.recent, j, self.arm.state());
             if j < m {
-                let tau = self.recent.tau[self.recent.at(j)];
+                let tau = self.joint_torque(j);
                 self.arm.advance(&tau, 0.0, self.dt_secs).ok()?;
             }
         }

@@ -17,8 +17,16 @@ fn scenario(disturbance: bool) -> Scenario<2> {
 
 /// RMS of q − q_twin per joint over a run, and the samples.
 fn run(s: &Scenario<2>, model: ArmModel<2>, settings: TwinSettings) -> ([f64; 2], Vec<Sample<2>>) {
+    run_model(s, TwinModel::nominal(model), settings)
+}
+
+fn run_model(
+    s: &Scenario<2>,
+    model: TwinModel<2>,
+    settings: TwinSettings,
+) -> ([f64; 2], Vec<Sample<2>>) {
     let (mut engine, _) = sim_engine(s).expect("engine");
-    let mut twin = Twin::new(model, settings, s.rate_hz);
+    let mut twin = Twin::of_model(model, settings, s.rate_hz);
     let mut samples = Vec::new();
     let mut sq = [0.0; 2];
     for _ in 0..s.sample_count() {
@@ -89,4 +97,49 @@ fn a_horizon_outside_its_range_is_refused_naming_the_field() {
         );
     }
     assert!(TwinSettings::validate(0.001, TwinMasses::Estimates, 1000.0, "x").is_ok());
+}
+
+/// The bench arm's effects (issue 23's test arm): friction, reflected inertia, a torque
+/// scale of 0.8 on joint 2 and a delay of one period.
+fn bench_effects(s: &mut Scenario<2>) {
+    use crate::model::JointFriction;
+    for (i, (b, fc)) in [(0.5, 0.4), (0.3, 0.3)].into_iter().enumerate() {
+        s.effects.joints.friction[i] = JointFriction {
+            viscous_nm_s_per_rad: b,
+            coulomb_nm: fc,
+            ..s.effects.joints.friction[i]
+        };
+    }
+    s.effects.joints.rotor_inertia_kg_m2 = [0.05, 0.03];
+    s.effects.drive.torque_scale = [1.0, 0.8];
+    s.effects.drive.delay_periods = 1;
+}
+
+#[test]
+fn a_twin_of_the_arm_with_its_effects_predicts_it_ten_times_better_than_the_nominal_one() {
+    let mut s = scenario(false);
+    bench_effects(&mut s);
+    let (nominal, _) = run(&s, s.arm, TwinSettings::default());
+    let (whole, _) = run_model(&s, TwinModel::of_scenario(&s), TwinSettings::default());
+    for j in 0..2 {
+        assert!(
+            whole[j] * 10.0 <= nominal[j],
+            "joint {}: {} rad with the effects against {} rad without",
+            j + 1,
+            whole[j],
+            nominal[j]
+        );
+    }
+    // Each effect matters: the twin without the delay, or without the scale, is worse.
+    let mut no_delay = TwinModel::of_scenario(&s);
+    no_delay.delay_periods = 0;
+    let mut no_scale = TwinModel::of_scenario(&s);
+    no_scale.torque_scale = [1.0, 1.0];
+    for (what, m) in [("the delay", no_delay), ("the scale", no_scale)] {
+        let (worse, _) = run_model(&s, m, TwinSettings::default());
+        assert!(
+            worse[1] > 2.0 * whole[1],
+            "without {what}: {worse:?} against {whole:?}"
+        );
+    }
 }

@@ -16,7 +16,9 @@ impl Session {
             | Event::AlgorithmChanged { k, .. }
             | Event::DemandChanged { k, .. }
             | Event::DisturbanceChanged { k, .. } => self.at_k(*k),
-            Event::GainsApplied { k, epoch, .. } | Event::RunComplete { k, epoch } => RunClock {
+            Event::GainsApplied { k, epoch, .. }
+            | Event::RunComplete { k, epoch }
+            | Event::TwinModelChanged { k, epoch } => RunClock {
                 epoch: *epoch,
                 t_s: *k as f64 * dt_s,
             },
@@ -101,6 +103,7 @@ impl Session {
                 self.desired = self.confirmed;
                 if self.pending_scenario.take().is_some() {
                     self.last_error = Some(format!("scenario refused: {reason}"));
+                    self.arm_scenario_changed();
                 }
                 self.last_rejection = Some((id, reason.clone()));
                 format!("rejected: {reason}")
@@ -130,7 +133,14 @@ impl Session {
                     self.algorithm_desired = s.algorithm;
                     self.scenario = s;
                 }
+                self.arm_scenario_changed();
                 format!("scenario '{name}' at {rate_hz} Hz")
+            }
+            Event::TwinModelChanged { k, epoch } => {
+                if let Some(c) = self.arm_override.as_mut().and_then(|o| o.twin.as_mut()) {
+                    c.confirmed(*epoch, *k);
+                }
+                "the sim twin took the new arm".into()
             }
             Event::Reset { epoch, .. } => format!("reset: epoch {epoch}"),
             Event::Fault { k, cause } => {
@@ -161,6 +171,10 @@ impl Session {
             Event::Refused { command, reason } => {
                 if command == "set scenario" {
                     self.pending_scenario = None;
+                    self.arm_scenario_changed();
+                }
+                if command == "set twin model" {
+                    self.arm_override = None;
                 }
                 self.last_error = Some(format!("{command} refused: {reason}"));
                 format!("{command} refused: {reason}")

@@ -5,8 +5,11 @@
 //! history, running metrics, the gain-change log and the event log. It never touches
 //! controller state: everything it knows arrives as an event or a telemetry block.
 
+mod arm;
 mod events;
 mod spawn;
+
+pub use arm::{ArmOverride, ArmParts, ArmTarget, TwinCompare};
 
 use super::history::{History, STORED_RATE_HZ};
 use super::reference::Reference;
@@ -191,6 +194,8 @@ pub struct Session {
     pub epoch_log: EpochLog,
     /// The pinned A/B reference, if any (kept across a plant swap).
     pub reference: Option<Reference>,
+    /// An arm in force in place of the preset's ("Use this arm"), if any.
+    pub arm_override: Option<ArmOverride>,
 }
 
 impl Session {
@@ -484,6 +489,9 @@ impl Session {
                 .observe(block.epoch, s.t_s, &self.metrics, settings);
             if s.k.is_multiple_of(stride) {
                 self.history.push(block.epoch, dt_s * stride as f64, s);
+            }
+            if let Some(c) = self.arm_override.as_mut().and_then(|o| o.twin.as_mut()) {
+                c.push(block.epoch, s);
             }
         }
         if let Some(last) = block.samples().last() {

@@ -101,6 +101,7 @@ impl Session {
             drives: None,
             epoch_log: EpochLog::default(),
             reference: None,
+            arm_override: None,
         })
     }
 
