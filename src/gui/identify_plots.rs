@@ -4,7 +4,7 @@
 
 use crate::identify::Identified;
 use eframe::egui::{self, Color32};
-use egui_plot::{Legend, Line, LineStyle, Plot, PlotPoints};
+use egui_plot::{Line, LineStyle, Plot, PlotPoints};
 
 /// Points per curve: a 10-minute session has 300 000 windows, which no frame can draw.
 const CURVE_POINTS: usize = 600;
@@ -73,13 +73,13 @@ fn line(name: String, c: &Curve, colour: Color32, style: LineStyle) -> Line<'sta
 pub fn plots(ui: &mut egui::Ui, curves: &IdentifyCurves, height: f32) {
     let dashed = LineStyle::Dashed { length: 6.0 };
     ui.columns(2, |cols| {
-        cols[0].label("Torque: recorded (solid) against fitted (dashed)");
+        // The key in words: a legend covers most of a plot this size.
+        cols[0].label("Torque per window: recorded solid, fitted dashed; joint 1 blue, 2 orange");
         Plot::new("identify-torque")
             .height(height)
             .allow_scroll(false)
             .x_axis_label("t (s)")
             .y_axis_label("τ (N·m)")
-            .legend(Legend::default())
             .show(&mut cols[0], |plot| {
                 for (j, (rec, fit)) in curves.torque.iter().enumerate() {
                     let c = JOINT_COLOURS[j];
@@ -93,26 +93,24 @@ pub fn plots(ui: &mut egui::Ui, curves: &IdentifyCurves, height: f32) {
                     plot.line(line(format!("joint {n} fitted"), fit, c, dashed));
                 }
             });
-        cols[1].label("Held-out q: recorded, identified (dashed), nominal (grey)");
+        cols[1].label("Held-out q: recorded solid, identified dashed, nominal arm grey");
         Plot::new("identify-validation")
             .height(height)
             .allow_scroll(false)
             .x_axis_label("t (s)")
             .y_axis_label("q (°)")
-            .legend(Legend::default())
             .show(&mut cols[1], |plot| {
-                for (j, (rec, ident, nominal)) in curves.q.iter().enumerate() {
+                let solid = LineStyle::Solid;
+                // The nominal arm's first, behind: its predictions scatter widely.
+                for (j, (_, _, nominal)) in curves.q.iter().enumerate() {
+                    let name = format!("joint {} nominal", j + 1);
+                    plot.line(line(name, nominal, NOMINAL_GREY, solid).width(1.0));
+                }
+                for (j, (rec, ident, _)) in curves.q.iter().enumerate() {
                     let c = JOINT_COLOURS[j];
                     let n = j + 1;
-                    let solid = LineStyle::Solid;
                     plot.line(line(format!("joint {n} recorded"), rec, c, solid));
                     plot.line(line(format!("joint {n} identified"), ident, c, dashed));
-                    plot.line(line(
-                        format!("joint {n} nominal"),
-                        nominal,
-                        NOMINAL_GREY,
-                        solid,
-                    ));
                 }
             });
     });

@@ -193,10 +193,16 @@ impl<const N: usize> Twin<N> {
     }
 
     /// The torque at the joints over the period after the `i`-th oldest held sample: the
-    /// command `delay_periods` samples before it (the oldest held one where there are
-    /// fewer), scaled by the drive.
+    /// command `delay_periods` samples before it (zero before the epoch's first; the
+    /// oldest held one where the ring starts later), scaled by the drive.
     fn joint_torque(&self, i: usize) -> VecN<N> {
-        let tau = self.recent.tau[self.recent.at(i.saturating_sub(self.model.delay_periods))];
+        let (r, d) = (&self.recent, self.model.delay_periods);
+        // Before the epoch's first command the drive has nothing in flight: zero.
+        let oldest_k = r.last_k.map_or(0, |k| k + 1 - r.len as u64);
+        if oldest_k + (i as u64) < d as u64 {
+            return VecN::<N>::zeros();
+        }
+        let tau = r.tau[r.at(i.saturating_sub(d))];
         VecN::<N>::from_fn(|j, _| tau[j] * self.model.torque_scale[j])
     }
 
@@ -250,19 +256,26 @@ impl<const N: usize> Twin<N> {
             qdot_rad_s: now.qdot_rad_s,
         };
         let r = &self.recent;
-        let m = r.len;
-        if m < MIN_FIT_SAMPLES || r.last_k.is_none_or(|k| k + 1 != now.k) {
+        if r.len < MIN_FIT_SAMPLES || r.last_k.is_none_or(|k| k + 1 != now.k) {
             self.arm.set_state(measured);
             return;
         }
-        let first = r.at(0);
+        // With a delay of d periods the window starts d samples into the ring, so that
+        // the command acting over its first period is held too.
+        let off = self.model.delay_periods.min(r.len - MIN_FIT_SAMPLES);
+        let m = r.len - off;
+        let first = r.at(off);
         let start = ArmState {
             q_rad: r.q[first],
             qdot_rad_s: r.qdot[first],
         };
         // Pass 1: the window from the measured start; its residuals against the positions.
-        let Some(residuals) = self.integrate_window(start, m, |arm, j, state| {
-            let q_meas = if j < m { arm.q[arm.at(j)] } else { now.q_rad };
+        let Some(residuals) = self.integrate_window(start, off, m, |arm, j, state| {
+            let q_meas = if j < m {
+                arm.q[arm.at(off + j)]
+            } else {
+                now.q_rad
+            };
             q_meas - state.q_rad
         }) else {
             self.arm.set_state(measured);
@@ -285,7 +298,7 @@ impl<const N: usize> Twin<N> {
             qdot_rad_s: start.qdot_rad_s + c,
         };
         // Pass 2: the corrected start integrated up to now; then exactly on the measured q.
-        match self.integrate_window(fitted, m, |_, _, _| VecN::<N>::zeros()) {
+        match self.integrate_window(fitted, off, m, |_, _, _| VecN::<N>::zeros()) {
             Some(_) => {
                 let qdot_rad_s = self.arm.state().qdot_rad_s;
                 self.arm.set_state(ArmState {
@@ -297,12 +310,13 @@ impl<const N: usize> Twin<N> {
         }
     }
 
-    /// Integrates the twin from `start` over the `m` held samples' torques, calling `f` at
-    /// each sample j = 0..=m with the state there; leaves the twin at the end. `None` if
-    /// the arm diverged.
+    /// Integrates the twin from `start` over the `m` held samples' torques from the
+    /// `off`-th oldest on, calling `f` at each sample j = 0..=m with the state there;
+    /// leaves the twin at the end. `None` if the arm diverged.
     fn integrate_window(
         &mut self,
         start: ArmState<N>,
+        off: usize,
         m: usize,
         f: impl Fn(&Recent<N>, usize, &ArmState<N>) -> VecN<N>,
     ) -> Option<[VecN<N>; FIT_WINDOW + 1]> {
@@ -311,7 +325,7 @@ impl<const N: usize> Twin<N> {
         for (j, slot) in out.iter_mut().enumerate().take(m + 1) {
             *slot = f(&self.recent, j, self.arm.state());
             if j < m {
-                let tau = self.joint_torque(j);
+                let tau = self.joint_torque(off + j);
                 self.arm.advance(&tau, 0.0, self.dt_secs).ok()?;
             }
         }
