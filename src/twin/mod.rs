@@ -11,14 +11,10 @@
 //!
 //! Timing (SPEC §7): sample k holds q_k measured at t_k and the torque τ_k commanded
 //! then. At every sample the twin reports its q, then integrates one period with the
-//! torque acting over it: over a CAN bus that is τ_{k−1}, since the drives take a
-//! synchronous RPDO at the next SYNC ([`BUS_DELAY_PERIODS`]), or older with the
-//! scenario's longer `delay_periods`. So q − q_twin starts near zero at each horizon and
-//! grows with the model's error.
-//!
-//! **The model** is the scenario's: its arm, and with [`Twin::for_scenario`] its
-//! `[arm_effects]` too (friction, reflected inertia, torque scale, current-loop lag), as
-//! an identified arm file gives them. The drives' torque unit is left out (a few mN·m).
+//! torque acting over it: beside a CAN bus τ_{k−1} at least, since the drives take a
+//! synchronous RPDO's torque at the next SYNC ([`BUS_DELAY_PERIODS`],
+//! [`TwinModel::beside_bus`]), or older with a longer `delay_periods`. So q − q_twin
+//! starts near zero at each horizon and grows with the model's error.
 //!
 //! **The reset.** The measured q̇ of a CAN arm is a filtered backward difference: about
 //! 2 ms late, and the 1 kHz sliding loop makes the true q̇ zigzag by a few 0.01 rad/s from
@@ -36,28 +32,14 @@ pub mod allowance;
 pub mod check;
 
 use crate::model::{ArmModel, ArmState, JointModel, VecN};
-use crate::plant::{SimArm, SimDrive};
+use crate::plant::SimArm;
 use crate::sample::{Sample, flags};
-use crate::scenario::{DisturbanceSpec, DriveEffects, Scenario};
+use crate::scenario::{DisturbanceSpec, Scenario};
 
 pub use crate::scenario::twin_settings::{
     DEFAULT_HORIZON_S, DISTURBED_HORIZON_S, MAX_HORIZON_S, TwinError, TwinMasses, TwinSettings,
     default_horizon_s,
 };
-
-/// The periods of transport delay a CANopen bus gives: the drives take a synchronous
-/// RPDO's torque at the SYNC after it was sent.
-pub const BUS_DELAY_PERIODS: usize = 1;
-
-/// A scenario's drive effects as the twin beside a bus models them: at least the bus's
-/// delay, and no torque unit.
-pub fn bus_drive<const N: usize>(effects: &DriveEffects<N>) -> DriveEffects<N> {
-    DriveEffects {
-        torque_quantum_nm: [0.0; N],
-        delay_periods: effects.delay_periods.max(BUS_DELAY_PERIODS),
-        ..*effects
-    }
-}
 
 /// Samples behind a horizon's start that its initial state is fitted to.
 pub const FIT_WINDOW: usize = 32;
@@ -69,19 +51,63 @@ const MIN_FIT_SAMPLES: usize = 8;
 /// not used (the estimates start at zero, which no arm can be integrated with).
 pub const MIN_ESTIMATE_FRACTION: f64 = 0.05;
 
+/// The periods of transport delay a CANopen bus gives: the drives take a synchronous
+/// RPDO's torque at the SYNC after it was sent.
+pub const BUS_DELAY_PERIODS: usize = 1;
+
+/// What the twin integrates: the arm, its joints' friction and reflected inertia, and
+/// the drive's torque scale and delay (periods). The scenario's arm alone (ideal joints and
+/// drive) is the nominal model being checked; an identified arm brings all of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TwinModel<const N: usize> {
+    pub arm: ArmModel<N>,
+    pub joints: JointModel<N>,
+    pub torque_scale: [f64; N],
+    pub delay_periods: usize,
+}
+
+impl<const N: usize> TwinModel<N> {
+    /// `arm` with ideal joints and drive.
+    pub fn nominal(arm: ArmModel<N>) -> Self {
+        Self {
+            arm,
+            joints: JointModel::IDEAL,
+            torque_scale: [1.0; N],
+            delay_periods: 0,
+        }
+    }
+
+    /// A scenario's arm with its joint effects, torque scale and delay (at most the ring
+    /// of recent samples the twin keeps).
+    /// This model as the twin beside a bus integrates it: with at least the bus's delay.
+    pub fn beside_bus(self) -> Self {
+        Self {
+            delay_periods: self.delay_periods.max(BUS_DELAY_PERIODS),
+            ..self
+        }
+    }
+
+    pub fn of_scenario(s: &Scenario<N>) -> Self {
+        Self {
+            arm: s.arm,
+            joints: s.effects.joints,
+            torque_scale: s.effects.drive.torque_scale,
+            delay_periods: s.effects.drive.delay_periods.min(FIT_WINDOW - 1),
+        }
+    }
+}
+
 /// The twin itself.
 #[derive(Debug, Clone)]
 pub struct Twin<const N: usize> {
     arm: SimArm<N>,
-    /// The drive between the commanded torque and the twin's arm (delay, scale, lag).
-    drive: SimDrive<N>,
-    nominal_kg: VecN<N>,
+    model: TwinModel<N>,
     settings: TwinSettings,
     dt_secs: f64,
     horizon_samples: u64,
     /// The sample the current horizon started at; `None`: the next sample starts one.
     start_k: Option<u64>,
-    /// The last samples' measured q, q̇ and the torque that acted, for the reset's fit.
+    /// The last samples' measured q, q̇ and applied τ, for the reset's fit.
     recent: Recent<N>,
 }
 
@@ -121,19 +147,14 @@ impl<const N: usize> Recent<N> {
         (self.head + FIT_WINDOW - self.len + i) % FIT_WINDOW
     }
 
-    /// Whether `s` does not follow the newest sample held (a new epoch).
-    fn breaks_at(&self, s: &Sample<N>) -> bool {
-        self.last_k.is_some_and(|k| k + 1 != s.k)
-    }
-
-    fn push(&mut self, s: &Sample<N>, acting_tau_nm: VecN<N>) {
-        if self.breaks_at(s) {
+    fn push(&mut self, s: &Sample<N>) {
+        if self.last_k.is_some_and(|k| k + 1 != s.k) {
             // Not the next sample (a new epoch): the window starts again.
             self.len = 0;
         }
         self.q[self.head] = s.q_rad;
         self.qdot[self.head] = s.qdot_rad_s;
-        self.tau[self.head] = acting_tau_nm;
+        self.tau[self.head] = s.tau_nm;
         self.head = (self.head + 1) % FIT_WINDOW;
         self.len = (self.len + 1).min(FIT_WINDOW);
         self.last_k = Some(s.k);
@@ -141,22 +162,13 @@ impl<const N: usize> Recent<N> {
 }
 
 impl<const N: usize> Twin<N> {
-    /// The twin beside a bus for `scenario`: its arm model and `[arm_effects]` (joints and
-    /// drive), with at least the bus's delay ([`bus_drive`]), at the scenario's rate.
-    pub fn for_scenario(scenario: &Scenario<N>, settings: TwinSettings) -> Self {
-        Self::new(scenario.arm, settings, scenario.rate_hz)
-            .with_effects(scenario.effects.joints, bus_drive(&scenario.effects.drive))
+    /// A twin of `arm` (ideal joints and drive) at the controller's rate.
+    pub fn new(arm: ArmModel<N>, settings: TwinSettings, rate_hz: f64) -> Self {
+        Self::of_model(TwinModel::nominal(arm), settings, rate_hz)
     }
 
-    /// This twin with `joints` (friction, inertia) and `drive` effects in its model.
-    pub fn with_effects(mut self, joints: JointModel<N>, drive: DriveEffects<N>) -> Self {
-        self.arm = self.arm.with_joints(joints);
-        self.drive = SimDrive::new(drive, self.dt_secs);
-        self
-    }
-
-    /// A twin of `model` at the controller's rate, with ideal joints and drive.
-    pub fn new(model: ArmModel<N>, settings: TwinSettings, rate_hz: f64) -> Self {
+    /// A twin of a whole model (an identified arm) at the controller's rate.
+    pub fn of_model(model: TwinModel<N>, settings: TwinSettings, rate_hz: f64) -> Self {
         let rest = ArmState {
             q_rad: VecN::<N>::zeros(),
             qdot_rad_s: VecN::<N>::zeros(),
@@ -166,9 +178,8 @@ impl<const N: usize> Twin<N> {
             ..DisturbanceSpec::default()
         };
         Self {
-            arm: SimArm::new(model, rest, off, 0),
-            drive: SimDrive::new(DriveEffects::IDEAL, 1.0 / rate_hz),
-            nominal_kg: model.masses_kg,
+            arm: SimArm::new(model.arm, rest, off, 0).with_joints(model.joints),
+            model,
             settings,
             dt_secs: 1.0 / rate_hz,
             horizon_samples: (settings.horizon_s * rate_hz).round().max(1.0) as u64,
@@ -181,10 +192,49 @@ impl<const N: usize> Twin<N> {
         &self.settings
     }
 
-    /// A new scenario's model (as [`Self::for_scenario`]); the next sample starts a
-    /// horizon.
+    /// A new scenario's arm model and rate; the next sample starts a horizon.
+    pub fn set_model(&mut self, model: ArmModel<N>, rate_hz: f64) {
+        *self = Self::new(model, self.settings, rate_hz);
+    }
+
+    /// The twin beside a bus for `scenario`: its arm and `[arm_effects]`, with at least
+    /// the bus's delay ([`TwinModel::beside_bus`]), at the scenario's rate.
+    pub fn for_scenario(scenario: &Scenario<N>, settings: TwinSettings) -> Self {
+        Self::of_model(
+            TwinModel::of_scenario(scenario).beside_bus(),
+            settings,
+            scenario.rate_hz,
+        )
+    }
+
+    /// A new scenario's model beside the bus (as [`Self::for_scenario`]); the next sample
+    /// starts a horizon.
     pub fn set_scenario(&mut self, scenario: &Scenario<N>) {
         *self = Self::for_scenario(scenario, self.settings);
+    }
+
+    /// Another whole model at the same rate (an identified arm); the next sample starts a
+    /// horizon.
+    pub fn set_twin_model(&mut self, model: TwinModel<N>) {
+        *self = Self::of_model(model, self.settings, 1.0 / self.dt_secs);
+    }
+
+    pub fn model(&self) -> &TwinModel<N> {
+        &self.model
+    }
+
+    /// The torque at the joints over the period after the `i`-th oldest held sample: the
+    /// command `delay_periods` samples before it (zero before the epoch's first; the
+    /// oldest held one where the ring starts later), scaled by the drive.
+    fn joint_torque(&self, i: usize) -> VecN<N> {
+        let (r, d) = (&self.recent, self.model.delay_periods);
+        // Before the epoch's first command the drive has nothing in flight: zero.
+        let oldest_k = r.last_k.map_or(0, |k| k + 1 - r.len as u64);
+        if oldest_k + (i as u64) < d as u64 {
+            return VecN::<N>::zeros();
+        }
+        let tau = r.tau[r.at(i.saturating_sub(d))];
+        VecN::<N>::from_fn(|j, _| tau[j] * self.model.torque_scale[j])
     }
 
     /// The next sample starts a new horizon (after a pause, a reset, a fault: the arm may
@@ -192,17 +242,11 @@ impl<const N: usize> Twin<N> {
     pub fn restart(&mut self) {
         self.start_k = None;
         self.recent.clear();
-        self.drive.reset();
     }
 
     /// Sets the sample's `q_twin_rad` and its [`flags::TWIN`] bit, then integrates the
     /// period with the sample's applied torque.
     pub fn observe(&mut self, sample: &mut Sample<N>) {
-        if self.recent.breaks_at(sample) {
-            // A new epoch: nothing of the last one is in flight.
-            self.drive.reset();
-        }
-        let acting_tau_nm = self.drive.torque_nm(&sample.tau_nm);
         let k = sample.k;
         let new_horizon = match self.start_k {
             None => true,
@@ -212,7 +256,7 @@ impl<const N: usize> Twin<N> {
             self.start_k = Some(k);
             if self.settings.masses == TwinMasses::Estimates {
                 self.arm.arm.masses_kg = VecN::<N>::from_fn(|i, _| {
-                    let (est, nominal) = (sample.theta_hat_kg[i], self.nominal_kg[i]);
+                    let (est, nominal) = (sample.theta_hat_kg[i], self.model.arm.masses_kg[i]);
                     if est.is_finite() && est >= MIN_ESTIMATE_FRACTION * nominal {
                         est
                     } else {
@@ -222,12 +266,13 @@ impl<const N: usize> Twin<N> {
             }
             self.reset_to(sample);
         }
-        self.recent.push(sample, acting_tau_nm);
+        self.recent.push(sample);
         sample.q_twin_rad = self.arm.state().q_rad;
         sample.flags |= flags::TWIN;
         // The twin has no disturbance (disabled noise is zero at any time), so its time is
         // irrelevant. A step that diverges ends the horizon: the next sample starts one.
-        if self.arm.advance(&acting_tau_nm, 0.0, self.dt_secs).is_err() {
+        let tau = self.joint_torque(self.recent.len - 1);
+        if self.arm.advance(&tau, 0.0, self.dt_secs).is_err() {
             self.start_k = None;
         }
     }
@@ -242,19 +287,26 @@ impl<const N: usize> Twin<N> {
             qdot_rad_s: now.qdot_rad_s,
         };
         let r = &self.recent;
-        let m = r.len;
-        if m < MIN_FIT_SAMPLES || r.last_k.is_none_or(|k| k + 1 != now.k) {
+        if r.len < MIN_FIT_SAMPLES || r.last_k.is_none_or(|k| k + 1 != now.k) {
             self.arm.set_state(measured);
             return;
         }
-        let first = r.at(0);
+        // With a delay of d periods the window starts d samples into the ring, so that
+        // the command acting over its first period is held too.
+        let off = self.model.delay_periods.min(r.len - MIN_FIT_SAMPLES);
+        let m = r.len - off;
+        let first = r.at(off);
         let start = ArmState {
             q_rad: r.q[first],
             qdot_rad_s: r.qdot[first],
         };
         // Pass 1: the window from the measured start; its residuals against the positions.
-        let Some(residuals) = self.integrate_window(start, m, |arm, j, state| {
-            let q_meas = if j < m { arm.q[arm.at(j)] } else { now.q_rad };
+        let Some(residuals) = self.integrate_window(start, off, m, |arm, j, state| {
+            let q_meas = if j < m {
+                arm.q[arm.at(off + j)]
+            } else {
+                now.q_rad
+            };
             q_meas - state.q_rad
         }) else {
             self.arm.set_state(measured);
@@ -277,7 +329,7 @@ impl<const N: usize> Twin<N> {
             qdot_rad_s: start.qdot_rad_s + c,
         };
         // Pass 2: the corrected start integrated up to now; then exactly on the measured q.
-        match self.integrate_window(fitted, m, |_, _, _| VecN::<N>::zeros()) {
+        match self.integrate_window(fitted, off, m, |_, _, _| VecN::<N>::zeros()) {
             Some(_) => {
                 let qdot_rad_s = self.arm.state().qdot_rad_s;
                 self.arm.set_state(ArmState {
@@ -289,12 +341,13 @@ impl<const N: usize> Twin<N> {
         }
     }
 
-    /// Integrates the twin from `start` over the `m` held samples' torques, calling `f` at
-    /// each sample j = 0..=m with the state there; leaves the twin at the end. `None` if
-    /// the arm diverged.
+    /// Integrates the twin from `start` over the `m` held samples' torques from the
+    /// `off`-th oldest on, calling `f` at each sample j = 0..=m with the state there;
+    /// leaves the twin at the end. `None` if the arm diverged.
     fn integrate_window(
         &mut self,
         start: ArmState<N>,
+        off: usize,
         m: usize,
         f: impl Fn(&Recent<N>, usize, &ArmState<N>) -> VecN<N>,
     ) -> Option<[VecN<N>; FIT_WINDOW + 1]> {
@@ -303,7 +356,7 @@ impl<const N: usize> Twin<N> {
         for (j, slot) in out.iter_mut().enumerate().take(m + 1) {
             *slot = f(&self.recent, j, self.arm.state());
             if j < m {
-                let tau = self.recent.tau[self.recent.at(j)];
+                let tau = self.joint_torque(off + j);
                 self.arm.advance(&tau, 0.0, self.dt_secs).ok()?;
             }
         }

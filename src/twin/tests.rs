@@ -17,11 +17,16 @@ fn scenario(disturbance: bool) -> Scenario<2> {
 
 /// RMS of q − q_twin per joint over a run, and the samples.
 fn run(s: &Scenario<2>, model: ArmModel<2>, settings: TwinSettings) -> ([f64; 2], Vec<Sample<2>>) {
-    run_twin(s, Twin::new(model, settings, s.rate_hz))
+    run_model(s, TwinModel::nominal(model), settings)
 }
 
-fn run_twin(s: &Scenario<2>, mut twin: Twin<2>) -> ([f64; 2], Vec<Sample<2>>) {
+fn run_model(
+    s: &Scenario<2>,
+    model: TwinModel<2>,
+    settings: TwinSettings,
+) -> ([f64; 2], Vec<Sample<2>>) {
     let (mut engine, _) = sim_engine(s).expect("engine");
+    let mut twin = Twin::of_model(model, settings, s.rate_hz);
     let mut samples = Vec::new();
     let mut sq = [0.0; 2];
     for _ in 0..s.sample_count() {
@@ -94,34 +99,58 @@ fn a_horizon_outside_its_range_is_refused_naming_the_field() {
     assert!(TwinSettings::validate(0.001, TwinMasses::Estimates, 1000.0, "x").is_ok());
 }
 
-/// A bench arm beside a bus: friction, reflected inertia, a torque scale, a current loop
-/// and the bus's one period of delay, all in the scenario's `[arm_effects]`.
-fn bench_arm() -> Scenario<2> {
-    let mut s = scenario(false);
-    let j = &mut s.effects.joints;
-    j.friction[0].viscous_nm_s_per_rad = 0.5;
-    j.friction[1].coulomb_nm = 0.3;
-    j.rotor_inertia_kg_m2 = [0.05, 0.03];
-    let d = &mut s.effects.drive;
-    d.torque_scale = [1.0, 0.8];
-    d.current_lag_s = [2e-4; 2];
-    d.delay_periods = BUS_DELAY_PERIODS;
-    s
+/// The bench arm's effects (issue 23's test arm): friction, reflected inertia, a torque
+/// scale of 0.8 on joint 2 and a delay of one period.
+fn bench_effects(s: &mut Scenario<2>) {
+    use crate::model::JointFriction;
+    for (i, (b, fc)) in [(0.5, 0.4), (0.3, 0.3)].into_iter().enumerate() {
+        s.effects.joints.friction[i] = JointFriction {
+            viscous_nm_s_per_rad: b,
+            coulomb_nm: fc,
+            ..s.effects.joints.friction[i]
+        };
+    }
+    s.effects.joints.rotor_inertia_kg_m2 = [0.05, 0.03];
+    s.effects.drive.torque_scale = [1.0, 0.8];
+    s.effects.drive.delay_periods = 1;
 }
 
 #[test]
-fn the_twin_of_a_scenario_models_its_arm_effects_and_the_bus_delay() {
-    let s = bench_arm();
-    let (rms, _) = run_twin(&s, Twin::for_scenario(&s, TwinSettings::default()));
-    assert!(
-        rms.iter().all(|&r| r < 1e-9),
-        "the same effects on the same torques: {rms:?} rad"
-    );
-    // Without the effects (the scenario's bare arm) the twin parts from the bench arm.
-    let (bare, _) = run(&s, s.arm, TwinSettings::default());
-    assert!(bare.iter().all(|&r| r > 1e-4), "{bare:?} rad");
-    // An ideal scenario's twin still takes the bus's delay: its drive is never ideal.
-    let ideal = scenario(false);
-    let twin = Twin::for_scenario(&ideal, TwinSettings::default());
-    assert_eq!(twin.drive.effects().delay_periods, BUS_DELAY_PERIODS);
+fn a_twin_of_the_arm_with_its_effects_predicts_it_ten_times_better_than_the_nominal_one() {
+    let mut s = scenario(false);
+    bench_effects(&mut s);
+    let (nominal, _) = run(&s, s.arm, TwinSettings::default());
+    let (whole, _) = run_model(&s, TwinModel::of_scenario(&s), TwinSettings::default());
+    for j in 0..2 {
+        assert!(
+            whole[j] * 10.0 <= nominal[j],
+            "joint {}: {} rad with the effects against {} rad without",
+            j + 1,
+            whole[j],
+            nominal[j]
+        );
+    }
+    // Each effect matters: the twin without the delay, or without the scale, is worse.
+    let mut no_delay = TwinModel::of_scenario(&s);
+    no_delay.delay_periods = 0;
+    let mut no_scale = TwinModel::of_scenario(&s);
+    no_scale.torque_scale = [1.0, 1.0];
+    for (what, m) in [("the delay", no_delay), ("the scale", no_scale)] {
+        let (worse, _) = run_model(&s, m, TwinSettings::default());
+        assert!(
+            worse[1] > 2.0 * whole[1],
+            "without {what}: {worse:?} against {whole:?}"
+        );
+    }
+}
+
+#[test]
+fn the_twin_beside_a_bus_takes_the_bus_delay_even_for_an_ideal_scenario() {
+    let s = scenario(false);
+    let twin = Twin::for_scenario(&s, TwinSettings::default());
+    assert_eq!(twin.model().delay_periods, BUS_DELAY_PERIODS);
+    let mut two = s.clone();
+    two.effects.drive.delay_periods = 2;
+    let twin = Twin::for_scenario(&two, TwinSettings::default());
+    assert_eq!(twin.model().delay_periods, 2, "a longer delay is kept");
 }

@@ -103,6 +103,7 @@ impl Session {
             epoch_log: EpochLog::default(),
             reference: None,
             twin_settings,
+            arm_override: None,
         })
     }
 
