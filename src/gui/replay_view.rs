@@ -455,18 +455,26 @@ impl ReplayView {
             };
             ui.label(RichText::new(displayable(text)).color(colour));
         }
-        let Some(loaded) = &mut self.loaded else {
+        if self.loaded.is_none() {
             ui.label(
                 "Open a session recorded by adaptune (the GUI's Record, or adaptune run \
                  --rrd/--csv) to see what other estimator gains would have done on it.",
             );
             return;
-        };
+        }
+        // The actions first, so they stay in reach when the window is short (1280×800).
         ui.separator();
-        estimator_controls(ui, loaded);
+        self.actions(ui, session, can_arm);
         ui.separator();
-        results(ui, loaded);
-        ui.separator();
+        if let Some(loaded) = &mut self.loaded {
+            estimator_controls(ui, loaded);
+            ui.separator();
+            results(ui, loaded);
+        }
+    }
+
+    /// "Use these gains", "Pin as A/B reference" and "Identify…".
+    fn actions(&mut self, ui: &mut egui::Ui, session: &mut Session, can_arm: bool) {
         ui.horizontal(|ui| {
             let use_text = if self.confirm {
                 "Send to the real arm?"
