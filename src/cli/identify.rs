@@ -116,19 +116,10 @@ fn check_outputs(args: &IdentifyArgs) -> anyhow::Result<()> {
             p.display()
         );
     }
-    let outputs: Vec<PlannedOutput> = [
+    let outputs = PlannedOutput::given(&[
         ("--out", OutputKind::ArmFile, &args.out),
         ("--plot", OutputKind::Plot, &args.plot),
-    ]
-    .into_iter()
-    .filter_map(|(flag, kind, path)| {
-        path.as_ref().map(|path| PlannedOutput {
-            flag: flag.into(),
-            kind,
-            path: path.clone(),
-        })
-    })
-    .collect();
+    ]);
     check_plan(&outputs, &inputs)?;
     Ok(())
 }

@@ -314,19 +314,10 @@ fn check_writable(args: &SweepArgs) -> anyhow::Result<()> {
             role: "the preset this sweep varies around (--around)".into(),
         });
     }
-    let outputs: Vec<PlannedOutput> = [
+    let outputs = PlannedOutput::given(&[
         ("--csv", OutputKind::SweepCsv, &args.csv),
         ("--best-preset", OutputKind::Preset, &args.best_preset),
-    ]
-    .into_iter()
-    .filter_map(|(flag, kind, path)| {
-        path.as_ref().map(|path| PlannedOutput {
-            flag: flag.into(),
-            kind,
-            path: path.clone(),
-        })
-    })
-    .collect();
+    ]);
     check_plan(&outputs, &inputs)?;
     Ok(())
 }

@@ -121,6 +121,21 @@ pub struct PlannedOutput {
     pub path: PathBuf,
 }
 
+impl PlannedOutput {
+    /// The outputs among `(flag, kind, path)` whose path was given.
+    pub fn given(list: &[(&str, OutputKind, &Option<PathBuf>)]) -> Vec<PlannedOutput> {
+        list.iter()
+            .filter_map(|(flag, kind, path)| {
+                path.as_ref().map(|path| PlannedOutput {
+                    flag: (*flag).into(),
+                    kind: *kind,
+                    path: path.clone(),
+                })
+            })
+            .collect()
+    }
+}
+
 /// One file a command reads, with how messages name it ("the scenario file this sweep
 /// reads").
 #[derive(Debug, Clone)]
