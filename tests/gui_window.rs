@@ -87,7 +87,8 @@ fn paused_the_window_waits_for_input_and_running_it_repaints_at_the_set_rate() {
     assert_eq!(
         repaint_delay(&h),
         Duration::MAX,
-        "paused, no frame is scheduled: only input repaints"
+        "paused, no frame is scheduled: only input repaints; asked by {:?}",
+        h.ctx.repaint_causes()
     );
 
     h.state_mut().session.command(Command::Start, "resume");
@@ -98,10 +99,10 @@ fn paused_the_window_waits_for_input_and_running_it_repaints_at_the_set_rate() {
     let k0 = h.state().session.latest.map_or(0, |x| x.k);
     h.state_mut().session.command(Command::Step(50), "step");
     let deadline = Instant::now() + SYNC;
-    let delay = loop {
+    let (delay, causes) = loop {
         h.run_steps(1);
         if h.state().session.latest.map_or(0, |x| x.k) >= k0 + 49 {
-            break repaint_delay(&h);
+            break (repaint_delay(&h), h.ctx.repaint_causes());
         }
         assert!(Instant::now() < deadline, "the steps' telemetry never came");
         std::thread::sleep(Duration::from_millis(5));
@@ -109,7 +110,7 @@ fn paused_the_window_waits_for_input_and_running_it_repaints_at_the_set_rate() {
     adaptune::gui::repaint::set_max_hz(adaptune::gui::repaint::DEFAULT_MAX_HZ);
     assert!(
         (Duration::from_millis(90)..=Duration::from_millis(100)).contains(&delay),
-        "with data arriving, the next frame one interval (1/10 s) on: {delay:?}"
+        "with data arriving, the next frame one interval (1/10 s) on: {delay:?}, asked by {causes:?}"
     );
 }
 

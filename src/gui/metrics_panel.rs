@@ -162,12 +162,14 @@ impl MetricsPanel {
                 ),
             );
             ui.end_row();
-            ui.label("GUI frame (CPU)");
-            match self.frame_stats_ms() {
-                Some((mean, max)) => ui.label(format!("{mean:.1} / {max:.1} ms (mean / max)")),
-                None => ui.label("-"),
-            };
-            ui.end_row();
         });
+        // Outside the grid: the frame time changes every frame, and a grid whose column
+        // widths change asks egui for one more frame, so a paused window would keep
+        // drawing itself.
+        let frame = match self.frame_stats_ms() {
+            Some((mean, max)) => format!("{mean:.1} / {max:.1} ms (mean / max)"),
+            None => "-".into(),
+        };
+        ui.label(format!("GUI frame (CPU): {frame}"));
     }
 }
