@@ -251,6 +251,24 @@ impl History {
             })
     }
 
+    /// The stored sample nearest to session time `t_s` (the crosshair's readout), or
+    /// `None` when the history is empty.
+    pub fn nearest_row(&self, t_s: f64) -> Option<HistoryRow> {
+        if self.is_empty() || !t_s.is_finite() {
+            return None;
+        }
+        let i = self.lower_bound(0, self.len, t_s);
+        let at = |i: usize| self.t_at(i);
+        let best = match i {
+            0 => 0,
+            i if i >= self.len => self.len - 1,
+            i if (at(i) - t_s).abs() < (t_s - at(i - 1)).abs() => i,
+            i => i - 1,
+        };
+        let t = at(best);
+        self.rows((t, t), None).next()
+    }
+
     /// The value of `series` at logical index `i`.
     pub fn value(&self, series: Series, i: usize) -> f32 {
         self.values[series as usize][self.phys(i)]
@@ -360,6 +378,26 @@ pub(super) mod tests {
             out.band.windows(2).all(|w| w[0].t_s <= w[1].t_s),
             "time ordered"
         );
+    }
+
+    #[test]
+    fn the_nearest_row_is_the_sample_closest_in_time_across_epochs() {
+        let mut h = History::new(1024);
+        for k in 0..100 {
+            h.push(0, 1e-3, &sample(k, 1e-3, k as f64));
+        }
+        for k in 0..50 {
+            h.push(1, 1e-3, &sample(k, 1e-3, 1000.0 + k as f64));
+        }
+        let r = h.nearest_row(0.0426).expect("a row");
+        assert!((r.t_session_s - 0.043).abs() < 1e-12, "{}", r.t_session_s);
+        assert_eq!(r.values[Series::Q1Deg as usize], 43.0);
+        let r = h.nearest_row(0.1024).expect("a row");
+        assert_eq!((r.epoch, r.values[Series::Q1Deg as usize]), (1, 1002.0));
+        assert_eq!(h.nearest_row(-5.0).map(|r| r.t_session_s), Some(0.0));
+        assert!(h.nearest_row(99.0).is_some_and(|r| r.epoch == 1));
+        assert!(h.nearest_row(f64::NAN).is_none());
+        assert!(History::new(64).nearest_row(0.0).is_none());
     }
 
     #[test]

@@ -20,6 +20,7 @@ mod header;
 pub mod markers;
 pub mod ticks;
 mod toolbar;
+pub mod tracker;
 
 pub use toolbar::VIEW_MENU_LABEL;
 
@@ -84,6 +85,10 @@ pub struct PlotsPanel {
     pub last_ghost_points: usize,
     /// The plot titles that did not fit their header in the last frame (drawn cut, "…").
     pub last_titles_cut: Vec<&'static str>,
+    /// The crosshair readout on every plot while the pointer is over one (View menu).
+    pub tracker: bool,
+    /// The readout drawn in the last frame (none: no plot hovered, or the tracker off).
+    pub last_readout: Option<tracker::Readout>,
 }
 
 impl Default for PlotsPanel {
@@ -105,6 +110,8 @@ impl Default for PlotsPanel {
             ghosts: (0..SERIES_COUNT).map(|_| Vec::new()).collect(),
             last_titles_cut: Vec::new(),
             last_ghost_points: 0,
+            tracker: true,
+            last_readout: None,
         }
     }
 }
@@ -230,6 +237,7 @@ impl PlotsPanel {
         let mut new_view = None;
         let mut double_clicked = false;
         let mut labels = Vec::new();
+        let mut hovered = Vec::with_capacity(PLOTS.len());
         // Each plot in a cell of its own, clipped to it: nothing can push a neighbour
         // out of the panel, whatever the window's size.
         let top_left = ui.cursor().min;
@@ -272,7 +280,15 @@ impl PlotsPanel {
                 self.y_px_per_unit[index] = resp.transform.dpos_dvalue_y().abs() as f32;
                 let drawn = markers::paint_labels(ui, &resp.transform, &markers);
                 labels.push((*resp.transform.frame(), drawn));
+                hovered.push((resp.transform, resp.response));
             });
+        }
+        self.last_readout = tracker::hovered_t_s(&hovered)
+            .filter(|_| self.tracker)
+            .and_then(|at| tracker::readout(session, &self.hidden, at, end));
+        if let Some(readout) = &self.last_readout {
+            let frames: Vec<_> = hovered.iter().map(|(t, _)| *t).collect();
+            tracker::paint(ui, &frames, readout);
         }
         let all = Rect::from_min_size(
             top_left,
@@ -343,6 +359,11 @@ impl PlotsPanel {
             .y_grid_spacer(if log { ticks::log10 } else { ticks::linear })
             .y_axis_min_width(36.0)
             .allow_boxed_zoom(true)
+            // The crosshair readout (`tracker.rs`) replaces egui_plot's own crosshair
+            // and hover label, which name one trace in one plot.
+            .show_x(!self.tracker)
+            .show_y(!self.tracker)
+            .show_crosshair(!self.tracker)
             .label_formatter(move |hp: &HoverPosition<'_>| {
                 let (name, p) = match hp {
                     HoverPosition::NearDataPoint {

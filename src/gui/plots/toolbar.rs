@@ -1,6 +1,6 @@
 //! The plots' toolbar: one row at the bench's sizes (follow, the window, freeze, show
 //! all, the View menu, then the window's own buttons) and the View menu with the moving
-//! mean's window, smooth lines, the frame-rate cap and the history line.
+//! mean's window, the crosshair readout, smooth lines, the frame-rate cap and the history line.
 
 use super::PlotsPanel;
 use crate::gui::session::Session;
@@ -83,6 +83,11 @@ impl PlotsPanel {
                  window (centred); the light band is its min and max",
             );
         });
+        ui.checkbox(&mut self.tracker, "crosshair readout")
+            .on_hover_text(
+                "Over any plot: a line at that time on every plot, with each trace's value \
+             at the sample there",
+            );
         let ctx = ui.ctx().clone();
         let mut smooth = crate::gui::renderer::smooth_lines(&ctx);
         if ui
