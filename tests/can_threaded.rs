@@ -65,22 +65,28 @@ fn an_interrupted_can_run_stops_at_a_boundary_and_leaves_every_drive_disabled() 
     let stop = Interrupt::never();
     let flag = stop.clone();
     let bench = thread.bench().clone();
+    let rows_seen = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
+    let rows_in_run = rows_seen.clone();
     let interrupter = std::thread::Builder::new()
         .name("interrupter".into())
         .spawn(move || {
-            // Let the drives get enabled and the run go on for a while first.
-            let enabled = wait_until(std::time::Duration::from_secs(20), || {
+            // Let the drives get enabled and the run write 300 rows first.
+            let wait = std::time::Duration::from_secs(20);
+            let enabled = wait_until(wait, || {
                 let b = bench.lock().unwrap();
                 b.drive(0).unwrap().enabled() && b.drive(1).unwrap().enabled()
             });
-            std::thread::sleep(std::time::Duration::from_millis(300));
+            let ran = wait_until(wait, || {
+                rows_seen.load(std::sync::atomic::Ordering::Relaxed) >= 300
+            });
             flag.request();
-            enabled
+            enabled && ran
         })
         .expect("spawn");
     let mut rows = 0u64;
     let (outcome, _) = run_with_config_until(config, plant, None, &stop, |_| {
         rows += 1;
+        rows_in_run.store(rows, std::sync::atomic::Ordering::Relaxed);
         Ok(())
     })
     .expect("the run ends cleanly");
@@ -99,7 +105,7 @@ fn an_interrupted_can_run_stops_at_a_boundary_and_leaves_every_drive_disabled() 
     );
     assert!(
         interrupter.join().unwrap(),
-        "the drives were enabled by Start"
+        "the drives were enabled by Start and the run went on"
     );
     assert!(
         matches!(&outcome.end, RunEnd::Interrupted { .. }),
@@ -107,7 +113,7 @@ fn an_interrupted_can_run_stops_at_a_boundary_and_leaves_every_drive_disabled() 
         outcome.end
     );
     assert!(
-        rows > 100 && rows < 10_000,
+        (300..10_000).contains(&rows),
         "stopped early, on whole samples: {rows}"
     );
     thread.stop().unwrap();

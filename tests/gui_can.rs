@@ -273,13 +273,15 @@ fn connect_brings_the_drives_up_start_enables_estop_stops_and_back_to_sim_discon
     assert_eq!(h.state().plant.choice, PlantChoice::Sim);
     assert_eq!(h.state().plant.session_swaps, 2, "to CAN and back");
     assert_eq!(drives_enabled(&bench), [false, false], "drives disabled");
-    // The CAN backend is gone: no more SYNC on the bus.
-    let before = syncs(&bench);
-    std::thread::sleep(Duration::from_millis(200));
-    assert_eq!(
-        syncs(&bench),
-        before,
-        "the CAN backend stopped sending SYNC"
+    // The CAN backend is gone: its bus endpoint is dropped, so it can send no more SYNC.
+    let master_open = || {
+        let held = bench.borrow();
+        let (bus, _) = held.as_ref().expect("the bench runs");
+        bus.open_endpoints().contains(&"master".to_string())
+    };
+    assert!(
+        frames_until(&mut h, SYNC, |_| !master_open()),
+        "the CAN backend let go of the bus"
     );
     let session = &mut h.state_mut().session;
     session.sync(SYNC).expect("the simulation answers");

@@ -276,10 +276,10 @@ fn wait_status(
     }
 }
 
-/// The recorder's clock stands still: whatever it would send now, it has had time to.
-/// (A wait for something not to happen cannot fail on a slow machine, only pass.)
-fn assert_nothing_more_sent(recorder: &RecorderHandle, written: u64, when: &str) {
-    std::thread::sleep(Duration::from_millis(100));
+/// Once the recorder has acted on its (manual) clock as it reads now, it has sent
+/// exactly `written` samples.
+fn assert_sent(recorder: &RecorderHandle, written: u64, when: &str) {
+    assert!(recorder.sync_within(PATIENCE), "the recorder answers");
     assert_eq!(
         recorder.status().samples_written,
         written,
@@ -295,6 +295,8 @@ fn step_and_receive(backend: &BackendHandle<2>, recorder: &RecorderHandle, n: u6
     wait_status(recorder, "the stepped samples to arrive", |s| {
         s.samples_received == before + n
     });
+    // The thread has also set its batch timer from them (on the clock as it stands).
+    assert!(recorder.sync_within(PATIENCE), "the recorder answers");
 }
 
 /// Runs five rounds of 100 samples, each sent once `interval` is up on the recorder's
@@ -315,15 +317,13 @@ fn batches_on_a_manual_clock(options: RecordOptions, interval: Duration) -> Vec<
     for round in 0..5u64 {
         step_and_receive(&backend, &recorder, 100, round + 1);
         clock.advance(just_short);
-        assert_nothing_more_sent(
+        assert_sent(
             &recorder,
             100 * round,
             &format!("{just_short:?} after round {round}'s samples arrived"),
         );
         clock.advance(Duration::from_millis(1));
-        wait_status(&recorder, "the batch once its interval is up", |st| {
-            st.samples_written == 100 * (round + 1)
-        });
+        assert_sent(&recorder, 100 * (round + 1), "once the interval is up");
     }
     backend.send(Command::Stop).unwrap();
     finished(&mut recorder);

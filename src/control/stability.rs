@@ -6,7 +6,7 @@
 //!
 //! Three loops, each a one-step recursion whose pole leaves the unit circle at a figure of
 //! 2 (the bounds were found by sweeping with the direct engine, `adaptune-bench
-//! stability`, and are tested in `tests/reliability.rs`):
+//! stability`, and are tested in `tests/reliability_stability.rs`):
 //! - **Velocity loop**: τ = Kr2·r held over a period gives q̇ₖ₊₁ ≈ (I − Kr2·dt·M⁻¹) q̇ₖ, so
 //!   the figure is Kr2·dt/λmin(M), λmin(M) the smallest effective inertia over the joint
 //!   range.

@@ -179,6 +179,17 @@ impl RecorderHandle {
             .try_send(Control::SetSession(Box::new(session)));
     }
 
+    /// Waits (at most `timeout`) until the thread has acted on its clock as it reads now:
+    /// any batch or flush due by then is done. False if it did not answer (it ended, or
+    /// is stuck). Tests on a manual clock use it to see that nothing is sent early.
+    pub fn sync_within(&self, timeout: Duration) -> bool {
+        let (tx, rx) = crossbeam_channel::bounded(1);
+        self.control
+            .send_timeout(Control::Sync(tx), timeout)
+            .is_ok()
+            && rx.recv_timeout(timeout).is_ok()
+    }
+
     /// Adds a line to the recording's event log at the latest sample's time.
     pub fn note(&self, text: impl Into<String>) {
         let _ = self.control.try_send(Control::Note(text.into()));

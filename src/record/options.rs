@@ -31,7 +31,7 @@ pub struct RecordOptions {
     pub max_batch_samples: usize,
     /// Buffered file data reaches the OS at least this often (the pending batch is sent
     /// first): a killed process loses about this plus the recorder's lag behind the loop
-    /// (150 ms: `tests/reliability.rs` kills a real-time run and checks ≤ 0.5 s is lost
+    /// (150 ms: `tests/reliability_signals.rs` kills a real-time run and checks ≤ 0.5 s is lost
     /// on a loaded machine, where 250 ms lost up to 0.52 s).
     pub file_flush_interval: Duration,
     /// Arm poses per second of run time.

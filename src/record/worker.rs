@@ -25,6 +25,9 @@ pub enum Control {
     Stop,
     SetSession(Box<SessionInfo>),
     Note(String),
+    /// Answered once the thread has acted on its clock as it reads after this arrived
+    /// (sent a batch that was due, flushed): a barrier for tests on a manual clock.
+    Sync(crossbeam_channel::Sender<()>),
 }
 
 pub(super) fn wall_now_s() -> f64 {
@@ -164,6 +167,7 @@ impl<const N: usize> Worker<N> {
         let (mut telemetry_open, mut events_open) = (true, true);
         let mut batch_due: Option<Duration> = None;
         let mut next_flush = self.clock.now() + self.file_flush_interval;
+        let mut synced: Option<crossbeam_channel::Sender<()>> = None;
         loop {
             let now = self.clock.now();
             let wake = batch_due.map_or(next_flush, |d| d.min(next_flush));
@@ -202,6 +206,7 @@ impl<const N: usize> Worker<N> {
                         let (t, wall) = (self.time.now_s(), wall_now_s());
                         self.push_text(t, wall, text, TextLogLevel::INFO);
                     }
+                    Ok(Control::Sync(reply)) => synced = Some(reply),
                 },
                 default(timeout) => {}
             }
@@ -234,6 +239,9 @@ impl<const N: usize> Worker<N> {
                 self.periodic_flush();
                 next_flush = now + self.file_flush_interval;
                 batch_due = None;
+            }
+            if let Some(reply) = synced.take() {
+                let _ = reply.send(());
             }
         }
         self.drain(&telemetry, &events);

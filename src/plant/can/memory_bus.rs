@@ -144,6 +144,18 @@ impl MemoryBus {
             .collect()
     }
 
+    /// The names of the endpoints still open (not dropped): a dropped endpoint can send
+    /// nothing more, so a test can see that a master is gone instead of waiting for
+    /// silence.
+    pub fn open_endpoints(&self) -> Vec<String> {
+        let hub = self.shared.lock();
+        hub.queues
+            .iter()
+            .filter(|q| q.open)
+            .map(|q| q.name.clone())
+            .collect()
+    }
+
     /// Every frame put on the bus so far, by anyone.
     pub fn frames_sent(&self) -> u64 {
         self.shared.lock().frames_sent
