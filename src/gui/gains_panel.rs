@@ -8,13 +8,19 @@
 //! the gain at once, and on a real arm a change that brings a new warning waits for the
 //! user to confirm it ("Send anyway" / "Cancel").
 
+mod field;
+mod guard;
+
+pub use guard::{CONFIRM_CANCEL, CONFIRM_SEND, PendingConfirm};
+
 use super::gain_slider::gain_slider;
-use super::session::{Session, fmt_num};
+use super::session::Session;
 use crate::control::stability::StabilityContext;
-use crate::control::{Gain, GainId, GainWarning, Gains, Shape};
-use crate::scenario::{DemandSpec, Limits, Scenario};
+use crate::control::{Gain, GainId, Gains, Shape};
 use eframe::egui;
 use egui::{Color32, RichText};
+use field::FieldState;
+use guard::ContextKey;
 
 /// Colours shared by the panels.
 pub const OK_GREEN: Color32 = Color32::from_rgb(90, 190, 110);
@@ -118,52 +124,6 @@ pub const FIELD_CHAR_LIMIT: usize = 32;
 /// What a typed field shows after an edit that was neither sent nor discarded.
 pub const UNSENT_EDIT: &str = "typed, not sent: Enter sends it, Escape discards it";
 
-#[derive(Debug, Clone, Default)]
-struct FieldState {
-    text: String,
-    /// The value the text was last filled from, and the text it was filled with.
-    shown: Option<f64>,
-    filled: String,
-    error: Option<String>,
-    /// Enter or Tab was pressed while the field had focus: the focus it loses next sends
-    /// the text. Any other way of leaving (a click elsewhere) keeps the edit unsent.
-    send_on_leave: bool,
-}
-
-impl FieldState {
-    /// The text differs from the value it was filled with: an edit that is not sent.
-    fn unsent(&self) -> bool {
-        self.text != self.filled
-    }
-
-    /// Drops an edit in progress: the field shows the value in force again.
-    fn discard(&mut self) {
-        self.text = self.filled.clone();
-        self.send_on_leave = false;
-        self.error = None;
-    }
-}
-
-/// A change held back on a real arm until the user confirms the stability warning.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PendingConfirm {
-    pub changes: Vec<(GainId, f64)>,
-    /// The warnings the change would bring.
-    pub warnings: Vec<String>,
-}
-
-/// The label of the confirmation's send button (also its accessible name).
-pub const CONFIRM_SEND: &str = "Send anyway";
-/// The label of the confirmation's cancel button.
-pub const CONFIRM_CANCEL: &str = "Cancel";
-
-/// What the stability context depends on, to recompute it only when the scenario changes.
-type ContextKey = (crate::model::ArmModel<2>, Limits<2>, DemandSpec, f64);
-
-fn context_key(s: &Scenario<2>) -> ContextKey {
-    (s.arm, s.limits, s.demand_spec.clone(), s.duration_s)
-}
-
 /// One row per gain, grouped as in the paper.
 pub struct GainsPanel {
     fields: Vec<(GainId, FieldState)>,
@@ -199,135 +159,6 @@ impl Default for GainsPanel {
 }
 
 impl GainsPanel {
-    /// The stability context of the session's scenario, with λmax(W) of the latest
-    /// sample while a run is live.
-    fn stability_context(&mut self, session: &Session) -> StabilityContext<2> {
-        let key = context_key(&session.scenario);
-        let ctx = match &self.context {
-            Some((k, ctx)) if *k == key => *ctx,
-            _ => {
-                let ctx = session.scenario.stability_context();
-                self.context = Some((key, ctx));
-                ctx
-            }
-        };
-        let live = (session.state == crate::backend::RunState::Running)
-            .then_some(session.latest)
-            .flatten()
-            .map(|s| s.cond_w * s.lambda_min_w)
-            .filter(|l| l.is_finite() && *l > 0.0);
-        StabilityContext {
-            lambda_max_w: live,
-            ..ctx
-        }
-    }
-
-    /// The discrete-stability warnings these gains would get on the session's scenario.
-    pub fn stability_warnings(&mut self, session: &Session, gains: &Gains<2>) -> Vec<GainWarning> {
-        let ctx = self.stability_context(session);
-        crate::control::stability::check(
-            gains,
-            session.scenario.algorithm,
-            session.scenario.rate_hz,
-            &ctx,
-        )
-    }
-
-    /// Sends `changes`, after the stability check: on a real arm, a change that brings a
-    /// warning the gains in force do not have waits for confirmation instead.
-    pub fn propose(&mut self, session: &mut Session, changes: Vec<(GainId, f64)>) {
-        if changes.is_empty() {
-            return;
-        }
-        if session.real_arm {
-            let mut candidate = session.desired;
-            for &(id, v) in &changes {
-                if candidate.set(id, v).is_err() {
-                    // Out of range: the backend refuses it and says why.
-                    return session.request_gains(changes);
-                }
-            }
-            let now: Vec<String> = self
-                .stability_warnings(session, &session.desired)
-                .into_iter()
-                .map(|w| w.message)
-                .collect();
-            let new: Vec<String> = self
-                .stability_warnings(session, &candidate)
-                .into_iter()
-                .map(|w| w.message)
-                .filter(|m| !now.contains(m))
-                .collect();
-            if !new.is_empty() {
-                self.confirm = Some(PendingConfirm {
-                    changes,
-                    warnings: new,
-                });
-                return;
-            }
-        }
-        self.confirm = None;
-        session.request_gains(changes);
-    }
-
-    /// The confirmation bar of a held-back change.
-    fn confirm_ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
-        let Some(pending) = self.confirm.clone() else {
-            return;
-        };
-        egui::Frame::group(ui.style())
-            .stroke(egui::Stroke::new(1.5, PENDING_AMBER))
-            .show(ui, |ui| {
-                ui.colored_label(
-                    PENDING_AMBER,
-                    RichText::new("Not sent yet: the real arm is connected").strong(),
-                );
-                for w in &pending.warnings {
-                    ui.colored_label(PENDING_AMBER, displayable(w));
-                }
-                ui.horizontal(|ui| {
-                    if ui.button(CONFIRM_SEND).clicked() {
-                        self.confirm = None;
-                        session.request_gains(pending.changes.clone());
-                    }
-                    if ui.button(CONFIRM_CANCEL).clicked() {
-                        self.confirm = None;
-                    }
-                });
-            });
-    }
-
-    /// Drops every typed edit that was not sent (the E-STOP does this: nothing typed is
-    /// sent by the key that stops the arm).
-    pub fn discard_edits(&mut self) {
-        for (_, field) in &mut self.fields {
-            field.discard();
-        }
-    }
-
-    /// The text of a gain's field when it holds an edit that was not sent.
-    pub fn unsent_edit(&self, id: GainId) -> Option<&str> {
-        self.field(id)
-            .filter(|f| f.unsent())
-            .map(|f| f.text.as_str())
-    }
-
-    /// The typed-field error shown for a gain, if any.
-    pub fn error(&self, id: GainId) -> Option<&str> {
-        self.field(id).and_then(|f| f.error.as_deref())
-    }
-
-    fn field(&self, id: GainId) -> Option<&FieldState> {
-        self.fields.iter().find(|(g, _)| *g == id).map(|(_, f)| f)
-    }
-
-    fn field_mut(&mut self, id: GainId) -> Option<&mut FieldState> {
-        self.fields
-            .iter_mut()
-            .find(|(g, _)| *g == id)
-            .map(|(_, f)| f)
-    }
-
     fn linked(&self, id: GainId) -> Vec<GainId> {
         let linked = match id.gain {
             Gain::Gamma => self.link_gamma,
@@ -341,18 +172,6 @@ impl GainsPanel {
         } else {
             vec![id]
         }
-    }
-
-    /// Checks a typed value against the gain's range and the rate, as the backend will.
-    fn check(session: &Session, ids: &[GainId], value: f64) -> Result<(), String> {
-        let mut candidate: Gains<2> = session.desired;
-        for id in ids {
-            candidate.set(*id, value).map_err(|e| e.to_string())?;
-        }
-        candidate
-            .validate(session.scenario.rate_hz)
-            .map(|_| ())
-            .map_err(|e| e.to_string())
     }
 
     pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
@@ -534,122 +353,6 @@ impl GainsPanel {
             }
             self.last_drag_send_s = None;
             session.gain_drag_ended();
-        }
-    }
-
-    /// A gain's typed field, its unit and its `def` button.
-    fn field_cells(
-        &mut self,
-        ui: &mut egui::Ui,
-        session: &mut Session,
-        id: GainId,
-        desired: f64,
-        edit_id: egui::Id,
-    ) {
-        let Some(field) = self.field_mut(id) else {
-            return;
-        };
-        let focused_id = ui.memory(|m| m.focused());
-        if focused_id != Some(edit_id) && field.shown != Some(desired) {
-            field.text = fmt_num(desired);
-            field.filled = field.text.clone();
-            field.shown = Some(desired);
-            field.error = None;
-        }
-        let colour = field.unsent().then_some(PENDING_AMBER);
-        let edit = egui::TextEdit::singleline(&mut field.text)
-            .id(edit_id)
-            .char_limit(FIELD_CHAR_LIMIT)
-            .text_color_opt(colour)
-            .desired_width(FIELD_W - 8.0);
-        let resp = ui.add(edit).accessible_name(field_name(id));
-        let commit = Self::leave_field(ui, &resp, field);
-        fixed_width(ui, UNIT_W, |ui| {
-            ui.label(RichText::new(id.def().unit).small())
-        });
-        if fixed_width(ui, DEF_W, |ui| ui.small_button("def"))
-            .on_hover_text(format!("Reset {} to its default", id.symbol()))
-            .clicked()
-        {
-            let default = Gains::<2>::default().get(id).unwrap_or(desired);
-            self.set_error(id, None);
-            self.propose(session, vec![(id, default)]);
-        }
-        if let Some(text) = commit {
-            self.commit(session, id, &text, desired);
-        }
-    }
-
-    /// What leaving a typed field does: the text it returns is to be sent. Only Enter or
-    /// Tab sends; Escape (the E-STOP) discards the edit; a click elsewhere keeps it unsent
-    /// (shown amber) until Enter or Escape. A field left unedited sends nothing (its text
-    /// may be rounded).
-    fn leave_field(ui: &egui::Ui, resp: &egui::Response, field: &mut FieldState) -> Option<String> {
-        let (enter, tab, escape) = ui.input(|i| {
-            (
-                i.key_pressed(egui::Key::Enter),
-                i.key_pressed(egui::Key::Tab),
-                i.key_pressed(egui::Key::Escape),
-            )
-        });
-        if escape {
-            // egui drops the focus on Escape in the same frame; the E-STOP has already
-            // discarded the text (see `discard_edits`), and this keeps it so.
-            field.discard();
-            return None;
-        }
-        let sending_key = enter || tab;
-        if resp.has_focus() && sending_key {
-            // The focus may move on only in a later frame: remember why it goes.
-            field.send_on_leave = true;
-        }
-        if !resp.lost_focus() {
-            return None;
-        }
-        let send = std::mem::take(&mut field.send_on_leave) || sending_key;
-        (send && field.unsent()).then(|| field.text.trim().to_string())
-    }
-
-    fn set_error(&mut self, id: GainId, error: Option<String>) {
-        if let Some(f) = self.field_mut(id) {
-            f.error = error;
-        }
-    }
-
-    fn commit(&mut self, session: &mut Session, id: GainId, text: &str, desired: f64) {
-        let value: f64 = match text.parse() {
-            Ok(v) => v,
-            Err(_) => {
-                self.set_error(
-                    id,
-                    Some(format!(
-                        "'{text}' is not a number; {id} takes {}",
-                        id.def().range_text()
-                    )),
-                );
-                return;
-            }
-        };
-        if value == desired {
-            // The value in force, typed another way: nothing to send, nothing pending.
-            if let Some(f) = self.field_mut(id) {
-                f.discard();
-            }
-            return;
-        }
-        let ids = self.linked(id);
-        match Self::check(session, &ids, value) {
-            Ok(()) => {
-                self.set_error(id, None);
-                self.propose(session, ids.into_iter().map(|g| (g, value)).collect());
-            }
-            Err(e) => {
-                self.set_error(id, Some(format!("not sent: {e}")));
-                if let Some(f) = self.field_mut(id) {
-                    // Keep the rejected text visible beside the message.
-                    f.shown = Some(desired);
-                }
-            }
         }
     }
 }
