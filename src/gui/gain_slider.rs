@@ -43,6 +43,11 @@ pub struct SliderInput {
     pub drag_started: bool,
     pub drag_stopped: bool,
     pub dragging: bool,
+    /// The pointer's horizontal motion this frame while dragging (px), and whether Shift
+    /// was held: a caller that stops the value (the CAN arm's stability line) moves its
+    /// own unstopped value by these, so the drag's asked-for value runs on past the stop.
+    pub drag_dx_px: f64,
+    pub fine: bool,
 }
 
 /// Draws `id`'s slider showing `shown` (its rail as wide as `ui.spacing().slider_width`),
@@ -65,10 +70,12 @@ pub fn gain_slider(ui: &mut egui::Ui, id: GainId, shown: f64, hover: &str) -> Sl
         || ui
             .input(|i| i.pointer.any_down() || i.pointer.any_pressed() || i.pointer.any_released());
     let mut value = (resp.changed() && v != shown && !pointer_on).then_some(v);
+    let fine = ui.input(|i| i.modifiers.shift);
+    let mut drag_dx_px = 0.0;
     if resp.dragged() {
         let dx = f64::from(resp.drag_delta().x);
         if dx != 0.0 {
-            let fine = ui.input(|i| i.modifiers.shift);
+            drag_dx_px = dx;
             let next = dragged_value(id, shown, dx, fine);
             if next != shown {
                 value = Some(next);
@@ -81,6 +88,8 @@ pub fn gain_slider(ui: &mut egui::Ui, id: GainId, shown: f64, hover: &str) -> Sl
         drag_started: drag.drag_started(),
         drag_stopped: drag.drag_stopped(),
         dragging: drag.dragged(),
+        drag_dx_px,
+        fine,
     }
 }
 

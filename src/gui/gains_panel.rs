@@ -10,10 +10,13 @@
 
 mod field;
 mod guard;
+mod slider;
+mod staging;
 
 pub use guard::{CONFIRM_CANCEL, CONFIRM_SEND, PendingConfirm};
+pub use slider::{ALLOW_LABEL, DragStop, KEEP_AT_LINE_LABEL, allow_question};
+pub use staging::{APPLY_TOGETHER_LABEL, DISCARD_LABEL, Staging, apply_label, staged_dot_label};
 
-use super::gain_slider::gain_slider;
 use super::session::Session;
 use crate::control::stability::StabilityContext;
 use crate::control::{Gain, GainId, Gains, Shape};
@@ -83,24 +86,60 @@ pub fn fixed_width<R>(ui: &mut egui::Ui, width: f32, add: impl FnOnce(&mut egui:
     .inner
 }
 
-/// A small coloured dot (confirmed green, pending amber) with an explanation on hover.
+/// A small coloured dot (confirmed green, pending amber) with an explanation on hover,
+/// which is also its accessible name.
 pub fn status_dot(ui: &mut egui::Ui, colour: Color32, hover: &str) {
     let (rect, resp) = ui.allocate_exact_size(egui::vec2(10.0, 10.0), egui::Sense::hover());
     ui.painter().circle_filled(rect.center(), 4.0, colour);
+    resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Label, true, hover));
     resp.on_hover_text(hover);
 }
 
-/// Amber while a gain change waits for the backend, green once it applied it.
-fn applied_dot(ui: &mut egui::Ui, pending: bool) {
-    if pending {
-        status_dot(
-            ui,
-            PENDING_AMBER,
-            "sent; waiting for the backend to apply it",
-        );
+/// The accessible name (and hover text) of a gain's dot while its change waits for the
+/// backend's confirmation.
+pub fn pending_dot_label(id: GainId) -> String {
+    format!("{} sent; waiting for the backend to apply it", id.symbol())
+}
+
+/// The accessible name (and hover text) of a gain's dot once the backend applied it.
+pub fn applied_dot_label(id: GainId) -> String {
+    format!("{} applied by the backend", id.symbol())
+}
+
+/// A gain's dot: amber while staged (not sent), amber while sent and not yet confirmed,
+/// green once the backend applied it. Drawn after the row's slider and field, so a change
+/// they sent in this frame shows pending at once, until its confirmation arrives.
+fn gain_dot(ui: &mut egui::Ui, session: &Session, staged: bool, id: GainId) {
+    if staged {
+        status_dot(ui, PENDING_AMBER, &staged_dot_label(id));
+    } else if session.is_pending(id) {
+        status_dot(ui, PENDING_AMBER, &pending_dot_label(id));
     } else {
-        status_dot(ui, OK_GREEN, "applied by the backend");
+        status_dot(ui, OK_GREEN, &applied_dot_label(id));
     }
+}
+
+/// The panel's summary, "pending" or "confirmed", painted into `resp`'s space after the
+/// rows, so that it counts what they sent in this frame.
+fn summary(ui: &egui::Ui, resp: egui::Response, session: &Session) {
+    let pending = GainId::all::<2>().iter().any(|id| session.is_pending(*id));
+    let (colour, text, hover) = if pending {
+        (PENDING_AMBER, "pending", "a change awaits the backend")
+    } else {
+        (OK_GREEN, "confirmed", "every gain applied by the backend")
+    };
+    let rect = resp.rect;
+    let painter = ui.painter();
+    painter.circle_filled(egui::pos2(rect.left() + 5.0, rect.center().y), 4.0, colour);
+    painter.text(
+        egui::pos2(rect.left() + 14.0, rect.center().y),
+        egui::Align2::LEFT_CENTER,
+        text,
+        egui::TextStyle::Body.resolve(ui.style()),
+        colour,
+    );
+    resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Label, true, text));
+    resp.on_hover_text(hover);
 }
 
 /// The backend's last rejection, under the row of the gain it named.
@@ -131,14 +170,21 @@ pub struct GainsPanel {
     pub link_gamma: bool,
     /// Move all elements of Λ together.
     pub link_lambda: bool,
-    /// The value a slider drag is at (it may run ahead of what was sent while a
-    /// confirmation is pending).
-    drag: Option<(GainId, f64)>,
+    /// The slider drag in progress.
+    drag: Option<slider::Drag>,
     /// When the running drag last sent a value (egui's input time, s).
     last_drag_send_s: Option<f64>,
-    /// A change waiting for confirmation (real arm only).
+    /// A change waiting for confirmation (real or CAN arm only).
     pub confirm: Option<PendingConfirm>,
     context: Option<(ContextKey, StabilityContext<2>)>,
+    /// "Apply together": the switch and the staged changes.
+    pub staging: Staging,
+    /// Whether the plant is the CAN arm (real or virtual); the window sets it each frame.
+    pub on_can_arm: bool,
+    /// A drag stopped at a stability warning line, waiting for "Allow" (CAN arm only).
+    pub stop: Option<DragStop>,
+    /// How far past its line each gain was allowed by a confirmation (CAN arm only).
+    allowed: Vec<(GainId, f64)>,
 }
 
 impl Default for GainsPanel {
@@ -154,6 +200,10 @@ impl Default for GainsPanel {
             last_drag_send_s: None,
             confirm: None,
             context: None,
+            staging: Staging::default(),
+            on_can_arm: false,
+            stop: None,
+            allowed: Vec::new(),
         }
     }
 }
@@ -174,28 +224,46 @@ impl GainsPanel {
         }
     }
 
+    /// The E-STOP: every typed edit, staged change, held change and drag stop is
+    /// dropped, so nothing of them is ever sent by the key that stops the arm.
+    pub fn on_estop(&mut self) {
+        self.discard_edits();
+        self.staging.discard();
+        self.confirm = None;
+        self.stop = None;
+    }
+
     pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
+        if !self.on_can_arm {
+            self.stop = None;
+            self.allowed.clear();
+        }
         self.confirm_ui(ui, session);
-        ui.horizontal(|ui| {
-            if ui
-                .button("Reset all to Table 2")
-                .on_hover_text("Send the paper's Table 2 gains (and the project's defaults)")
-                .clicked()
-            {
-                session.request_all_gains(Gains::default());
-            }
-            let pending = GainId::all::<2>().iter().any(|id| session.is_pending(*id));
-            if pending {
-                status_dot(ui, PENDING_AMBER, "a change awaits the backend");
-                ui.colored_label(PENDING_AMBER, "pending");
-            } else {
-                status_dot(ui, OK_GREEN, "every gain applied by the backend");
-                ui.colored_label(OK_GREEN, "confirmed");
-            }
-        });
-        let mut warnings = session.desired.warnings();
-        let desired = session.desired;
-        warnings.extend(self.stability_warnings(session, &desired));
+        let summary_space = ui
+            .horizontal(|ui| {
+                if ui
+                    .button("Reset all to Table 2")
+                    .on_hover_text("Send the paper's Table 2 gains (and the project's defaults)")
+                    .clicked()
+                {
+                    if self.staging.on {
+                        let changes = GainId::all::<2>()
+                            .into_iter()
+                            .filter_map(|id| Gains::<2>::default().get(id).map(|v| (id, v)))
+                            .collect();
+                        self.staging.stage(&session.desired, changes);
+                    } else {
+                        session.request_all_gains(Gains::default());
+                    }
+                }
+                ui.allocate_exact_size(egui::vec2(100.0, 16.0), egui::Sense::hover())
+                    .1
+            })
+            .inner;
+        self.staging_ui(ui, session);
+        let shown = self.shown_gains(session);
+        let mut warnings = shown.warnings();
+        warnings.extend(self.stability_warnings(session, &shown));
         for (title, gains) in GROUPS {
             ui.add_space(4.0);
             ui.horizontal(|ui| {
@@ -214,27 +282,34 @@ impl GainsPanel {
                 for i in 0..gain.def().len(2) {
                     let id = GainId::new(*gain, i);
                     if gain.def().shape == Shape::Switch {
-                        Self::switch_row(ui, session, id);
+                        self.switch_row(ui, session, id);
                     } else {
                         self.row(ui, session, id, &warnings);
                     }
                 }
             }
         }
+        summary(ui, summary_space, session);
     }
 
-    /// A switch of the table as a checkbox, sent like any other gain.
-    fn switch_row(ui: &mut egui::Ui, session: &mut Session, id: GainId) {
-        let desired = session.desired.get(id).unwrap_or(0.0);
-        let mut on = desired != 0.0;
+    /// A switch of the table as a checkbox, sent (or staged) like any other gain.
+    fn switch_row(&mut self, ui: &mut egui::Ui, session: &mut Session, id: GainId) {
+        let staged = self.staging.value(id);
+        let shown = staged.or(session.desired.get(id)).unwrap_or(0.0);
+        let mut on = shown != 0.0;
         ui.horizontal(|ui| {
             let resp = ui
                 .checkbox(&mut on, id.symbol())
                 .on_hover_text(id.def().doc_line());
             if resp.changed() {
-                session.request_gains(vec![(id, if on { 1.0 } else { 0.0 })]);
+                let change = vec![(id, if on { 1.0 } else { 0.0 })];
+                if self.staging.on {
+                    self.staging.stage(&session.desired, change);
+                } else {
+                    session.request_gains(change);
+                }
             }
-            applied_dot(ui, session.is_pending(id));
+            gain_dot(ui, session, self.staging.value(id).is_some(), id);
         });
         backend_rejection(ui, session, id);
     }
@@ -247,8 +322,8 @@ impl GainsPanel {
         warnings: &[crate::control::GainWarning],
     ) {
         let spec = id.def();
-        let desired = session.desired.get(id).unwrap_or(0.0);
-        let pending = session.is_pending(id);
+        let staged = self.staging.value(id);
+        let shown = staged.or(session.desired.get(id)).unwrap_or(0.0);
         let edit_id = ui.make_persistent_id(("gain-field", id.key()));
         let label = if spec.unit.is_empty() {
             id.symbol()
@@ -266,21 +341,22 @@ impl GainsPanel {
         let gap = 4.0;
         let fixed = SYMBOL_W + FIELD_W + UNIT_W + DEF_W + 5.0 * gap + 14.0;
         let cells = |ui: &mut egui::Ui, this: &mut Self, session: &mut Session| {
-            this.field_cells(ui, session, id, desired, edit_id);
-            applied_dot(ui, pending);
+            this.field_cells(ui, session, id, shown, staged.is_some(), edit_id);
+            let staged_now = this.staging.value(id).is_some();
+            gain_dot(ui, session, staged_now, id);
         };
         if ui.available_width() - fixed >= MIN_RAIL_PX {
             ui.horizontal(|ui| {
                 ui.spacing_mut().item_spacing.x = gap;
                 let rail = (ui.available_width() - fixed).clamp(MIN_RAIL_PX, 180.0);
-                self.slider_cell(ui, session, id, desired, rail, &hover);
+                self.slider_cell(ui, session, id, shown, rail, &hover);
                 cells(ui, self, session);
             });
         } else {
             ui.horizontal(|ui| {
                 ui.spacing_mut().item_spacing.x = gap;
                 let rail = (ui.available_width() - SYMBOL_W - 14.0).clamp(MIN_RAIL_PX, 320.0);
-                self.slider_cell(ui, session, id, desired, rail, &hover);
+                self.slider_cell(ui, session, id, shown, rail, &hover);
             });
             ui.horizontal(|ui| {
                 ui.spacing_mut().item_spacing.x = gap;
@@ -294,65 +370,14 @@ impl GainsPanel {
             ui.colored_label(PENDING_AMBER, UNSENT_EDIT);
         }
         backend_rejection(ui, session, id);
+        if self.stop.as_ref().is_some_and(|s| s.id == id) {
+            self.drag_stop_ui(ui, session);
+        }
         for w in warnings.iter().filter(|w| w.id == id) {
             ui.colored_label(
                 PENDING_AMBER,
                 format!("warning: {}", displayable(&w.message)),
             );
-        }
-    }
-
-    /// A gain's slider, `rail` px long, and what a drag on it sends: live, at most one
-    /// value per [`DRAG_SEND_INTERVAL_S`], the last one when it ends, and one
-    /// gain-history entry for the whole drag.
-    fn slider_cell(
-        &mut self,
-        ui: &mut egui::Ui,
-        session: &mut Session,
-        id: GainId,
-        desired: f64,
-        rail: f32,
-        hover: &str,
-    ) {
-        let shown = match self.drag {
-            Some((g, v)) if g == id => v,
-            _ => desired,
-        };
-        let input = fixed_width(ui, rail + SYMBOL_W, |ui| {
-            ui.spacing_mut().slider_width = rail;
-            gain_slider(ui, id, shown, hover)
-        });
-        if input.drag_started {
-            self.drag = Some((id, desired));
-            session.gain_drag_active();
-        }
-        let now_s = ui.input(|i| i.time);
-        if let Some(v) = input.value {
-            if input.dragging {
-                self.drag = Some((id, v));
-            }
-            let due = !input.dragging
-                || self
-                    .last_drag_send_s
-                    .is_none_or(|t| now_s - t >= DRAG_SEND_INTERVAL_S);
-            if v != desired && due {
-                if input.dragging {
-                    self.last_drag_send_s = Some(now_s);
-                }
-                let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
-                self.propose(session, changes);
-            }
-        }
-        if input.drag_stopped {
-            if let Some((g, v)) = self.drag.take()
-                && g == id
-                && v != session.desired.get(id).unwrap_or(v)
-            {
-                let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
-                self.propose(session, changes);
-            }
-            self.last_drag_send_s = None;
-            session.gain_drag_ended();
         }
     }
 }

@@ -170,8 +170,8 @@ impl AdaptuneApp {
         self.session.wake_on_events(repaint::event_waker(&ctx));
         let blocks = self.session.poll();
         if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
-            // The E-STOP, and nothing typed goes with it.
-            self.gains.discard_edits();
+            // The E-STOP, and nothing typed, staged or held goes with it.
+            self.gains.on_estop();
             self.session.estop();
         }
         self.help.handle_keys(&ctx);
@@ -299,6 +299,7 @@ impl AdaptuneApp {
                 ui.add_space(4.0);
                 self.run.ui(ui, &mut self.session);
                 ui.separator();
+                self.gains.on_can_arm = sweep_panel::on_can_arm(&self.plant);
                 egui::CollapsingHeader::new("Gains")
                     .default_open(true)
                     .show(ui, |ui| self.gains.ui(ui, &mut self.session));

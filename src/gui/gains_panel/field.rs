@@ -74,6 +74,7 @@ impl GainsPanel {
         session: &mut Session,
         id: GainId,
         desired: f64,
+        staged: bool,
         edit_id: egui::Id,
     ) {
         let Some(field) = self.field_mut(id) else {
@@ -86,7 +87,7 @@ impl GainsPanel {
             field.shown = Some(desired);
             field.error = None;
         }
-        let colour = field.unsent().then_some(PENDING_AMBER);
+        let colour = (field.unsent() || staged).then_some(PENDING_AMBER);
         let edit = egui::TextEdit::singleline(&mut field.text)
             .id(edit_id)
             .char_limit(FIELD_CHAR_LIMIT)
@@ -103,7 +104,7 @@ impl GainsPanel {
         {
             let default = Gains::<2>::default().get(id).unwrap_or(desired);
             self.set_error(id, None);
-            self.propose(session, vec![(id, default)]);
+            self.send_or_stage(session, vec![(id, default)]);
         }
         if let Some(text) = commit {
             self.commit(session, id, &text, desired);
@@ -168,10 +169,10 @@ impl GainsPanel {
             return;
         }
         let ids = self.linked(id);
-        match Self::check(session, &ids, value) {
+        match Self::check(session, &self.shown_gains(session), &ids, value) {
             Ok(()) => {
                 self.set_error(id, None);
-                self.propose(session, ids.into_iter().map(|g| (g, value)).collect());
+                self.send_or_stage(session, ids.into_iter().map(|g| (g, value)).collect());
             }
             Err(e) => {
                 self.set_error(id, Some(format!("not sent: {e}")));
@@ -184,8 +185,13 @@ impl GainsPanel {
     }
 
     /// Checks a typed value against the gain's range and the rate, as the backend will.
-    fn check(session: &Session, ids: &[GainId], value: f64) -> Result<(), String> {
-        let mut candidate: Gains<2> = session.desired;
+    fn check(
+        session: &Session,
+        shown: &Gains<2>,
+        ids: &[GainId],
+        value: f64,
+    ) -> Result<(), String> {
+        let mut candidate: Gains<2> = *shown;
         for id in ids {
             candidate.set(*id, value).map_err(|e| e.to_string())?;
         }

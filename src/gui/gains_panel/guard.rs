@@ -65,13 +65,17 @@ impl GainsPanel {
         )
     }
 
-    /// Sends `changes`, after the stability check: on a real arm, a change that brings a
-    /// warning the gains in force do not have waits for confirmation instead.
+    /// Sends `changes`, after the stability check: on a real arm or the CAN arm, a change
+    /// that brings a warning the gains in force do not have waits for confirmation
+    /// instead, unless every gain of it is within what an earlier confirmation allowed.
     pub fn propose(&mut self, session: &mut Session, changes: Vec<(GainId, f64)>) {
         if changes.is_empty() {
             return;
         }
-        if session.real_arm {
+        let allowed = changes
+            .iter()
+            .all(|&(id, v)| self.allowance(id).is_some_and(|a| v <= a));
+        if (session.real_arm || self.on_can_arm) && !allowed {
             let mut candidate = session.desired;
             for &(id, v) in &changes {
                 if candidate.set(id, v).is_err() {
@@ -110,9 +114,10 @@ impl GainsPanel {
         egui::Frame::group(ui.style())
             .stroke(egui::Stroke::new(1.5, PENDING_AMBER))
             .show(ui, |ui| {
+                let arm = if session.real_arm { "real" } else { "CAN" };
                 ui.colored_label(
                     PENDING_AMBER,
-                    RichText::new("Not sent yet: the real arm is connected").strong(),
+                    RichText::new(format!("Not sent yet: the {arm} arm is connected")).strong(),
                 );
                 for w in &pending.warnings {
                     ui.colored_label(PENDING_AMBER, displayable(w));
@@ -120,6 +125,12 @@ impl GainsPanel {
                 ui.horizontal(|ui| {
                     if ui.button(CONFIRM_SEND).clicked() {
                         self.confirm = None;
+                        if self.on_can_arm {
+                            // Confirmed: a drag may now go as far as this without asking.
+                            for &(id, v) in &pending.changes {
+                                self.allow(&[id], v);
+                            }
+                        }
                         session.request_gains(pending.changes.clone());
                     }
                     if ui.button(CONFIRM_CANCEL).clicked() {
