@@ -128,7 +128,8 @@ fn apply_together_stages_three_changes_and_sends_them_as_one() {
         );
     }
     assert_eq!(
-        h.query_all_by_label_contains("staged, not sent").count(),
+        h.query_all_by_label_contains("staged, not sent: Apply sends it")
+            .count(),
         3,
         "an amber dot for each staged gain, and no other"
     );
@@ -152,7 +153,11 @@ fn apply_together_stages_three_changes_and_sends_them_as_one() {
         "one SetGains applied"
     );
     assert!(h.state().gains.staging.is_empty());
-    assert_eq!(h.query_all_by_label_contains("staged, not sent").count(), 0);
+    assert_eq!(
+        h.query_all_by_label_contains("staged, not sent: Apply sends it")
+            .count(),
+        0
+    );
 }
 
 fn applied_lines(h: &Harness<'static, AdaptuneApp>) -> usize {

@@ -1,12 +1,14 @@
 //! The gains panel: a slider and a typed field per gain, linked vector gains, reset to
 //! Table 2, inline validation, the paper's warnings and the discrete-stability check's,
-//! and pending/confirmed marks.
+//! and staged/pending/confirmed marks. The typed field is in `field.rs`, the slider and
+//! the CAN arm's drag stop in `slider.rs`, the stability guard in `guard.rs` and
+//! "apply together" in `staging.rs`.
 //!
 //! Sends only `SetGains` / `SetAllGains` / `SetBaselineKr1` through the [`Session`]; what
 //! it shows as confirmed comes from the backend's `GainsApplied` events. Before a change
 //! is sent, the stability check runs on the gains it would make: its warning shows under
-//! the gain at once, and on a real arm a change that brings a new warning waits for the
-//! user to confirm it ("Send anyway" / "Cancel").
+//! the gain at once, and on a real or CAN arm a change that brings a new warning waits
+//! for the user to confirm it ("Send anyway" / "Cancel").
 
 mod field;
 mod guard;
@@ -240,7 +242,7 @@ impl GainsPanel {
         }
         self.confirm_ui(ui, session);
         let summary_space = ui
-            .horizontal(|ui| {
+            .horizontal_wrapped(|ui| {
                 if ui
                     .button("Reset all to Table 2")
                     .on_hover_text("Send the paper's Table 2 gains (and the project's defaults)")
@@ -256,11 +258,14 @@ impl GainsPanel {
                         session.request_all_gains(Gains::default());
                     }
                 }
-                ui.allocate_exact_size(egui::vec2(100.0, 16.0), egui::Sense::hover())
-                    .1
+                let space = ui
+                    .allocate_exact_size(egui::vec2(90.0, 16.0), egui::Sense::hover())
+                    .1;
+                self.staging_switch(ui);
+                space
             })
             .inner;
-        self.staging_ui(ui, session);
+        self.staging_bar(ui, session);
         let shown = self.shown_gains(session);
         let mut warnings = shown.warnings();
         warnings.extend(self.stability_warnings(session, &shown));

@@ -95,8 +95,8 @@ impl GainsPanel {
         self.staging.over(&session.desired)
     }
 
-    /// The switch, and while changes are staged, what they are with Apply and Discard.
-    pub(super) fn staging_ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
+    /// The "apply together" switch; turning it off drops what is staged.
+    pub(super) fn staging_switch(&mut self, ui: &mut egui::Ui) {
         let resp = ui
             .checkbox(&mut self.staging.on, APPLY_TOGETHER_LABEL)
             .on_hover_text(
@@ -107,7 +107,13 @@ impl GainsPanel {
         if resp.changed() && !self.staging.on {
             self.staging.discard();
         }
-        if self.staging.is_empty() {
+    }
+
+    /// While changes are staged: what they are, with Apply and Discard.
+    pub(super) fn staging_bar(&mut self, ui: &mut egui::Ui, session: &mut Session) {
+        // Shown, one line high, all the time the switch is on: staging the first change
+        // must not move the rows under the pointer.
+        if !self.staging.on && self.staging.is_empty() {
             return;
         }
         let n = self.staging.changes().len();
@@ -121,29 +127,33 @@ impl GainsPanel {
             })
             .collect::<Vec<_>>()
             .join(", ");
+        let summary = if n == 0 {
+            "nothing staged".to_string()
+        } else {
+            format!("staged, not sent: {}", displayable(&summary))
+        };
         egui::Frame::group(ui.style())
             .stroke(egui::Stroke::new(1.5, PENDING_AMBER))
             .show(ui, |ui| {
-                ui.colored_label(
-                    PENDING_AMBER,
-                    RichText::new(format!("Staged, not sent: {}", displayable(&summary))),
-                );
                 ui.horizontal(|ui| {
-                    if ui
-                        .button(apply_label(n))
-                        .on_hover_text("Send every staged change as one change")
-                        .clicked()
-                    {
+                    let apply = ui
+                        .add_enabled(n > 0, egui::Button::new(apply_label(n)))
+                        .on_hover_text("Send every staged change as one change");
+                    if apply.clicked() {
                         let changes = self.staging.take();
                         self.propose(session, changes);
                     }
-                    if ui
-                        .button(DISCARD_LABEL)
-                        .on_hover_text("Drop the staged changes; nothing is sent")
-                        .clicked()
-                    {
+                    let discard = ui
+                        .add_enabled(n > 0, egui::Button::new(DISCARD_LABEL))
+                        .on_hover_text("Drop the staged changes; nothing is sent");
+                    if discard.clicked() {
                         self.staging.discard();
                     }
+                    ui.add(
+                        egui::Label::new(RichText::new(&summary).color(PENDING_AMBER).small())
+                            .truncate(),
+                    )
+                    .on_hover_text(&summary);
                 });
             });
     }
