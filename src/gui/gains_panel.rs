@@ -1,20 +1,31 @@
 //! The gains panel: a slider and a typed field per gain, linked vector gains, reset to
 //! Table 2, inline validation, the paper's warnings and the discrete-stability check's,
-//! and pending/confirmed marks.
+//! and staged/pending/confirmed marks. The typed field is in `field.rs`, the slider and
+//! the CAN arm's drag stop in `slider.rs`, the stability guard in `guard.rs` and
+//! "apply together" in `staging.rs`.
 //!
 //! Sends only `SetGains` / `SetAllGains` / `SetBaselineKr1` through the [`Session`]; what
 //! it shows as confirmed comes from the backend's `GainsApplied` events. Before a change
 //! is sent, the stability check runs on the gains it would make: its warning shows under
-//! the gain at once, and on a real arm a change that brings a new warning waits for the
-//! user to confirm it ("Send anyway" / "Cancel").
+//! the gain at once, and on a real or CAN arm a change that brings a new warning waits
+//! for the user to confirm it ("Send anyway" / "Cancel").
 
-use super::gain_slider::gain_slider;
-use super::session::{Session, fmt_num};
+mod field;
+mod guard;
+mod slider;
+mod staging;
+
+pub use guard::{CONFIRM_CANCEL, CONFIRM_SEND, PendingConfirm};
+pub use slider::{ALLOW_LABEL, DragStop, KEEP_AT_LINE_LABEL, allow_question};
+pub use staging::{APPLY_TOGETHER_LABEL, DISCARD_LABEL, Staging, apply_label, staged_dot_label};
+
+use super::session::Session;
 use crate::control::stability::StabilityContext;
-use crate::control::{Gain, GainId, GainWarning, Gains, Shape};
-use crate::scenario::{DemandSpec, Limits, Scenario};
+use crate::control::{Gain, GainId, Gains, Shape};
 use eframe::egui;
 use egui::{Color32, RichText};
+use field::FieldState;
+use guard::ContextKey;
 
 /// Colours shared by the panels.
 pub const OK_GREEN: Color32 = Color32::from_rgb(90, 190, 110);
@@ -77,24 +88,60 @@ pub fn fixed_width<R>(ui: &mut egui::Ui, width: f32, add: impl FnOnce(&mut egui:
     .inner
 }
 
-/// A small coloured dot (confirmed green, pending amber) with an explanation on hover.
+/// A small coloured dot (confirmed green, pending amber) with an explanation on hover,
+/// which is also its accessible name.
 pub fn status_dot(ui: &mut egui::Ui, colour: Color32, hover: &str) {
     let (rect, resp) = ui.allocate_exact_size(egui::vec2(10.0, 10.0), egui::Sense::hover());
     ui.painter().circle_filled(rect.center(), 4.0, colour);
+    resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Label, true, hover));
     resp.on_hover_text(hover);
 }
 
-/// Amber while a gain change waits for the backend, green once it applied it.
-fn applied_dot(ui: &mut egui::Ui, pending: bool) {
-    if pending {
-        status_dot(
-            ui,
-            PENDING_AMBER,
-            "sent; waiting for the backend to apply it",
-        );
+/// The accessible name (and hover text) of a gain's dot while its change waits for the
+/// backend's confirmation.
+pub fn pending_dot_label(id: GainId) -> String {
+    format!("{} sent; waiting for the backend to apply it", id.symbol())
+}
+
+/// The accessible name (and hover text) of a gain's dot once the backend applied it.
+pub fn applied_dot_label(id: GainId) -> String {
+    format!("{} applied by the backend", id.symbol())
+}
+
+/// A gain's dot: amber while staged (not sent), amber while sent and not yet confirmed,
+/// green once the backend applied it. Drawn after the row's slider and field, so a change
+/// they sent in this frame shows pending at once, until its confirmation arrives.
+fn gain_dot(ui: &mut egui::Ui, session: &Session, staged: bool, id: GainId) {
+    if staged {
+        status_dot(ui, PENDING_AMBER, &staged_dot_label(id));
+    } else if session.is_pending(id) {
+        status_dot(ui, PENDING_AMBER, &pending_dot_label(id));
     } else {
-        status_dot(ui, OK_GREEN, "applied by the backend");
+        status_dot(ui, OK_GREEN, &applied_dot_label(id));
     }
+}
+
+/// The panel's summary, "pending" or "confirmed", painted into `resp`'s space after the
+/// rows, so that it counts what they sent in this frame.
+fn summary(ui: &egui::Ui, resp: egui::Response, session: &Session) {
+    let pending = GainId::all::<2>().iter().any(|id| session.is_pending(*id));
+    let (colour, text, hover) = if pending {
+        (PENDING_AMBER, "pending", "a change awaits the backend")
+    } else {
+        (OK_GREEN, "confirmed", "every gain applied by the backend")
+    };
+    let rect = resp.rect;
+    let painter = ui.painter();
+    painter.circle_filled(egui::pos2(rect.left() + 5.0, rect.center().y), 4.0, colour);
+    painter.text(
+        egui::pos2(rect.left() + 14.0, rect.center().y),
+        egui::Align2::LEFT_CENTER,
+        text,
+        egui::TextStyle::Body.resolve(ui.style()),
+        colour,
+    );
+    resp.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Label, true, text));
+    resp.on_hover_text(hover);
 }
 
 /// The backend's last rejection, under the row of the gain it named.
@@ -118,52 +165,6 @@ pub const FIELD_CHAR_LIMIT: usize = 32;
 /// What a typed field shows after an edit that was neither sent nor discarded.
 pub const UNSENT_EDIT: &str = "typed, not sent: Enter sends it, Escape discards it";
 
-#[derive(Debug, Clone, Default)]
-struct FieldState {
-    text: String,
-    /// The value the text was last filled from, and the text it was filled with.
-    shown: Option<f64>,
-    filled: String,
-    error: Option<String>,
-    /// Enter or Tab was pressed while the field had focus: the focus it loses next sends
-    /// the text. Any other way of leaving (a click elsewhere) keeps the edit unsent.
-    send_on_leave: bool,
-}
-
-impl FieldState {
-    /// The text differs from the value it was filled with: an edit that is not sent.
-    fn unsent(&self) -> bool {
-        self.text != self.filled
-    }
-
-    /// Drops an edit in progress: the field shows the value in force again.
-    fn discard(&mut self) {
-        self.text = self.filled.clone();
-        self.send_on_leave = false;
-        self.error = None;
-    }
-}
-
-/// A change held back on a real arm until the user confirms the stability warning.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PendingConfirm {
-    pub changes: Vec<(GainId, f64)>,
-    /// The warnings the change would bring.
-    pub warnings: Vec<String>,
-}
-
-/// The label of the confirmation's send button (also its accessible name).
-pub const CONFIRM_SEND: &str = "Send anyway";
-/// The label of the confirmation's cancel button.
-pub const CONFIRM_CANCEL: &str = "Cancel";
-
-/// What the stability context depends on, to recompute it only when the scenario changes.
-type ContextKey = (crate::model::ArmModel<2>, Limits<2>, DemandSpec, f64);
-
-fn context_key(s: &Scenario<2>) -> ContextKey {
-    (s.arm, s.limits, s.demand_spec.clone(), s.duration_s)
-}
-
 /// One row per gain, grouped as in the paper.
 pub struct GainsPanel {
     fields: Vec<(GainId, FieldState)>,
@@ -171,14 +172,21 @@ pub struct GainsPanel {
     pub link_gamma: bool,
     /// Move all elements of Λ together.
     pub link_lambda: bool,
-    /// The value a slider drag is at (it may run ahead of what was sent while a
-    /// confirmation is pending).
-    drag: Option<(GainId, f64)>,
+    /// The slider drag in progress.
+    drag: Option<slider::Drag>,
     /// When the running drag last sent a value (egui's input time, s).
     last_drag_send_s: Option<f64>,
-    /// A change waiting for confirmation (real arm only).
+    /// A change waiting for confirmation (real or CAN arm only).
     pub confirm: Option<PendingConfirm>,
     context: Option<(ContextKey, StabilityContext<2>)>,
+    /// "Apply together": the switch and the staged changes.
+    pub staging: Staging,
+    /// Whether the plant is the CAN arm (real or virtual); the window sets it each frame.
+    pub on_can_arm: bool,
+    /// A drag stopped at a stability warning line, waiting for "Allow" (CAN arm only).
+    pub stop: Option<DragStop>,
+    /// How far past its line each gain was allowed by a confirmation (CAN arm only).
+    allowed: Vec<(GainId, f64)>,
 }
 
 impl Default for GainsPanel {
@@ -194,140 +202,15 @@ impl Default for GainsPanel {
             last_drag_send_s: None,
             confirm: None,
             context: None,
+            staging: Staging::default(),
+            on_can_arm: false,
+            stop: None,
+            allowed: Vec::new(),
         }
     }
 }
 
 impl GainsPanel {
-    /// The stability context of the session's scenario, with λmax(W) of the latest
-    /// sample while a run is live.
-    fn stability_context(&mut self, session: &Session) -> StabilityContext<2> {
-        let key = context_key(&session.scenario);
-        let ctx = match &self.context {
-            Some((k, ctx)) if *k == key => *ctx,
-            _ => {
-                let ctx = session.scenario.stability_context();
-                self.context = Some((key, ctx));
-                ctx
-            }
-        };
-        let live = (session.state == crate::backend::RunState::Running)
-            .then_some(session.latest)
-            .flatten()
-            .map(|s| s.cond_w * s.lambda_min_w)
-            .filter(|l| l.is_finite() && *l > 0.0);
-        StabilityContext {
-            lambda_max_w: live,
-            ..ctx
-        }
-    }
-
-    /// The discrete-stability warnings these gains would get on the session's scenario.
-    pub fn stability_warnings(&mut self, session: &Session, gains: &Gains<2>) -> Vec<GainWarning> {
-        let ctx = self.stability_context(session);
-        crate::control::stability::check(
-            gains,
-            session.scenario.algorithm,
-            session.scenario.rate_hz,
-            &ctx,
-        )
-    }
-
-    /// Sends `changes`, after the stability check: on a real arm, a change that brings a
-    /// warning the gains in force do not have waits for confirmation instead.
-    pub fn propose(&mut self, session: &mut Session, changes: Vec<(GainId, f64)>) {
-        if changes.is_empty() {
-            return;
-        }
-        if session.real_arm {
-            let mut candidate = session.desired;
-            for &(id, v) in &changes {
-                if candidate.set(id, v).is_err() {
-                    // Out of range: the backend refuses it and says why.
-                    return session.request_gains(changes);
-                }
-            }
-            let now: Vec<String> = self
-                .stability_warnings(session, &session.desired)
-                .into_iter()
-                .map(|w| w.message)
-                .collect();
-            let new: Vec<String> = self
-                .stability_warnings(session, &candidate)
-                .into_iter()
-                .map(|w| w.message)
-                .filter(|m| !now.contains(m))
-                .collect();
-            if !new.is_empty() {
-                self.confirm = Some(PendingConfirm {
-                    changes,
-                    warnings: new,
-                });
-                return;
-            }
-        }
-        self.confirm = None;
-        session.request_gains(changes);
-    }
-
-    /// The confirmation bar of a held-back change.
-    fn confirm_ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
-        let Some(pending) = self.confirm.clone() else {
-            return;
-        };
-        egui::Frame::group(ui.style())
-            .stroke(egui::Stroke::new(1.5, PENDING_AMBER))
-            .show(ui, |ui| {
-                ui.colored_label(
-                    PENDING_AMBER,
-                    RichText::new("Not sent yet: the real arm is connected").strong(),
-                );
-                for w in &pending.warnings {
-                    ui.colored_label(PENDING_AMBER, displayable(w));
-                }
-                ui.horizontal(|ui| {
-                    if ui.button(CONFIRM_SEND).clicked() {
-                        self.confirm = None;
-                        session.request_gains(pending.changes.clone());
-                    }
-                    if ui.button(CONFIRM_CANCEL).clicked() {
-                        self.confirm = None;
-                    }
-                });
-            });
-    }
-
-    /// Drops every typed edit that was not sent (the E-STOP does this: nothing typed is
-    /// sent by the key that stops the arm).
-    pub fn discard_edits(&mut self) {
-        for (_, field) in &mut self.fields {
-            field.discard();
-        }
-    }
-
-    /// The text of a gain's field when it holds an edit that was not sent.
-    pub fn unsent_edit(&self, id: GainId) -> Option<&str> {
-        self.field(id)
-            .filter(|f| f.unsent())
-            .map(|f| f.text.as_str())
-    }
-
-    /// The typed-field error shown for a gain, if any.
-    pub fn error(&self, id: GainId) -> Option<&str> {
-        self.field(id).and_then(|f| f.error.as_deref())
-    }
-
-    fn field(&self, id: GainId) -> Option<&FieldState> {
-        self.fields.iter().find(|(g, _)| *g == id).map(|(_, f)| f)
-    }
-
-    fn field_mut(&mut self, id: GainId) -> Option<&mut FieldState> {
-        self.fields
-            .iter_mut()
-            .find(|(g, _)| *g == id)
-            .map(|(_, f)| f)
-    }
-
     fn linked(&self, id: GainId) -> Vec<GainId> {
         let linked = match id.gain {
             Gain::Gamma => self.link_gamma,
@@ -343,40 +226,49 @@ impl GainsPanel {
         }
     }
 
-    /// Checks a typed value against the gain's range and the rate, as the backend will.
-    fn check(session: &Session, ids: &[GainId], value: f64) -> Result<(), String> {
-        let mut candidate: Gains<2> = session.desired;
-        for id in ids {
-            candidate.set(*id, value).map_err(|e| e.to_string())?;
-        }
-        candidate
-            .validate(session.scenario.rate_hz)
-            .map(|_| ())
-            .map_err(|e| e.to_string())
+    /// The E-STOP: every typed edit, staged change, held change and drag stop is
+    /// dropped, so nothing of them is ever sent by the key that stops the arm.
+    pub fn on_estop(&mut self) {
+        self.discard_edits();
+        self.staging.discard();
+        self.confirm = None;
+        self.stop = None;
     }
 
     pub fn ui(&mut self, ui: &mut egui::Ui, session: &mut Session) {
+        if !self.on_can_arm {
+            self.stop = None;
+            self.allowed.clear();
+        }
         self.confirm_ui(ui, session);
-        ui.horizontal(|ui| {
-            if ui
-                .button("Reset all to Table 2")
-                .on_hover_text("Send the paper's Table 2 gains (and the project's defaults)")
-                .clicked()
-            {
-                session.request_all_gains(Gains::default());
-            }
-            let pending = GainId::all::<2>().iter().any(|id| session.is_pending(*id));
-            if pending {
-                status_dot(ui, PENDING_AMBER, "a change awaits the backend");
-                ui.colored_label(PENDING_AMBER, "pending");
-            } else {
-                status_dot(ui, OK_GREEN, "every gain applied by the backend");
-                ui.colored_label(OK_GREEN, "confirmed");
-            }
-        });
-        let mut warnings = session.desired.warnings();
-        let desired = session.desired;
-        warnings.extend(self.stability_warnings(session, &desired));
+        let summary_space = ui
+            .horizontal_wrapped(|ui| {
+                if ui
+                    .button("Reset all to Table 2")
+                    .on_hover_text("Send the paper's Table 2 gains (and the project's defaults)")
+                    .clicked()
+                {
+                    if self.staging.on {
+                        let changes = GainId::all::<2>()
+                            .into_iter()
+                            .filter_map(|id| Gains::<2>::default().get(id).map(|v| (id, v)))
+                            .collect();
+                        self.staging.stage(&session.desired, changes);
+                    } else {
+                        session.request_all_gains(Gains::default());
+                    }
+                }
+                let space = ui
+                    .allocate_exact_size(egui::vec2(90.0, 16.0), egui::Sense::hover())
+                    .1;
+                self.staging_switch(ui);
+                space
+            })
+            .inner;
+        self.staging_bar(ui, session);
+        let shown = self.shown_gains(session);
+        let mut warnings = shown.warnings();
+        warnings.extend(self.stability_warnings(session, &shown));
         for (title, gains) in GROUPS {
             ui.add_space(4.0);
             ui.horizontal(|ui| {
@@ -395,27 +287,34 @@ impl GainsPanel {
                 for i in 0..gain.def().len(2) {
                     let id = GainId::new(*gain, i);
                     if gain.def().shape == Shape::Switch {
-                        Self::switch_row(ui, session, id);
+                        self.switch_row(ui, session, id);
                     } else {
                         self.row(ui, session, id, &warnings);
                     }
                 }
             }
         }
+        summary(ui, summary_space, session);
     }
 
-    /// A switch of the table as a checkbox, sent like any other gain.
-    fn switch_row(ui: &mut egui::Ui, session: &mut Session, id: GainId) {
-        let desired = session.desired.get(id).unwrap_or(0.0);
-        let mut on = desired != 0.0;
+    /// A switch of the table as a checkbox, sent (or staged) like any other gain.
+    fn switch_row(&mut self, ui: &mut egui::Ui, session: &mut Session, id: GainId) {
+        let staged = self.staging.value(id);
+        let shown = staged.or(session.desired.get(id)).unwrap_or(0.0);
+        let mut on = shown != 0.0;
         ui.horizontal(|ui| {
             let resp = ui
                 .checkbox(&mut on, id.symbol())
                 .on_hover_text(id.def().doc_line());
             if resp.changed() {
-                session.request_gains(vec![(id, if on { 1.0 } else { 0.0 })]);
+                let change = vec![(id, if on { 1.0 } else { 0.0 })];
+                if self.staging.on {
+                    self.staging.stage(&session.desired, change);
+                } else {
+                    session.request_gains(change);
+                }
             }
-            applied_dot(ui, session.is_pending(id));
+            gain_dot(ui, session, self.staging.value(id).is_some(), id);
         });
         backend_rejection(ui, session, id);
     }
@@ -428,8 +327,8 @@ impl GainsPanel {
         warnings: &[crate::control::GainWarning],
     ) {
         let spec = id.def();
-        let desired = session.desired.get(id).unwrap_or(0.0);
-        let pending = session.is_pending(id);
+        let staged = self.staging.value(id);
+        let shown = staged.or(session.desired.get(id)).unwrap_or(0.0);
         let edit_id = ui.make_persistent_id(("gain-field", id.key()));
         let label = if spec.unit.is_empty() {
             id.symbol()
@@ -447,21 +346,22 @@ impl GainsPanel {
         let gap = 4.0;
         let fixed = SYMBOL_W + FIELD_W + UNIT_W + DEF_W + 5.0 * gap + 14.0;
         let cells = |ui: &mut egui::Ui, this: &mut Self, session: &mut Session| {
-            this.field_cells(ui, session, id, desired, edit_id);
-            applied_dot(ui, pending);
+            this.field_cells(ui, session, id, shown, staged.is_some(), edit_id);
+            let staged_now = this.staging.value(id).is_some();
+            gain_dot(ui, session, staged_now, id);
         };
         if ui.available_width() - fixed >= MIN_RAIL_PX {
             ui.horizontal(|ui| {
                 ui.spacing_mut().item_spacing.x = gap;
                 let rail = (ui.available_width() - fixed).clamp(MIN_RAIL_PX, 180.0);
-                self.slider_cell(ui, session, id, desired, rail, &hover);
+                self.slider_cell(ui, session, id, shown, rail, &hover);
                 cells(ui, self, session);
             });
         } else {
             ui.horizontal(|ui| {
                 ui.spacing_mut().item_spacing.x = gap;
                 let rail = (ui.available_width() - SYMBOL_W - 14.0).clamp(MIN_RAIL_PX, 320.0);
-                self.slider_cell(ui, session, id, desired, rail, &hover);
+                self.slider_cell(ui, session, id, shown, rail, &hover);
             });
             ui.horizontal(|ui| {
                 ui.spacing_mut().item_spacing.x = gap;
@@ -475,181 +375,14 @@ impl GainsPanel {
             ui.colored_label(PENDING_AMBER, UNSENT_EDIT);
         }
         backend_rejection(ui, session, id);
+        if self.stop.as_ref().is_some_and(|s| s.id == id) {
+            self.drag_stop_ui(ui, session);
+        }
         for w in warnings.iter().filter(|w| w.id == id) {
             ui.colored_label(
                 PENDING_AMBER,
                 format!("warning: {}", displayable(&w.message)),
             );
-        }
-    }
-
-    /// A gain's slider, `rail` px long, and what a drag on it sends: live, at most one
-    /// value per [`DRAG_SEND_INTERVAL_S`], the last one when it ends, and one
-    /// gain-history entry for the whole drag.
-    fn slider_cell(
-        &mut self,
-        ui: &mut egui::Ui,
-        session: &mut Session,
-        id: GainId,
-        desired: f64,
-        rail: f32,
-        hover: &str,
-    ) {
-        let shown = match self.drag {
-            Some((g, v)) if g == id => v,
-            _ => desired,
-        };
-        let input = fixed_width(ui, rail + SYMBOL_W, |ui| {
-            ui.spacing_mut().slider_width = rail;
-            gain_slider(ui, id, shown, hover)
-        });
-        if input.drag_started {
-            self.drag = Some((id, desired));
-            session.gain_drag_active();
-        }
-        let now_s = ui.input(|i| i.time);
-        if let Some(v) = input.value {
-            if input.dragging {
-                self.drag = Some((id, v));
-            }
-            let due = !input.dragging
-                || self
-                    .last_drag_send_s
-                    .is_none_or(|t| now_s - t >= DRAG_SEND_INTERVAL_S);
-            if v != desired && due {
-                if input.dragging {
-                    self.last_drag_send_s = Some(now_s);
-                }
-                let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
-                self.propose(session, changes);
-            }
-        }
-        if input.drag_stopped {
-            if let Some((g, v)) = self.drag.take()
-                && g == id
-                && v != session.desired.get(id).unwrap_or(v)
-            {
-                let changes = self.linked(id).into_iter().map(|g| (g, v)).collect();
-                self.propose(session, changes);
-            }
-            self.last_drag_send_s = None;
-            session.gain_drag_ended();
-        }
-    }
-
-    /// A gain's typed field, its unit and its `def` button.
-    fn field_cells(
-        &mut self,
-        ui: &mut egui::Ui,
-        session: &mut Session,
-        id: GainId,
-        desired: f64,
-        edit_id: egui::Id,
-    ) {
-        let Some(field) = self.field_mut(id) else {
-            return;
-        };
-        let focused_id = ui.memory(|m| m.focused());
-        if focused_id != Some(edit_id) && field.shown != Some(desired) {
-            field.text = fmt_num(desired);
-            field.filled = field.text.clone();
-            field.shown = Some(desired);
-            field.error = None;
-        }
-        let colour = field.unsent().then_some(PENDING_AMBER);
-        let edit = egui::TextEdit::singleline(&mut field.text)
-            .id(edit_id)
-            .char_limit(FIELD_CHAR_LIMIT)
-            .text_color_opt(colour)
-            .desired_width(FIELD_W - 8.0);
-        let resp = ui.add(edit).accessible_name(field_name(id));
-        let commit = Self::leave_field(ui, &resp, field);
-        fixed_width(ui, UNIT_W, |ui| {
-            ui.label(RichText::new(id.def().unit).small())
-        });
-        if fixed_width(ui, DEF_W, |ui| ui.small_button("def"))
-            .on_hover_text(format!("Reset {} to its default", id.symbol()))
-            .clicked()
-        {
-            let default = Gains::<2>::default().get(id).unwrap_or(desired);
-            self.set_error(id, None);
-            self.propose(session, vec![(id, default)]);
-        }
-        if let Some(text) = commit {
-            self.commit(session, id, &text, desired);
-        }
-    }
-
-    /// What leaving a typed field does: the text it returns is to be sent. Only Enter or
-    /// Tab sends; Escape (the E-STOP) discards the edit; a click elsewhere keeps it unsent
-    /// (shown amber) until Enter or Escape. A field left unedited sends nothing (its text
-    /// may be rounded).
-    fn leave_field(ui: &egui::Ui, resp: &egui::Response, field: &mut FieldState) -> Option<String> {
-        let (enter, tab, escape) = ui.input(|i| {
-            (
-                i.key_pressed(egui::Key::Enter),
-                i.key_pressed(egui::Key::Tab),
-                i.key_pressed(egui::Key::Escape),
-            )
-        });
-        if escape {
-            // egui drops the focus on Escape in the same frame; the E-STOP has already
-            // discarded the text (see `discard_edits`), and this keeps it so.
-            field.discard();
-            return None;
-        }
-        let sending_key = enter || tab;
-        if resp.has_focus() && sending_key {
-            // The focus may move on only in a later frame: remember why it goes.
-            field.send_on_leave = true;
-        }
-        if !resp.lost_focus() {
-            return None;
-        }
-        let send = std::mem::take(&mut field.send_on_leave) || sending_key;
-        (send && field.unsent()).then(|| field.text.trim().to_string())
-    }
-
-    fn set_error(&mut self, id: GainId, error: Option<String>) {
-        if let Some(f) = self.field_mut(id) {
-            f.error = error;
-        }
-    }
-
-    fn commit(&mut self, session: &mut Session, id: GainId, text: &str, desired: f64) {
-        let value: f64 = match text.parse() {
-            Ok(v) => v,
-            Err(_) => {
-                self.set_error(
-                    id,
-                    Some(format!(
-                        "'{text}' is not a number; {id} takes {}",
-                        id.def().range_text()
-                    )),
-                );
-                return;
-            }
-        };
-        if value == desired {
-            // The value in force, typed another way: nothing to send, nothing pending.
-            if let Some(f) = self.field_mut(id) {
-                f.discard();
-            }
-            return;
-        }
-        let ids = self.linked(id);
-        match Self::check(session, &ids, value) {
-            Ok(()) => {
-                self.set_error(id, None);
-                self.propose(session, ids.into_iter().map(|g| (g, value)).collect());
-            }
-            Err(e) => {
-                self.set_error(id, Some(format!("not sent: {e}")));
-                if let Some(f) = self.field_mut(id) {
-                    // Keep the rejected text visible beside the message.
-                    f.shown = Some(desired);
-                }
-            }
         }
     }
 }
