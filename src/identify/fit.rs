@@ -27,11 +27,9 @@ pub fn fit(
 ) -> Result<Fit, IdentifyError> {
     let n = rows.coeffs.len();
     if rows.windows < 100 {
-        return Err(IdentifyError::TooShort {
-            got_s: super::fmt(rows.windows as f64 * opts.window_s),
-            need_s: super::fmt(super::MIN_FIT_S),
-            from_s: "the range's start".into(),
-            to_s: "its end (most samples are not usable: paused, faulted or with gaps)".into(),
+        return Err(IdentifyError::FewWindows {
+            windows: rows.windows,
+            need: 100,
         });
     }
     for &i in &opts.joints {
@@ -62,14 +60,16 @@ pub fn fit(
             }
         })
         .collect();
+    let held: Vec<f64> = Param::ALL.iter().map(|p| p.of_scenario(scenario)).collect();
+    // A parameter held at 0 (a Coulomb friction not fitted) does not fix the scale.
     let anchor = opts.anchor.or_else(|| {
-        let free = (0..Param::COUNT).all(|c| !involved[c] || origin[c] == Origin::Fitted);
+        let free = (0..Param::COUNT)
+            .all(|c| !involved[c] || origin[c] == Origin::Fitted || held[c] == 0.0);
         free.then(|| Param::TorqueScale(opts.joints[0]))
     });
     if let Some(a) = anchor {
         origin[a.index()] = Origin::Anchor;
     }
-    let held: Vec<f64> = Param::ALL.iter().map(|p| p.of_scenario(scenario)).collect();
     let cols: Vec<usize> = (0..Param::COUNT)
         .filter(|&c| origin[c] == Origin::Fitted)
         .collect();

@@ -15,6 +15,8 @@
 
 mod check;
 mod options;
+mod search;
+mod smooth;
 mod solve;
 mod windows;
 
@@ -264,6 +266,10 @@ pub enum IdentifyError {
         to_s: String,
     },
     #[error(
+        "only {windows} windows of the fit range can be used (at least {need} are needed): most samples are paused, faulted or in gaps, or the joints' velocity is near zero on them. Record longer, with the SR demand ([demand] type = \"sr\")"
+    )]
+    FewWindows { windows: usize, need: usize },
+    #[error(
         "no motion: the fastest joint moved at {peak_deg_s} °/s in the fit range; identification needs the arm to move. Record the SR demand ([demand] type = \"sr\")"
     )]
     NoMotion { peak_deg_s: String },
@@ -361,48 +367,44 @@ pub fn identify(rec: &Recorded<2>, opts: &IdentifyOptions) -> Result<Identified,
 
     let vs = [0, 1].map(|i| scenario.effects.joints.friction[i].smoothing_rad_s);
     let terms = windows::Terms::new(rec, &scenario.arm.geometry, vs, fit_range.clone());
-    let window_len = ((opts.window_s / dt_s).round() as usize).max(2);
-    let delays: Vec<usize> = if opts.fit.contains(&FitGroup::Delay) {
-        (0..=opts.max_delay_periods).collect()
+    let mut notes = notes;
+    let mismatch = smooth::velocity_mismatch(&terms);
+    let method = if mismatch.iter().any(|&m| m > smooth::MISMATCH_LIMIT) {
+        notes.push(format!(
+            "the recorded q̇ does not follow the recorded q (the trapezoid rule misses by {}% and {}% on joints 1 and 2): it is not the arm's velocity but a filtered difference of the encoder, as a drive over CAN reports it. Fitted instead to the arm's equation filtered by a smooth kernel of ±{} s, with the velocity and acceleration from q alone. Viscous and Coulomb friction are not reliable from such a session: the sliding-mode chattering makes the velocity cross zero within most periods, which filtered acts like viscous friction",
+            fmt(100.0 * mismatch[0]),
+            fmt(100.0 * mismatch[1]),
+            fmt(smooth::HALF_WIDTH_S)
+        ));
+        search::Method::Smoothed(smooth::Smoothed::new(&terms))
     } else {
-        vec![scenario.effects.drive.delay_periods]
+        search::Method::Windows
     };
-    // The candidates are independent: fitted two at a time (this machine's cores), and
-    // chosen in order, so the first of equal residuals wins as before.
-    let fit_at = |d: usize| {
-        let cut = windows::Cut {
-            len: window_len,
-            delay: d,
-            inst_len: ((opts.inst_window_s / dt_s).round() as usize).max(1),
-            inst_lag: (opts.inst_lag_s / dt_s).round() as usize,
-        };
-        let rows = windows::rows(&terms, cut, &opts.joints);
-        fit::fit(&rows, scenario, opts, terms.dt_s, BLOCK_S)
+    let window_s = match &method {
+        search::Method::Windows => ((opts.window_s / dt_s).round()).max(2.0) * dt_s,
+        search::Method::Smoothed(sm) => 2.0 * sm.half_width() as f64 * dt_s,
     };
-    let mut fits = Vec::with_capacity(delays.len());
-    for pair in delays.chunks(2) {
-        let done: Vec<Result<fit::Fit, IdentifyError>> = std::thread::scope(|s| {
-            let handles: Vec<_> = pair.iter().map(|&d| s.spawn(move || fit_at(d))).collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-                .collect()
-        });
-        fits.extend(done);
-    }
-    let mut tried = Vec::new();
-    let mut best: Option<(usize, fit::Fit)> = None;
-    for (&d, f) in delays.iter().zip(fits) {
-        let f = f?;
-        let rms = f.total_rms_nm;
-        tried.push((d, rms));
-        if best.as_ref().is_none_or(|(_, b)| rms < b.total_rms_nm) {
-            best = Some((d, f));
+    let found = match search::search(&terms, &method, scenario, opts, [true; 2]) {
+        Err(IdentifyError::FewWindows { .. } | IdentifyError::JointStill { .. })
+            if opts.fit.contains(&FitGroup::Coulomb)
+                && opts
+                    .joints
+                    .iter()
+                    .all(|&i| scenario.effects.joints.friction[i].coulomb_nm == 0.0) =>
+        {
+            // An arm with (next to) no friction chatters through zero velocity in most
+            // periods, where the smooth sign cannot be integrated: Coulomb friction is held
+            // at the session's 0 and every period is used.
+            let mut without = opts.clone();
+            without.fit.retain(|g| *g != FitGroup::Coulomb);
+            notes.push(
+                "Coulomb friction not fitted (held at the session's 0 N·m): the velocity crosses zero in most periods (the sliding-mode chattering of an arm with little or no friction), so the periods clear of zero are too few to fit it; every period is used for the rest".into(),
+            );
+            search::search(&terms, &method, scenario, &without, [false; 2])?
         }
-    }
-    let Some((delay, f)) = best else {
-        unreachable!("at least one delay is tried")
+        r => r?,
     };
+    let (delay, f) = (found.delay, found.fit);
     if !(f.condition <= MAX_CONDITION && f.iv_condition <= MAX_CONDITION * MAX_CONDITION) {
         return Err(IdentifyError::NotEnoughExcitation {
             condition: fmt(f.condition),
@@ -421,15 +423,15 @@ pub fn identify(rec: &Recorded<2>, opts: &IdentifyOptions) -> Result<Identified,
         estimates: f.estimates,
         delay: DelayChoice {
             periods: delay,
-            searched: delays.len() > 1,
-            residual_rms_nm: tried,
+            searched: found.searched,
+            residual_rms_nm: found.tried,
         },
         condition: f.condition,
         joints: f.joints,
         fit_from_s,
         fit_to_s,
         windows: f.windows,
-        window_s: window_len as f64 * dt_s,
+        window_s,
         validation: None,
         torque: TorqueTrace {
             points: f.torque.map(|pts| {

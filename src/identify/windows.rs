@@ -64,12 +64,12 @@ pub struct Terms {
     h_sum: Vec<MatN<2>>,
     /// Prefix sums of the trapezoids of tanh(q̇ / vs).
     c_sum: Vec<VecN<2>>,
-    q: Vec<VecN<2>>,
-    qdot: Vec<VecN<2>>,
+    pub(super) q: Vec<VecN<2>>,
+    pub(super) qdot: Vec<VecN<2>>,
     tau: Vec<VecN<2>>,
     /// Whether the period from sample m to m + 1 is usable (running, no fault, the next
     /// sample follows in the same epoch).
-    period_ok: Vec<bool>,
+    pub(super) period_ok: Vec<bool>,
     /// Per period and joint: whether the velocity comes near zero within it (closer than
     /// [`SLOW_BAND`] smoothing velocities), where the smooth sign turns within the period
     /// and its integral from the samples is unreliable.
@@ -156,7 +156,7 @@ impl Terms {
 
     /// Whether period m is usable with this delay (its delayed command is in the epoch and
     /// the samples between are contiguous).
-    fn period_usable(&self, m: usize, delay: usize) -> bool {
+    pub(super) fn period_usable(&self, m: usize, delay: usize) -> bool {
         let from = m as i64 - delay as i64;
         if !self.period_ok[m] {
             false
@@ -177,6 +177,7 @@ impl Terms {
 }
 
 /// The windows' rows for one delay.
+#[derive(Default)]
 pub struct Rows {
     /// Per row: the coefficients of every [`Param`], in [`Param::ALL`] order.
     pub coeffs: Vec<[f64; Param::COUNT]>,
@@ -234,16 +235,10 @@ fn coefficients(
 }
 
 /// The rows of every window of `cut.len` samples that lies wholly in usable periods and
-/// has its instrument's stretch usable too, for the joints in `joints`.
-pub fn rows(terms: &Terms, cut: Cut, joints: &[usize]) -> Rows {
-    let mut out = Rows {
-        coeffs: Vec::new(),
-        inst: Vec::new(),
-        joint: Vec::new(),
-        start: Vec::new(),
-        mean_cmd_nm: Vec::new(),
-        windows: 0,
-    };
+/// has its instrument's stretch usable too, for the joints in `joints`; `skip_slow[i]`:
+/// leave out joint i's windows with a period near zero velocity.
+pub fn rows(terms: &Terms, cut: Cut, joints: &[usize], skip_slow: [bool; 2]) -> Rows {
+    let mut out = Rows::default();
     let n = terms.len();
     let len = cut.len;
     let back = cut.inst_lag + cut.inst_len;
@@ -261,7 +256,7 @@ pub fn rows(terms: &Terms, cut: Cut, joints: &[usize]) -> Rows {
         let (z0, z1) = (a - back, a - cut.inst_lag);
         let mut any = false;
         for &i in joints {
-            if (a..b).any(|m| terms.slow[m][i]) {
+            if skip_slow[i] && (a..b).any(|m| terms.slow[m][i]) {
                 continue;
             }
             let (c, mean) = coefficients(terms, a, b, cut.delay, i);
