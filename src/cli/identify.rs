@@ -9,7 +9,7 @@ use crate::identify::{
     Identified, IdentifyOptions, Origin, Param, identify, parse_fit, parse_joints,
 };
 use crate::numfmt::num;
-use crate::recorded::{CsvScenario, Recorded, read_session, scenario_beside};
+use crate::recorded::{CsvScenario, Needs, Recorded, read_session_for, scenario_beside};
 use crate::scenario::MAX_DELAY_PERIODS;
 use anyhow::{Context, bail};
 use serde_json::json;
@@ -136,7 +136,7 @@ pub fn identify_command(args: &IdentifyArgs) -> anyhow::Result<()> {
         Some(s) => CsvScenario::Given(s),
         None => CsvScenario::Beside,
     };
-    let rec = read_session(&args.session, source)?;
+    let rec = read_session_for(&args.session, source, Needs::Motion)?;
     let ident = identify(&rec, &opts)?;
     if let Some(out) = &args.out {
         if ident.delay.periods > MAX_DELAY_PERIODS {

@@ -16,17 +16,43 @@ use std::path::Path;
 /// The per-sample series of one recording, by quantity and joint (or link).
 struct Columns<'a> {
     q: Vec<&'a Series>,
-    qd: Vec<&'a Series>,
     tau: Vec<&'a Series>,
+    /// The controller's series: absent when only the motion was read ([`Needs::Motion`]).
+    controller: Option<Controller<'a>>,
+    /// Present in recordings made since replay exists.
+    qdot: Option<Vec<&'a Series>>,
+    qd_dot: Option<Vec<&'a Series>>,
+    qd_ddot: Option<Vec<&'a Series>>,
+}
+
+struct Controller<'a> {
+    qd: Vec<&'a Series>,
     m_hat: Vec<&'a Series>,
     big_r: Vec<&'a Series>,
     w_err: Vec<&'a Series>,
     cond_w: &'a Series,
     lambda_min_w: &'a Series,
-    /// Present in recordings made since replay exists.
-    qdot: Option<Vec<&'a Series>>,
-    qd_dot: Option<Vec<&'a Series>>,
-    qd_ddot: Option<Vec<&'a Series>>,
+}
+
+/// What of a recording is read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Needs {
+    /// Every series (replay, compare, the replay view).
+    All,
+    /// Only the measured motion and the applied torque (q, q̇, τ) with the session's
+    /// scenario and epochs, through the file's footer where it has one (identify).
+    Motion,
+}
+
+/// Whether an entity is one [`Needs::Motion`] reads: the session's documents and epochs,
+/// and each joint's q, q̇ and τ (whatever the arm's joint names).
+fn motion_entity(path: &str) -> bool {
+    let joint = |leaf: &str| {
+        path.strip_prefix("/joint/")
+            .and_then(|rest| rest.strip_suffix(leaf))
+            .is_some_and(|name| !name.is_empty() && !name.contains('/'))
+    };
+    path.starts_with("/session/") || joint("/q") || joint("/qdot") || joint("/tau")
 }
 
 fn entity(path: &str) -> String {
@@ -34,7 +60,12 @@ fn entity(path: &str) -> String {
 }
 
 impl<'a> Columns<'a> {
-    fn find(d: &'a Decoded, joints: &[String], links: &[String]) -> Result<Self, String> {
+    fn find(
+        d: &'a Decoded,
+        joints: &[String],
+        links: &[String],
+        needs: Needs,
+    ) -> Result<Self, String> {
         let get = |path: String| -> Result<&'a Series, String> {
             d.temporal
                 .get(&entity(&path))
@@ -46,15 +77,21 @@ impl<'a> Columns<'a> {
         let numbered = |f: fn(usize) -> String| -> Result<Vec<&'a Series>, String> {
             (0..links.len()).map(|i| get(f(i))).collect()
         };
+        let controller = match needs {
+            Needs::Motion => None,
+            Needs::All => Some(Controller {
+                qd: all(joints, paths::joint_qd)?,
+                m_hat: all(links, paths::m_hat)?,
+                big_r: numbered(paths::adapt_r)?,
+                w_err: numbered(paths::adapt_wtheta_n)?,
+                cond_w: get(paths::COND_W.into())?,
+                lambda_min_w: get(paths::LAMBDA_MIN_W.into())?,
+            }),
+        };
         Ok(Self {
             q: all(joints, paths::joint_q)?,
-            qd: all(joints, paths::joint_qd)?,
             tau: all(joints, paths::joint_tau)?,
-            m_hat: all(links, paths::m_hat)?,
-            big_r: numbered(paths::adapt_r)?,
-            w_err: numbered(paths::adapt_wtheta_n)?,
-            cond_w: get(paths::COND_W.into())?,
-            lambda_min_w: get(paths::LAMBDA_MIN_W.into())?,
+            controller,
             qdot: all(joints, paths::joint_qdot).ok(),
             qd_dot: all(joints, paths::joint_qd_dot).ok(),
             qd_ddot: all(joints, paths::joint_qd_ddot).ok(),
@@ -63,18 +100,15 @@ impl<'a> Columns<'a> {
 
     fn every(&self) -> Vec<&'a Series> {
         let mut v: Vec<&Series> = Vec::new();
-        for group in [
-            &self.q,
-            &self.qd,
-            &self.tau,
-            &self.m_hat,
-            &self.big_r,
-            &self.w_err,
-        ] {
-            v.extend(group.iter().copied());
+        v.extend(self.q.iter().copied());
+        v.extend(self.tau.iter().copied());
+        if let Some(c) = &self.controller {
+            for group in [&c.qd, &c.m_hat, &c.big_r, &c.w_err] {
+                v.extend(group.iter().copied());
+            }
+            v.push(c.cond_w);
+            v.push(c.lambda_min_w);
         }
-        v.push(self.cond_w);
-        v.push(self.lambda_min_w);
         for group in [&self.qdot, &self.qd_dot, &self.qd_ddot]
             .into_iter()
             .flatten()
@@ -100,6 +134,12 @@ fn sample_at(times: &[i64], t_ns: i64) -> usize {
 
 /// Reads an adaptune `.rrd` recording.
 pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
+    read_rrd_for(path, Needs::All)
+}
+
+/// Reads what `needs` says of an adaptune `.rrd` recording; the series not read are zero
+/// in the samples.
+pub fn read_rrd_for(path: &Path, needs: Needs) -> Result<Recorded<2>, ReadError> {
     let shown = path.display().to_string();
     let not_session = |why: String| ReadError::NotASession {
         path: shown.clone(),
@@ -107,7 +147,14 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
     };
     // Looked at before it is opened: a FIFO would block, a device read for ever.
     crate::files::input::check_input(path, crate::files::input::InputKind::Recording)?;
-    let d = decode(path)?;
+    // Only the motion: through the footer when the file has one.
+    let d = match needs {
+        Needs::Motion => match super::rrd_index::decode_only(path, &motion_entity) {
+            Some(d) => d,
+            None => decode(path)?,
+        },
+        Needs::All => decode(path)?,
+    };
     let scenario_toml = d
         .statics
         .get(&entity(paths::SESSION_SCENARIO))
@@ -125,7 +172,7 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
     )
     .map_err(|e| not_session(format!("its scenario does not load: {e}")))?;
     let (joints, links) = arm_names(&session.arm_preset, 2);
-    let cols = match Columns::find(&d, &joints, &links) {
+    let cols = match Columns::find(&d, &joints, &links, needs) {
         Ok(cols) => cols,
         Err(why) if d.stopped.is_some() => {
             return Err(ReadError::Invalid {
@@ -227,21 +274,22 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
         while epochs.get(epoch_index + 1).is_some_and(|e| e.first <= i) {
             epoch_index += 1;
         }
+        let c = cols.controller.as_ref();
         samples.push(Sample {
             k: (i - epochs[epoch_index].first) as u64,
             t_s: *t_ns as f64 / 1e9,
             q_rad: vector(&cols.q, i),
-            qd_rad: vector(&cols.qd, i),
+            qd_rad: c.map_or(zero, |c| vector(&c.qd, i)),
             qd_dot_rad_s: optional(&cols.qd_dot, i),
             qd_ddot_rad_s2: optional(&cols.qd_ddot, i),
             qdot_rad_s: optional(&cols.qdot, i),
             tau_nm: vector(&cols.tau, i),
             td_nm: zero,
-            theta_hat_kg: vector(&cols.m_hat, i),
-            cond_w: cols.cond_w.scalars[i],
-            lambda_min_w: cols.lambda_min_w.scalars[i],
-            big_r: vector(&cols.big_r, i),
-            w_err: vector(&cols.w_err, i),
+            theta_hat_kg: c.map_or(zero, |c| vector(&c.m_hat, i)),
+            cond_w: c.map_or(0.0, |c| c.cond_w.scalars[i]),
+            lambda_min_w: c.map_or(0.0, |c| c.lambda_min_w.scalars[i]),
+            big_r: c.map_or(zero, |c| vector(&c.big_r, i)),
+            w_err: c.map_or(zero, |c| vector(&c.w_err, i)),
             r: zero,
             // The twin's rows (joint/<n>/q_twin) are not read back: replay does not use them.
             q_twin_rad: zero,

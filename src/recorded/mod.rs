@@ -8,9 +8,10 @@ mod csv_checks;
 mod from_csv;
 mod from_rrd;
 mod rrd;
+mod rrd_index;
 
 pub use from_csv::{read_csv, scenario_beside};
-pub use from_rrd::read_rrd;
+pub use from_rrd::{Needs, read_rrd, read_rrd_for};
 
 use crate::control::{Algorithm, ControllerState, GainId};
 use crate::model::VecN;
@@ -163,12 +164,22 @@ pub enum CsvScenario<'a> {
 
 /// Reads an `.rrd` or a CSV session by its extension.
 pub fn read_session(path: &Path, scenario: CsvScenario) -> Result<Recorded<2>, ReadError> {
+    read_session_for(path, scenario, Needs::All)
+}
+
+/// Reads what `needs` says of a session (an `.rrd` file's other series are not read; a
+/// CSV is read whole).
+pub fn read_session_for(
+    path: &Path,
+    scenario: CsvScenario,
+    needs: Needs,
+) -> Result<Recorded<2>, ReadError> {
     let ext = path
         .extension()
         .map(|e| e.to_string_lossy().to_lowercase())
         .unwrap_or_default();
     match ext.as_str() {
-        "rrd" => read_rrd(path),
+        "rrd" => read_rrd_for(path, needs),
         "csv" => read_csv(path, scenario),
         _ => Err(ReadError::NotASession {
             path: path.display().to_string(),

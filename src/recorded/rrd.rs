@@ -63,7 +63,7 @@ fn to_chunk(msg: &TransportArrow) -> Result<Option<Chunk>, String> {
         .map_err(|e| e.to_string())
 }
 
-fn absorb(out: &mut Decoded, chunk: &Chunk) {
+pub(super) fn absorb(out: &mut Decoded, chunk: &Chunk) {
     let path = chunk.entity_path().to_string();
     let scalars_id = rerun::Scalars::descriptor_scalars().component;
     let text_log_id = rerun::TextLog::descriptor_text().component;
@@ -94,7 +94,7 @@ fn absorb(out: &mut Decoded, chunk: &Chunk) {
 
 /// Puts every series in time order (a stable sort: rows at the same time keep their
 /// arrival order).
-fn sort(series: &mut Series) {
+pub(super) fn sort(series: &mut Series) {
     if series.t_ns.windows(2).all(|w| w[0] <= w[1]) {
         return;
     }

@@ -6,7 +6,7 @@
 
 use super::median;
 use adaptune::identify::{IdentifyOptions, identify};
-use adaptune::recorded::{CsvScenario, read_session};
+use adaptune::recorded::{CsvScenario, Needs, read_session_for};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -40,7 +40,7 @@ pub fn bench_identify(args: &[String]) -> anyhow::Result<()> {
     let mut samples = 0;
     for _ in 0..3 {
         let start = Instant::now();
-        let rec = read_session(&path, CsvScenario::Beside)?;
+        let rec = read_session_for(&path, CsvScenario::Beside, Needs::Motion)?;
         read_s.push(start.elapsed().as_secs_f64());
         samples = rec.samples.len();
         let start = Instant::now();
