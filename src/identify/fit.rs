@@ -9,13 +9,26 @@ use crate::scenario::Scenario;
 
 pub struct Fit {
     pub estimates: Vec<Estimate>,
+    /// The regressor's condition number: NaN until [`Fit::with_condition`].
     pub condition: f64,
+    /// The fitted columns and the rows' final weights, for the condition number.
+    cols: Vec<usize>,
+    weight: [f64; 2],
     pub iv_condition: f64,
     pub joints: Vec<JointFit>,
     pub windows: usize,
     pub total_rms_nm: f64,
     /// Per joint: (window's first sample, recorded mean τ, fitted mean τ).
     pub torque: [Vec<(usize, f64, f64)>; 2],
+}
+
+impl Fit {
+    /// The fit with its regressor's condition number (of `rows`, those it was fitted to).
+    pub fn with_condition(mut self, rows: &Rows) -> Self {
+        self.condition =
+            super::solve::condition(&rows.coeffs, &rows.joint, &self.cols, &self.weight);
+        self
+    }
 }
 
 pub fn fit(
@@ -151,7 +164,9 @@ pub fn fit(
     let total_rms_nm = (sol.residual.iter().map(|e| e * e).sum::<f64>() / n.max(1) as f64).sqrt();
     Ok(Fit {
         estimates,
-        condition: sol.condition,
+        condition: f64::NAN,
+        cols,
+        weight: sol.weight,
         iv_condition: sol.iv_condition,
         joints,
         windows: rows.windows,

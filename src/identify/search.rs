@@ -5,7 +5,7 @@
 
 use super::fit::{self, Fit};
 use super::smooth::{self, Smoothed};
-use super::windows::{self, Cut, Terms};
+use super::windows::{self, Cut, Rows, Terms};
 use super::{FitGroup, IdentifyError, IdentifyOptions};
 use crate::scenario::Scenario;
 
@@ -60,11 +60,11 @@ pub fn search(
                 skip_slow,
             ),
         };
-        fit::fit(&rows, scenario, opts, dt_s, super::BLOCK_S)
+        fit::fit(&rows, scenario, opts, dt_s, super::BLOCK_S).map(|f| (rows, f))
     };
     let mut fits = Vec::with_capacity(delays.len());
     for pair in delays.chunks(2) {
-        let done: Vec<Result<Fit, IdentifyError>> = std::thread::scope(|s| {
+        let done: Vec<Result<(Rows, Fit), IdentifyError>> = std::thread::scope(|s| {
             let handles: Vec<_> = pair.iter().map(|&d| s.spawn(move || fit_at(d))).collect();
             handles
                 .into_iter()
@@ -74,23 +74,23 @@ pub fn search(
         fits.extend(done);
     }
     let mut tried = Vec::new();
-    let mut best: Option<(usize, Fit)> = None;
+    let mut best: Option<(usize, Rows, Fit)> = None;
     for (&d, f) in delays.iter().zip(fits) {
-        let f = f?;
+        let (rows, f) = f?;
         tried.push((d, f.total_rms_nm));
         if best
             .as_ref()
-            .is_none_or(|(_, b)| f.total_rms_nm < b.total_rms_nm)
+            .is_none_or(|(_, _, b)| f.total_rms_nm < b.total_rms_nm)
         {
-            best = Some((d, f));
+            best = Some((d, rows, f));
         }
     }
-    let Some((delay, fit)) = best else {
+    let Some((delay, rows, fit)) = best else {
         unreachable!("at least one delay is tried")
     };
     Ok(Found {
         delay,
-        fit,
+        fit: fit.with_condition(&rows),
         tried,
         searched: delays.len() > 1,
     })

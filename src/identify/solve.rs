@@ -17,8 +17,8 @@ pub struct Solution {
     pub x: Vec<f64>,
     /// Their covariance.
     pub cov: DMatrix<f64>,
-    /// The condition number of the weighted, column-scaled regressor.
-    pub condition: f64,
+    /// The rows' weight per joint in the final pass ([`condition`] takes it).
+    pub weight: [f64; 2],
     /// The condition number of the scaled Zᵀ A the estimate solves.
     pub iv_condition: f64,
     /// Per row: y − A x (N·m).
@@ -64,6 +64,46 @@ pub fn solve<const W: usize>(
 /// without a QR of the whole tall matrix in memory.
 const QR_BLOCK: usize = 4096;
 
+fn cond(s: &DVector<f64>) -> f64 {
+    let (max, min) = (s.max(), s.min());
+    if min > 0.0 { max / min } else { f64::INFINITY }
+}
+
+/// The condition number of the regressor's columns `cols`, its rows weighted per joint
+/// and its columns scaled to unit norm: from the singular values of its R, accumulated by
+/// QR a block of rows at a time. Only the chosen delay's is needed, so it is apart from
+/// the solve.
+pub fn condition<const W: usize>(
+    a_rows: &[[f64; W]],
+    joint: &[usize],
+    cols: &[usize],
+    weight: &[f64; 2],
+) -> f64 {
+    let (n, k) = (a_rows.len(), cols.len());
+    let mut scale = vec![0.0f64; k];
+    for (r, row) in a_rows.iter().enumerate() {
+        for (c, &col) in cols.iter().enumerate() {
+            scale[c] += (weight[joint[r]] * row[col]).powi(2);
+        }
+    }
+    let scale: Vec<f64> = scale.into_iter().map(f64::sqrt).collect();
+    let a_at = |r: usize, c: usize| weight[joint[r]] * a_rows[r][cols[c]] / scale[c];
+    let mut r_factor = DMatrix::<f64>::zeros(0, k);
+    for from in (0..n).step_by(QR_BLOCK) {
+        let to = (from + QR_BLOCK).min(n);
+        let top = r_factor.nrows();
+        let stacked = DMatrix::from_fn(top + to - from, k, |r, c| {
+            if r < top {
+                r_factor[(r, c)]
+            } else {
+                a_at(from + r - top, c)
+            }
+        });
+        r_factor = stacked.qr().r();
+    }
+    cond(&r_factor.svd(false, false).singular_values)
+}
+
 fn weighted<const W: usize>(
     a_rows: &[[f64; W]],
     z_rows: &[[f64; W]],
@@ -93,25 +133,6 @@ fn weighted<const W: usize>(
     }
     let a_at = |r: usize, c: usize| weight[joint[r]] * a_rows[r][cols[c]] / scale[c];
     let z_at = |r: usize, c: usize| weight[joint[r]] * z_rows[r][cols[c]] / z_scale[c];
-    let cond = |s: &DVector<f64>| {
-        let (max, min) = (s.max(), s.min());
-        if min > 0.0 { max / min } else { f64::INFINITY }
-    };
-    // R of the weighted, scaled A, a block of rows at a time.
-    let mut r_factor = DMatrix::<f64>::zeros(0, k);
-    for from in (0..n).step_by(QR_BLOCK) {
-        let to = (from + QR_BLOCK).min(n);
-        let top = r_factor.nrows();
-        let stacked = DMatrix::from_fn(top + to - from, k, |r, c| {
-            if r < top {
-                r_factor[(r, c)]
-            } else {
-                a_at(from + r - top, c)
-            }
-        });
-        r_factor = stacked.qr().r();
-    }
-    let condition = cond(&r_factor.svd(false, false).singular_values);
     // G = Zᵀ A and Zᵀ b, accumulated row by row (k × k and k: no n × k matrix is built).
     let mut g = DMatrix::<f64>::zeros(k, k);
     let mut rhs = DVector::<f64>::zeros(k);
@@ -170,7 +191,7 @@ fn weighted<const W: usize>(
     Some(Solution {
         x,
         cov,
-        condition,
+        weight: *weight,
         iv_condition,
         residual,
     })
