@@ -1,12 +1,14 @@
 //! `identify` on sessions the integrated-window regressor could not fit (#23): one
 //! recorded on the virtual CAN arm (encoder-quantised q, the drive's 100 Hz filtered q̇,
 //! the torque acting one period late), and one of an arm with no friction at all (whose
-//! chattering crosses zero velocity in most periods).
+//! chattering crosses zero velocity in most periods); and the motion-only read of an
+//! `.rrd` that `identify` uses.
 
 mod cli_support;
 use cli_support::{adaptune, s, temp_dir};
 
 use adaptune::identify::{IdentifyOptions, Origin, Param, identify};
+use adaptune::model::VecN;
 use adaptune::recorded::{CsvScenario, read_session};
 use std::path::{Path, PathBuf};
 
@@ -141,6 +143,65 @@ fn a_frictionless_arm_identifies_with_coulomb_held_and_says_so() {
             (e - truth).abs() <= 0.03 * truth,
             "{} = {e} against {truth}",
             p.name()
+        );
+    }
+}
+
+/// `identify` reads only q, q̇, τ and the session's documents of an `.rrd` (through its
+/// footer): the samples' motion and the epochs are those of the whole read; a file cut
+/// short (no footer) is read whole, up to the cut, and says so.
+#[test]
+fn the_motion_read_of_an_rrd_is_the_whole_reads_motion_and_a_cut_file_still_reads() {
+    use adaptune::recorded::{Needs, read_session_for};
+    let dir = temp_dir("identify-motion-read");
+    let scenario = asset("assets/presets/table2.toml");
+    let file = dir.join("s.toml");
+    std::fs::write(&file, &scenario).expect("scenario");
+    let rrd = dir.join("s.rrd");
+    let o = adaptune(&[
+        "run",
+        "--scenario",
+        s(&file),
+        "--rrd",
+        s(&rrd),
+        "--duration",
+        "3",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |p: &Path, needs| read_session_for(p, CsvScenario::Beside, needs).expect("read");
+    let (all, motion) = (read(&rrd, Needs::All), read(&rrd, Needs::Motion));
+    assert_eq!(all.samples.len(), 3000);
+    assert_eq!(motion.samples.len(), all.samples.len());
+    assert_eq!(motion.epochs, all.epochs);
+    assert!(motion.truncated.is_none());
+    for (a, m) in all.samples.iter().zip(&motion.samples) {
+        assert_eq!((a.k, a.t_s), (m.k, m.t_s));
+        assert_eq!(
+            (a.q_rad, a.qdot_rad_s, a.tau_nm),
+            (m.q_rad, m.qdot_rad_s, m.tau_nm)
+        );
+    }
+    // What the motion read leaves out is not made up: zero, not another series.
+    assert!(
+        motion
+            .samples
+            .iter()
+            .all(|m| m.theta_hat_kg == VecN::<2>::zeros())
+    );
+    let bytes = std::fs::read(&rrd).expect("rrd");
+    let cut = dir.join("cut.rrd");
+    std::fs::write(&cut, &bytes[..bytes.len() * 3 / 4]).expect("cut");
+    let c = read(&cut, Needs::Motion);
+    assert!(c.truncated.is_some(), "the cut is said");
+    assert!(
+        c.samples.len() > 1000 && c.samples.len() < 3000,
+        "{}",
+        c.samples.len()
+    );
+    for (a, m) in all.samples.iter().zip(&c.samples) {
+        assert_eq!(
+            (a.q_rad, a.qdot_rad_s, a.tau_nm),
+            (m.q_rad, m.qdot_rad_s, m.tau_nm)
         );
     }
 }
