@@ -105,6 +105,33 @@ fn a_virtual_can_session_gives_the_delay_masses_and_torque_scale() {
     }
 }
 
+/// The same with the paper's disturbance on (σ 2.2 N·m held 20 ms), seeds 1–4: what holds
+/// and is asserted is that the identified arm predicts the held-out part better than the
+/// nominal one (measured 8–26×). Not met (see docs/identify.md): the delay (the 60 ms
+/// kernel makes one period of shift a small change, which the disturbance swamps: 3, 0, 3
+/// and 3 periods were chosen) and the 3% on the masses.
+#[test]
+fn a_disturbed_virtual_can_session_still_predicts_better_than_the_nominal_arm() {
+    let dir = temp_dir("identify-can-disturbed");
+    let scenario = asset("assets/can/bert2-vcan.toml")
+        .replace("duration_s = 10.0", "duration_s = 60.0")
+        .replace("enabled = false", "enabled = true")
+        + TRUE_ARM;
+    for seed in 1..=4u64 {
+        let seed_text = seed.to_string();
+        let name = format!("cand{seed}");
+        let args = ["--plant", "virtual-can", "--seed", &seed_text];
+        let id = identified(&record(&dir, &name, &scenario, &args));
+        let v = id.validation.as_ref().expect("validated");
+        for i in 0..2 {
+            assert!(
+                v.identified_rms_deg[i] * 3.0 < v.nominal_rms_deg[i],
+                "seed {seed}: {v:?}"
+            );
+        }
+    }
+}
+
 /// The bench preset with no `[arm_effects]` (no friction, an exact drive), the
 /// disturbance off: Coulomb friction is held at 0 with a note, the rest is found, and
 /// the viscous friction comes out as zero within its interval.
