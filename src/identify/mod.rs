@@ -368,42 +368,12 @@ pub fn identify(rec: &Recorded<2>, opts: &IdentifyOptions) -> Result<Identified,
     let vs = [0, 1].map(|i| scenario.effects.joints.friction[i].smoothing_rad_s);
     let terms = windows::Terms::new(rec, &scenario.arm.geometry, vs, fit_range.clone());
     let mut notes = notes;
-    let mismatch = smooth::velocity_mismatch(&terms);
-    let method = if mismatch.iter().any(|&m| m > smooth::MISMATCH_LIMIT) {
-        notes.push(format!(
-            "the recorded q̇ does not follow the recorded q (the trapezoid rule misses by {}% and {}% on joints 1 and 2): it is not the arm's velocity but a filtered difference of the encoder, as a drive over CAN reports it. Fitted instead to the arm's equation filtered by a smooth kernel of ±{} s, with the velocity and acceleration from q alone. Viscous and Coulomb friction are not reliable from such a session: the sliding-mode chattering makes the velocity cross zero within most periods, which filtered acts like viscous friction",
-            fmt(100.0 * mismatch[0]),
-            fmt(100.0 * mismatch[1]),
-            fmt(smooth::HALF_WIDTH_S)
-        ));
-        search::Method::Smoothed(smooth::Smoothed::new(&terms))
-    } else {
-        search::Method::Windows
-    };
+    let method = search::method_for(&terms, &mut notes);
     let window_s = match &method {
         search::Method::Windows => ((opts.window_s / dt_s).round()).max(2.0) * dt_s,
         search::Method::Smoothed(sm) => 2.0 * sm.half_width() as f64 * dt_s,
     };
-    let found = match search::search(&terms, &method, scenario, opts, [true; 2]) {
-        Err(IdentifyError::FewWindows { .. } | IdentifyError::JointStill { .. })
-            if opts.fit.contains(&FitGroup::Coulomb)
-                && opts
-                    .joints
-                    .iter()
-                    .all(|&i| scenario.effects.joints.friction[i].coulomb_nm == 0.0) =>
-        {
-            // An arm with (next to) no friction chatters through zero velocity in most
-            // periods, where the smooth sign cannot be integrated: Coulomb friction is held
-            // at the session's 0 and every period is used.
-            let mut without = opts.clone();
-            without.fit.retain(|g| *g != FitGroup::Coulomb);
-            notes.push(
-                "Coulomb friction not fitted (held at the session's 0 N·m): the velocity crosses zero in most periods (the sliding-mode chattering of an arm with little or no friction), so the periods clear of zero are too few to fit it; every period is used for the rest".into(),
-            );
-            search::search(&terms, &method, scenario, &without, [false; 2])?
-        }
-        r => r?,
-    };
+    let found = search::search_or_without_coulomb(&terms, &method, scenario, opts, &mut notes)?;
     let (delay, f) = (found.delay, found.fit);
     if !(f.condition <= MAX_CONDITION && f.iv_condition <= MAX_CONDITION * MAX_CONDITION) {
         return Err(IdentifyError::NotEnoughExcitation {

@@ -95,3 +95,49 @@ pub fn search(
         searched: delays.len() > 1,
     })
 }
+
+/// The regressor a session calls for: the smoothed equation when its recorded q̇ does not
+/// follow its q (said in a note), the integrated windows otherwise.
+pub fn method_for(terms: &Terms, notes: &mut Vec<String>) -> Method {
+    let mismatch = smooth::velocity_mismatch(terms);
+    if !mismatch.iter().any(|&m| m > smooth::MISMATCH_LIMIT) {
+        return Method::Windows;
+    }
+    notes.push(format!(
+        "the recorded q̇ does not follow the recorded q (the trapezoid rule misses by {}% and {}% on joints 1 and 2): it is not the arm's velocity but a filtered difference of the encoder, as a drive over CAN reports it. Fitted instead to the arm's equation filtered by a smooth kernel of ±{} s, with the velocity and acceleration from q alone. Viscous and Coulomb friction are not reliable from such a session: the sliding-mode chattering makes the velocity cross zero within most periods, which filtered acts like viscous friction",
+        super::fmt(100.0 * mismatch[0]),
+        super::fmt(100.0 * mismatch[1]),
+        super::fmt(smooth::HALF_WIDTH_S)
+    ));
+    Method::Smoothed(Smoothed::new(terms))
+}
+
+/// [`search`]; where too few windows stay clear of zero velocity and the session's own
+/// Coulomb friction is 0 (an arm with no friction chatters through zero in most periods,
+/// where the smooth sign cannot be integrated), again with Coulomb friction held at 0 and
+/// every period used, said in a note.
+pub fn search_or_without_coulomb(
+    terms: &Terms,
+    method: &Method,
+    scenario: &Scenario<2>,
+    opts: &IdentifyOptions,
+    notes: &mut Vec<String>,
+) -> Result<Found, IdentifyError> {
+    match search(terms, method, scenario, opts, [true; 2]) {
+        Err(IdentifyError::FewWindows { .. } | IdentifyError::JointStill { .. })
+            if opts.fit.contains(&FitGroup::Coulomb)
+                && opts
+                    .joints
+                    .iter()
+                    .all(|&i| scenario.effects.joints.friction[i].coulomb_nm == 0.0) =>
+        {
+            let mut without = opts.clone();
+            without.fit.retain(|g| *g != FitGroup::Coulomb);
+            notes.push(
+                "Coulomb friction not fitted (held at the session's 0 N·m): the velocity crosses zero in most periods (the sliding-mode chattering of an arm with little or no friction), so the periods clear of zero are too few to fit it; every period is used for the rest".into(),
+            );
+            search(terms, method, scenario, &without, [false; 2])
+        }
+        r => r,
+    }
+}
