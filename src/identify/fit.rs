@@ -9,13 +9,26 @@ use crate::scenario::Scenario;
 
 pub struct Fit {
     pub estimates: Vec<Estimate>,
+    /// The regressor's condition number: NaN until [`Fit::with_condition`].
     pub condition: f64,
+    /// The fitted columns and the rows' final weights, for the condition number.
+    cols: Vec<usize>,
+    weight: [f64; 2],
     pub iv_condition: f64,
     pub joints: Vec<JointFit>,
     pub windows: usize,
     pub total_rms_nm: f64,
     /// Per joint: (window's first sample, recorded mean τ, fitted mean τ).
     pub torque: [Vec<(usize, f64, f64)>; 2],
+}
+
+impl Fit {
+    /// The fit with its regressor's condition number (of `rows`, those it was fitted to).
+    pub fn with_condition(mut self, rows: &Rows) -> Self {
+        self.condition =
+            super::solve::condition(&rows.coeffs, &rows.joint, &self.cols, &self.weight);
+        self
+    }
 }
 
 pub fn fit(
@@ -27,11 +40,9 @@ pub fn fit(
 ) -> Result<Fit, IdentifyError> {
     let n = rows.coeffs.len();
     if rows.windows < 100 {
-        return Err(IdentifyError::TooShort {
-            got_s: super::fmt(rows.windows as f64 * opts.window_s),
-            need_s: super::fmt(super::MIN_FIT_S),
-            from_s: "the range's start".into(),
-            to_s: "its end (most samples are not usable: paused, faulted or with gaps)".into(),
+        return Err(IdentifyError::FewWindows {
+            windows: rows.windows,
+            need: 100,
         });
     }
     for &i in &opts.joints {
@@ -62,14 +73,16 @@ pub fn fit(
             }
         })
         .collect();
+    let held: Vec<f64> = Param::ALL.iter().map(|p| p.of_scenario(scenario)).collect();
+    // A parameter held at 0 (a Coulomb friction not fitted) does not fix the scale.
     let anchor = opts.anchor.or_else(|| {
-        let free = (0..Param::COUNT).all(|c| !involved[c] || origin[c] == Origin::Fitted);
+        let free = (0..Param::COUNT)
+            .all(|c| !involved[c] || origin[c] == Origin::Fitted || held[c] == 0.0);
         free.then(|| Param::TorqueScale(opts.joints[0]))
     });
     if let Some(a) = anchor {
         origin[a.index()] = Origin::Anchor;
     }
-    let held: Vec<f64> = Param::ALL.iter().map(|p| p.of_scenario(scenario)).collect();
     let cols: Vec<usize> = (0..Param::COUNT)
         .filter(|&c| origin[c] == Origin::Fitted)
         .collect();
@@ -151,7 +164,9 @@ pub fn fit(
     let total_rms_nm = (sol.residual.iter().map(|e| e * e).sum::<f64>() / n.max(1) as f64).sqrt();
     Ok(Fit {
         estimates,
-        condition: sol.condition,
+        condition: f64::NAN,
+        cols,
+        weight: sol.weight,
         iv_condition: sol.iv_condition,
         joints,
         windows: rows.windows,
