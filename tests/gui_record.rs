@@ -86,7 +86,7 @@ fn record_on_writes_a_decodable_file_and_off_finalizes_it() {
     // While it runs the file decodes (up to where it is being written).
     let partial = read_rrd(&path);
     assert!(
-        partial.temporal.contains_key("/joint/shoulder/q"),
+        partial.temporal.contains_key("/joint/q"),
         "{:?} {:?}",
         partial.temporal.keys(),
         partial.decode_error
@@ -309,7 +309,7 @@ fn open_in_rerun_without_a_saved_file_starts_a_listening_viewer_and_streams_to_i
     step(&mut h, 300);
     let rec = viewer.wait_for(SYNC, "300 samples of the shoulder angle", |rec| {
         rec.temporal
-            .get("/joint/shoulder/q")
+            .get("/joint/q")
             .is_some_and(|q| q.t_ns.len() >= 300)
     });
     assert_eq!(rec.recording_stores.len(), 1, "{:?}", rec.recording_stores);
@@ -353,35 +353,23 @@ fn a_recording_has_the_moving_means_of_the_chattering_series_at_the_plots_window
     click_toggle(&mut h, RECORD_LABEL);
     let rec = read_rrd(&path);
     assert!(rec.complete, "{:?}", rec.decode_error);
-    for j in ["shoulder", "elbow"] {
-        for s in ["error", "tau"] {
-            let p = format!("/joint/{j}/{s}/mean");
-            assert!(
-                rec.temporal.contains_key(&p),
-                "{p}: {:?}",
-                rec.temporal.keys()
-            );
-        }
-    }
-    for l in ["upper_arm", "forearm"] {
+    // One multi-series entity per quantity, a mean per joint (or link) in each row.
+    for p in [
+        "/joint/error/mean",
+        "/joint/tau/mean",
+        "/estimate/m_hat/mean",
+        "/adapt/R/mean",
+        "/adapt/WthetaN/mean",
+    ] {
+        let s = rec.temporal.get(p);
         assert!(
-            rec.temporal
-                .contains_key(&format!("/estimate/m_hat/{l}/mean"))
+            s.is_some_and(|s| s.scalars.iter().all(|row| row.len() == 2)),
+            "{p}: {:?}",
+            rec.temporal.keys()
         );
+        // Each mean series has its static names and colours.
+        assert!(rec.statics.contains_key(p), "{p}: {:?}", rec.statics.keys());
     }
-    for i in 1..=2 {
-        assert!(rec.temporal.contains_key(&format!("/adapt/R/{i}/mean")));
-        assert!(
-            rec.temporal
-                .contains_key(&format!("/adapt/WthetaN/{i}/mean"))
-        );
-    }
-    // Each mean series has its static name and colour.
-    assert!(
-        rec.statics.contains_key("/joint/shoulder/tau/mean"),
-        "{:?}",
-        rec.statics.keys()
-    );
     // Each mean is the centred average of the recorded samples around it.
     let tau = rec.series("/joint/shoulder/tau");
     let mean = rec.series("/joint/shoulder/tau/mean");

@@ -420,7 +420,7 @@ fn an_open_recording_is_on_disk_within_half_a_second_and_synced_at_a_stop() {
     let rows_on_disk = || {
         read_rrd(&path)
             .temporal
-            .get("/joint/shoulder/q")
+            .get("/joint/q")
             .map_or(0, |s| s.t_ns.len())
     };
     // The bound is a 250 ms batch plus a 250 ms flush. Half a second later on the

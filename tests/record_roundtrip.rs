@@ -277,10 +277,7 @@ fn a_disk_filling_up_mid_run_names_the_file_and_the_run_still_completes() {
     let size = std::fs::metadata(&rrd).unwrap().len();
     assert!(size <= 2048 * 1024, "{size} bytes");
     let rec = read_rrd(&rrd);
-    let kept = rec
-        .temporal
-        .get("/joint/shoulder/q")
-        .map_or(0, |s| s.t_ns.len());
+    let kept = rec.temporal.get("/joint/q").map_or(0, |s| s.t_ns.len());
     assert!(
         kept > 1000,
         "the data up to the failure is readable ({kept} samples)"

@@ -16,32 +16,22 @@ fn plot(name: &str, contents: impl IntoIterator<Item = String>) -> ContainerLike
         .into()
 }
 
-/// `+ /<path>` for every name.
-fn each(names: &[String], path: fn(&str) -> String) -> Vec<String> {
-    names.iter().map(|n| format!("+ /{}", path(n))).collect()
+/// `+ /<path>` for every path.
+fn each(paths: &[&str]) -> Vec<String> {
+    paths.iter().map(|p| format!("+ /{p}")).collect()
 }
 
 /// The default blueprint: eight plots in a 2 × 4 grid, the arm and the logs on the right,
 /// the viewer following the latest data.
-pub fn default_blueprint(session: &SessionInfo) -> Blueprint {
-    let joints = &session.joint_names;
-    let links = &session.link_names;
-    let mut tracking = each(joints, paths::joint_q);
-    tracking.extend(each(joints, paths::joint_qd));
-    tracking.extend(each(joints, paths::joint_q_twin));
-    let mut estimates = each(links, paths::m_hat);
-    estimates.extend(each(links, paths::m_true));
-    let means = |names: &[String], path: fn(&str) -> String| -> Vec<String> {
-        names
-            .iter()
-            .map(|n| format!("+ /{}", paths::mean_of(&path(n))))
-            .collect()
-    };
-    estimates.extend(means(links, paths::m_hat));
-    let mut errors = each(joints, paths::joint_error);
-    errors.extend(means(joints, paths::joint_error));
-    let mut torques = each(joints, paths::joint_tau);
-    torques.extend(means(joints, paths::joint_tau));
+pub fn default_blueprint(_session: &SessionInfo) -> Blueprint {
+    let mean = |p: &str| format!("+ /{}", paths::mean_of(p));
+    let tracking = each(&[paths::JOINT_Q, paths::JOINT_QD, paths::JOINT_Q_TWIN]);
+    let mut estimates = each(&[paths::M_HAT, paths::M_TRUE]);
+    estimates.push(mean(paths::M_HAT));
+    let mut errors = each(&[paths::JOINT_ERROR]);
+    errors.push(mean(paths::JOINT_ERROR));
+    let mut torques = each(&[paths::JOINT_TAU]);
+    torques.push(mean(paths::JOINT_TAU));
     let one = |p: &str| vec![format!("+ /{p}")];
     let plots = Grid::new([
         plot("tracking q, qd, q twin (rad)", tracking),

@@ -1,6 +1,8 @@
 //! Column buffers: samples accumulate here between batches and leave as one
 //! `send_columns` chunk per entity, so the recording costs a few calls per batch rather
-//! than a call per sample and series. The moving means of the chattering series
+//! than a call per sample and series. Each per-joint quantity is one entity of N scalars
+//! a row (Rerun's multi-series `Scalars`): every entity costs a row id, two times and a
+//! chunk header per batch, which made one entity per joint cost 1.5× the file. The moving means of the chattering series
 //! (`…/mean`) are computed here too, centred, at a tenth of their window.
 
 use super::paths;
@@ -8,69 +10,36 @@ use crate::model::{ArmGeometry, VecN};
 use crate::sample::Sample;
 use rerun::{RecordingStream, RecordingStreamResult, TimeColumn};
 
-/// The joint and link names the entity paths are built from, resolved once.
-#[derive(Debug, Clone)]
-pub struct SeriesPaths {
-    pub q: Vec<String>,
-    pub qdot: Vec<String>,
-    pub qd: Vec<String>,
-    pub qd_dot: Vec<String>,
-    pub qd_ddot: Vec<String>,
-    pub q_twin: Vec<String>,
-    pub error: Vec<String>,
-    pub tau: Vec<String>,
-    pub m_hat: Vec<String>,
-    pub m_true: Vec<String>,
-    pub big_r: Vec<String>,
-    pub w_err: Vec<String>,
-    /// The `…/mean` paths of the chattering series, in this order: error, τ (per
-    /// joint), m̂, R, WΘ̂ − N (per link).
-    pub means: Vec<String>,
-}
+/// The per-joint (or per-link) quantities, each one entity of N scalars per row.
+const SAMPLE_PATHS: [&str; 10] = [
+    paths::JOINT_Q,
+    paths::JOINT_QDOT,
+    paths::JOINT_QD,
+    paths::JOINT_QD_DOT,
+    paths::JOINT_QD_DDOT,
+    paths::JOINT_ERROR,
+    paths::JOINT_TAU,
+    paths::M_HAT,
+    paths::ADAPT_R,
+    paths::ADAPT_WTHETA_N,
+];
 
-impl SeriesPaths {
-    pub fn new(joint_names: &[String], link_names: &[String]) -> Self {
-        let per = |names: &[String], f: fn(&str) -> String| names.iter().map(|n| f(n)).collect();
-        let mut p = Self {
-            q: per(joint_names, paths::joint_q),
-            qdot: per(joint_names, paths::joint_qdot),
-            qd: per(joint_names, paths::joint_qd),
-            qd_dot: per(joint_names, paths::joint_qd_dot),
-            qd_ddot: per(joint_names, paths::joint_qd_ddot),
-            q_twin: per(joint_names, paths::joint_q_twin),
-            error: per(joint_names, paths::joint_error),
-            tau: per(joint_names, paths::joint_tau),
-            m_hat: per(link_names, paths::m_hat),
-            m_true: per(link_names, paths::m_true),
-            big_r: (0..link_names.len()).map(paths::adapt_r).collect(),
-            w_err: (0..link_names.len()).map(paths::adapt_wtheta_n).collect(),
-            means: Vec::new(),
-        };
-        p.means = [&p.error, &p.tau, &p.m_hat, &p.big_r, &p.w_err]
-            .into_iter()
-            .flatten()
-            .map(|path| paths::mean_of(path))
-            .collect();
-        p
-    }
-}
+/// The quantities with a moving mean (`<path>/mean`), in the order the means are kept.
+pub const MEANED_PATHS: [&str; 5] = [
+    paths::JOINT_ERROR,
+    paths::JOINT_TAU,
+    paths::M_HAT,
+    paths::ADAPT_R,
+    paths::ADAPT_WTHETA_N,
+];
 
-/// Rows of the per-sample series, by column.
+/// Rows of the per-sample series: per quantity (in [`SAMPLE_PATHS`] order), N values per
+/// row, row-major.
 #[derive(Debug, Default)]
 struct SampleRows {
     t_s: Vec<f64>,
     wall_s: Vec<f64>,
-    /// Per series (index = series), values in row order.
-    q: Vec<Vec<f64>>,
-    qdot: Vec<Vec<f64>>,
-    qd: Vec<Vec<f64>>,
-    qd_dot: Vec<Vec<f64>>,
-    qd_ddot: Vec<Vec<f64>>,
-    error: Vec<Vec<f64>>,
-    tau: Vec<Vec<f64>>,
-    m_hat: Vec<Vec<f64>>,
-    big_r: Vec<Vec<f64>>,
-    w_err: Vec<Vec<f64>>,
+    quantities: Vec<Vec<f64>>,
     cond_w: Vec<f64>,
     lambda_min_w: Vec<f64>,
 }
@@ -80,7 +49,8 @@ struct SampleRows {
 struct TwinRows {
     t_s: Vec<f64>,
     wall_s: Vec<f64>,
-    q: Vec<Vec<f64>>,
+    /// N values per row, row-major.
+    q: Vec<f64>,
 }
 
 /// Rows logged once per telemetry block.
@@ -182,7 +152,6 @@ struct PoseRows {
 
 /// The samples, block statistics and poses waiting for the next batch.
 pub struct ColumnBatch<const N: usize> {
-    paths: SeriesPaths,
     samples: SampleRows,
     twin: TwinRows,
     blocks: BlockRows,
@@ -206,10 +175,22 @@ fn send_scalars(
     times: &[TimeColumn; 2],
     values: &[f64],
 ) -> RecordingStreamResult<()> {
+    send_wide(rec, path, times, values, 1)
+}
+
+/// Sends `values` (`width` per row, row-major) as one chunk of `width` scalars a row.
+fn send_wide(
+    rec: &RecordingStream,
+    path: &str,
+    times: &[TimeColumn; 2],
+    values: &[f64],
+    width: usize,
+) -> RecordingStreamResult<()> {
+    let rows = values.len() / width.max(1);
     rec.send_columns(
         path,
         times.clone(),
-        rerun::Scalars::new(values.iter().copied()).columns_of_unit_batches()?,
+        rerun::Scalars::new(values.iter().copied()).columns(std::iter::repeat_n(width, rows))?,
     )
 }
 
@@ -226,34 +207,15 @@ fn strip<const N: usize>(geometry: &ArmGeometry<N>, q_rad: &VecN<N>) -> Vec<[f32
 
 impl<const N: usize> ColumnBatch<N> {
     /// `mean_window_s`: the window of the `…/mean` series (0: none).
-    pub fn new(
-        paths: SeriesPaths,
-        geometry: ArmGeometry<N>,
-        pose_rate_hz: f64,
-        mean_window_s: f64,
-    ) -> Self {
-        let series = || vec![Vec::new(); N];
-        let means = MovingMeans::new(mean_window_s, paths.means.len());
+    pub fn new(geometry: ArmGeometry<N>, pose_rate_hz: f64, mean_window_s: f64) -> Self {
+        let means = MovingMeans::new(mean_window_s, MEANED_PATHS.len() * N);
         Self {
             means,
-            paths,
             samples: SampleRows {
-                q: series(),
-                qdot: series(),
-                qd: series(),
-                qd_dot: series(),
-                qd_ddot: series(),
-                error: series(),
-                tau: series(),
-                m_hat: series(),
-                big_r: series(),
-                w_err: series(),
+                quantities: vec![Vec::new(); SAMPLE_PATHS.len()],
                 ..Default::default()
             },
-            twin: TwinRows {
-                q: series(),
-                ..Default::default()
-            },
+            twin: TwinRows::default(),
             blocks: BlockRows::default(),
             poses: PoseRows::default(),
             geometry,
@@ -282,17 +244,20 @@ impl<const N: usize> ColumnBatch<N> {
         rows.t_s.push(t_s);
         rows.wall_s.push(wall_s);
         let error = s.error_rad();
-        for i in 0..N {
-            rows.q[i].push(s.q_rad[i]);
-            rows.qdot[i].push(s.qdot_rad_s[i]);
-            rows.qd[i].push(s.qd_rad[i]);
-            rows.qd_dot[i].push(s.qd_dot_rad_s[i]);
-            rows.qd_ddot[i].push(s.qd_ddot_rad_s2[i]);
-            rows.error[i].push(error[i]);
-            rows.tau[i].push(s.tau_nm[i]);
-            rows.m_hat[i].push(s.theta_hat_kg[i]);
-            rows.big_r[i].push(s.big_r[i]);
-            rows.w_err[i].push(s.w_err[i]);
+        let values: [&VecN<N>; 10] = [
+            &s.q_rad,
+            &s.qdot_rad_s,
+            &s.qd_rad,
+            &s.qd_dot_rad_s,
+            &s.qd_ddot_rad_s2,
+            &error,
+            &s.tau_nm,
+            &s.theta_hat_kg,
+            &s.big_r,
+            &s.w_err,
+        ];
+        for (column, v) in rows.quantities.iter_mut().zip(values) {
+            column.extend(v.iter());
         }
         rows.cond_w.push(s.cond_w);
         rows.lambda_min_w.push(s.lambda_min_w);
@@ -300,9 +265,7 @@ impl<const N: usize> ColumnBatch<N> {
             let twin = &mut self.twin;
             twin.t_s.push(t_s);
             twin.wall_s.push(wall_s);
-            for (column, q) in twin.q.iter_mut().zip(s.q_twin_rad.iter()) {
-                column.push(*q);
-            }
+            twin.q.extend(s.q_twin_rad.iter());
         }
         if self.means.window_s > 0.0 {
             let mut meaned = Vec::with_capacity(5 * N);
@@ -381,23 +344,9 @@ impl<const N: usize> ColumnBatch<N> {
     ) -> RecordingStreamResult<()> {
         let rows = &mut self.samples;
         let times = timelines(&rows.t_s, &rows.wall_s);
-        let p = &self.paths;
-        for (paths, values) in [
-            (&p.q, &mut rows.q),
-            (&p.qdot, &mut rows.qdot),
-            (&p.qd, &mut rows.qd),
-            (&p.qd_dot, &mut rows.qd_dot),
-            (&p.qd_ddot, &mut rows.qd_ddot),
-            (&p.error, &mut rows.error),
-            (&p.tau, &mut rows.tau),
-            (&p.m_hat, &mut rows.m_hat),
-            (&p.big_r, &mut rows.big_r),
-            (&p.w_err, &mut rows.w_err),
-        ] {
-            for (path, column) in paths.iter().zip(values.iter_mut()) {
-                send_scalars(rec, path, &times, column)?;
-                column.clear();
-            }
+        for (path, values) in SAMPLE_PATHS.iter().zip(rows.quantities.iter_mut()) {
+            send_wide(rec, path, &times, values, N)?;
+            values.clear();
         }
         send_scalars(rec, paths::COND_W, &times, &rows.cond_w)?;
         send_scalars(rec, paths::LAMBDA_MIN_W, &times, &rows.lambda_min_w)?;
@@ -407,8 +356,10 @@ impl<const N: usize> ColumnBatch<N> {
         let end_t: Vec<f64> = ends.iter().map(|&i| rows.t_s[i]).collect();
         let end_wall: Vec<f64> = ends.iter().map(|&i| rows.wall_s[i]).collect();
         let end_times = timelines(&end_t, &end_wall);
-        for (path, m) in p.m_true.iter().zip(theta_true_kg) {
-            send_scalars(rec, path, &end_times, &[*m, *m])?;
+        let width = theta_true_kg.len();
+        if width > 0 {
+            let twice: Vec<f64> = [theta_true_kg, theta_true_kg].concat();
+            send_wide(rec, paths::M_TRUE, &end_times, &twice, width)?;
         }
         rows.t_s.clear();
         rows.wall_s.clear();
@@ -420,10 +371,8 @@ impl<const N: usize> ColumnBatch<N> {
     fn send_twin(&mut self, rec: &RecordingStream) -> RecordingStreamResult<()> {
         let rows = &mut self.twin;
         let times = timelines(&rows.t_s, &rows.wall_s);
-        for (path, column) in self.paths.q_twin.iter().zip(rows.q.iter_mut()) {
-            send_scalars(rec, path, &times, column)?;
-            column.clear();
-        }
+        send_wide(rec, paths::JOINT_Q_TWIN, &times, &rows.q, N)?;
+        rows.q.clear();
         rows.t_s.clear();
         rows.wall_s.clear();
         Ok(())
@@ -432,10 +381,16 @@ impl<const N: usize> ColumnBatch<N> {
     fn send_means(&mut self, rec: &RecordingStream) -> RecordingStreamResult<()> {
         let m = &mut self.means;
         let times = timelines(&m.t_s, &m.wall_s);
-        for (path, column) in self.paths.means.iter().zip(m.rows.iter_mut()) {
-            send_scalars(rec, path, &times, column)?;
-            column.clear();
+        let n = m.t_s.len();
+        for (g, path) in MEANED_PATHS.iter().enumerate() {
+            let group = &m.rows[g * N..(g + 1) * N];
+            let mut values = Vec::with_capacity(n * N);
+            for row in 0..n {
+                values.extend(group.iter().map(|column| column[row]));
+            }
+            send_wide(rec, &paths::mean_of(path), &times, &values, N)?;
         }
+        m.rows.iter_mut().for_each(Vec::clear);
         m.t_s.clear();
         m.wall_s.clear();
         Ok(())

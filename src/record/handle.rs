@@ -3,7 +3,7 @@
 
 use super::RecordError;
 use super::blueprint::default_blueprint;
-use super::columns::{ColumnBatch, SeriesPaths};
+use super::columns::ColumnBatch;
 use super::live::{LiveLink, LiveStatus};
 use super::options::{RecordOptions, RecordSummary, RecorderState, RecorderStatus};
 use super::rrd_file::RrdFile;
@@ -98,10 +98,9 @@ impl RecorderHandle {
         tee.seal_preamble();
 
         let counters = Arc::new(Mutex::new(Counters::default()));
-        let paths = SeriesPaths::new(&session.joint_names, &session.link_names);
         log_mean_names(&rec, &session, options.mean_window_s)
             .map_err(|e| RecordError::Setup(e.to_string()))?;
-        let batch = ColumnBatch::new(paths, geometry, options.pose_rate_hz, options.mean_window_s);
+        let batch = ColumnBatch::new(geometry, options.pose_rate_hz, options.mean_window_s);
         let worker = Worker::new(rec, tee.clone(), counters.clone(), session, batch, &options);
         let (control_tx, control_rx) = bounded(64);
         let (done_tx, done_rx) = bounded(1);

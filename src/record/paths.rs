@@ -46,57 +46,84 @@ pub const ARM_DESIRED: &str = "arm/desired";
 /// Static: the arm's reach (a circle about the shoulder) and the base, for scale (m).
 pub const ARM_REACH: &str = "arm/reach";
 
-/// `joint/<name>/q`: measured joint angle (rad).
-pub fn joint_q(joint: &str) -> String {
-    format!("joint/{joint}/q")
+/// Recordings made since format 2 log each per-joint (or per-link) quantity as one entity
+/// with a batch of N scalars per row, joint (or link) order, named per series in the
+/// viewer: `joint/q` holds q of every joint. Older recordings have one entity per joint
+/// ([`v1`]); the reader reads both.
+///
+/// `joint/q`: measured joint angles (rad).
+pub const JOINT_Q: &str = "joint/q";
+/// `joint/qd`: demanded joint angles (rad).
+pub const JOINT_QD: &str = "joint/qd";
+/// `joint/qdot`: measured joint velocities q̇ (rad/s).
+pub const JOINT_QDOT: &str = "joint/qdot";
+/// `joint/qd_dot`: demanded joint velocities q̇d (rad/s).
+pub const JOINT_QD_DOT: &str = "joint/qd_dot";
+/// `joint/qd_ddot`: demanded joint accelerations q̈d (rad/s²).
+pub const JOINT_QD_DDOT: &str = "joint/qd_ddot";
+/// `joint/q_twin`: the sim twin's prediction of the joint angles (rad), beside a CAN plant
+/// only (rows only where a twin ran).
+pub const JOINT_Q_TWIN: &str = "joint/q_twin";
+/// `joint/error`: tracking errors qd − q (rad).
+pub const JOINT_ERROR: &str = "joint/error";
+/// `joint/tau`: commanded torques after the clamp (N·m).
+pub const JOINT_TAU: &str = "joint/tau";
+/// `estimate/m_hat`: the estimated link masses (kg).
+pub const M_HAT: &str = "estimate/m_hat";
+/// `estimate/m_true`: the simulated arm's true link masses (kg), twice per batch.
+pub const M_TRUE: &str = "estimate/m_true";
+/// `adapt/R`: the sliding adaptation term R, one scalar per element.
+pub const ADAPT_R: &str = "adapt/R";
+/// `adapt/WthetaN`: WΘ̂ − N, one scalar per element.
+pub const ADAPT_WTHETA_N: &str = "adapt/WthetaN";
+
+/// The paths of format 1 (before the multi-series entities): one entity per joint or link.
+pub mod v1 {
+    /// `joint/<name>/q`: measured joint angle (rad).
+    pub fn joint_q(joint: &str) -> String {
+        format!("joint/{joint}/q")
+    }
+    /// `joint/<name>/qd`: demanded joint angle (rad).
+    pub fn joint_qd(joint: &str) -> String {
+        format!("joint/{joint}/qd")
+    }
+    /// `joint/<name>/qdot`: measured joint velocity q̇ (rad/s).
+    pub fn joint_qdot(joint: &str) -> String {
+        format!("joint/{joint}/qdot")
+    }
+    /// `joint/<name>/qd_dot`: demanded joint velocity q̇d (rad/s).
+    pub fn joint_qd_dot(joint: &str) -> String {
+        format!("joint/{joint}/qd_dot")
+    }
+    /// `joint/<name>/qd_ddot`: demanded joint acceleration q̈d (rad/s²).
+    pub fn joint_qd_ddot(joint: &str) -> String {
+        format!("joint/{joint}/qd_ddot")
+    }
+    /// `joint/<name>/tau`: commanded torque after the clamp (N·m).
+    pub fn joint_tau(joint: &str) -> String {
+        format!("joint/{joint}/tau")
+    }
+    /// `estimate/m_hat/<link>`: the estimated link mass (kg).
+    pub fn m_hat(link: &str) -> String {
+        format!("estimate/m_hat/{link}")
+    }
+    /// `estimate/m_true/<link>`: the simulated arm's true link mass (kg).
+    pub fn m_true(link: &str) -> String {
+        format!("estimate/m_true/{link}")
+    }
+    /// `adapt/R/<i>`: the sliding adaptation term R, element i (numbered from 1).
+    pub fn adapt_r(i: usize) -> String {
+        format!("adapt/R/{}", i + 1)
+    }
+    /// `adapt/WthetaN/<i>`: WΘ̂ − N, element i (numbered from 1).
+    pub fn adapt_wtheta_n(i: usize) -> String {
+        format!("adapt/WthetaN/{}", i + 1)
+    }
 }
-/// `joint/<name>/qd`: demanded joint angle (rad).
-pub fn joint_qd(joint: &str) -> String {
-    format!("joint/{joint}/qd")
-}
-/// `joint/<name>/qdot`: measured joint velocity q̇ (rad/s).
-pub fn joint_qdot(joint: &str) -> String {
-    format!("joint/{joint}/qdot")
-}
-/// `joint/<name>/qd_dot`: demanded joint velocity q̇d (rad/s).
-pub fn joint_qd_dot(joint: &str) -> String {
-    format!("joint/{joint}/qd_dot")
-}
-/// `joint/<name>/qd_ddot`: demanded joint acceleration q̈d (rad/s²).
-pub fn joint_qd_ddot(joint: &str) -> String {
-    format!("joint/{joint}/qd_ddot")
-}
-/// `joint/<name>/q_twin`: the sim twin's prediction of the joint angle (rad), beside a CAN
-/// plant only (rows only where a twin ran).
-pub fn joint_q_twin(joint: &str) -> String {
-    format!("joint/{joint}/q_twin")
-}
-/// `joint/<name>/error`: tracking error qd − q (rad).
-pub fn joint_error(joint: &str) -> String {
-    format!("joint/{joint}/error")
-}
-/// `joint/<name>/tau`: commanded torque after the clamp (N·m).
-pub fn joint_tau(joint: &str) -> String {
-    format!("joint/{joint}/tau")
-}
-/// `estimate/m_hat/<link>`: the estimated link mass (kg).
-pub fn m_hat(link: &str) -> String {
-    format!("estimate/m_hat/{link}")
-}
-/// `estimate/m_true/<link>`: the simulated arm's true link mass (kg), once per batch.
-pub fn m_true(link: &str) -> String {
-    format!("estimate/m_true/{link}")
-}
-/// `adapt/R/<i>`: the sliding adaptation term R, element i (numbered from 1).
-pub fn adapt_r(i: usize) -> String {
-    format!("adapt/R/{}", i + 1)
-}
-/// `adapt/WthetaN/<i>`: WΘ̂ − N, element i (numbered from 1).
-pub fn adapt_wtheta_n(i: usize) -> String {
-    format!("adapt/WthetaN/{}", i + 1)
-}
-/// `<path>/mean`: the moving mean of a chattering series (error, τ, m̂, R, WΘ̂ − N), centred,
-/// over the recording's mean window (its series name says which), in the series' unit.
+
+/// `<path>/mean`: the moving means of a chattering quantity (error, τ, m̂, R, WΘ̂ − N), one
+/// scalar per joint or link as in `<path>`, centred, over the recording's mean window (its
+/// series names say which), in the quantity's unit.
 pub fn mean_of(path: &str) -> String {
     format!("{path}/mean")
 }

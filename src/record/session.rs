@@ -151,6 +151,37 @@ fn series(
     )
 }
 
+/// Names, colours and widths of a multi-series entity: one series per joint or link,
+/// named `name(joint or link)`, coloured by index (lighter for references).
+fn multi_series(
+    rec: &RecordingStream,
+    path: &str,
+    names: &[String],
+    name: impl Fn(&str) -> String,
+    reference: bool,
+    width: f32,
+) -> RecordingStreamResult<()> {
+    let colour = |i| {
+        if reference {
+            paths::reference_colour(i)
+        } else {
+            paths::series_colour(i)
+        }
+    };
+    rec.log_static(
+        path,
+        &rerun::SeriesLines::new()
+            .with_names(names.iter().map(|n| name(n)))
+            .with_colors((0..names.len()).map(colour))
+            .with_widths(std::iter::repeat_n(width, names.len())),
+    )
+}
+
+/// The element names `1`, `2`, … of the numbered series (R, WΘ̂ − N).
+fn numbered(n: usize) -> Vec<String> {
+    (1..=n).map(|i| i.to_string()).collect()
+}
+
 /// The names and colours of the `…/mean` series (static), which say their window:
 /// "shoulder τ, mean over 0.1 s (N·m)". Nothing without a window.
 pub fn log_mean_names(
@@ -162,113 +193,109 @@ pub fn log_mean_names(
         return Ok(());
     }
     let over = format!("mean over {} s", format_gain(window_s));
-    for (i, joint) in info.joint_names.iter().enumerate() {
-        let c = paths::series_colour(i);
-        let error = paths::mean_of(&paths::joint_error(joint));
-        series(rec, &error, format!("{joint} error, {over} (rad)"), c, 2.0)?;
-        let tau = paths::mean_of(&paths::joint_tau(joint));
-        series(rec, &tau, format!("{joint} τ, {over} (N·m)"), c, 2.0)?;
-    }
-    for (i, link) in info.link_names.iter().enumerate() {
-        let c = paths::series_colour(i);
-        let m = paths::mean_of(&paths::m_hat(link));
-        series(rec, &m, format!("{link} m̂, {over} (kg)"), c, 2.0)?;
-        let r = paths::mean_of(&paths::adapt_r(i));
-        series(rec, &r, format!("R{}, {over} (N·m/(kg·s))", i + 1), c, 2.0)?;
-        let w = paths::mean_of(&paths::adapt_wtheta_n(i));
-        series(
-            rec,
-            &w,
-            format!("(WΘ̂−N){}, {over} ((N·m)²/kg)", i + 1),
-            c,
-            2.0,
-        )?;
-    }
-    Ok(())
+    let (joints, links) = (&info.joint_names, &info.link_names);
+    let elements = numbered(links.len());
+    let mean = |p: &str| paths::mean_of(p);
+    multi_series(
+        rec,
+        &mean(paths::JOINT_ERROR),
+        joints,
+        |j| format!("{j} error, {over} (rad)"),
+        false,
+        2.0,
+    )?;
+    multi_series(
+        rec,
+        &mean(paths::JOINT_TAU),
+        joints,
+        |j| format!("{j} τ, {over} (N·m)"),
+        false,
+        2.0,
+    )?;
+    multi_series(
+        rec,
+        &mean(paths::M_HAT),
+        links,
+        |l| format!("{l} m̂, {over} (kg)"),
+        false,
+        2.0,
+    )?;
+    multi_series(
+        rec,
+        &mean(paths::ADAPT_R),
+        &elements,
+        |i| format!("R{i}, {over} (N·m/(kg·s))"),
+        false,
+        2.0,
+    )?;
+    multi_series(
+        rec,
+        &mean(paths::ADAPT_WTHETA_N),
+        &elements,
+        |i| format!("(WΘ̂−N){i}, {over} ((N·m)²/kg)"),
+        false,
+        2.0,
+    )
 }
 
 /// Logs the static header: provenance documents, and the name, colour and width of every
 /// series (once, static, so they hold on every timeline).
 pub fn log_header(rec: &RecordingStream, info: &SessionInfo) -> RecordingStreamResult<()> {
     log_provenance(rec, info)?;
-    for (i, joint) in info.joint_names.iter().enumerate() {
-        let (c, c_ref) = (paths::series_colour(i), paths::reference_colour(i));
-        series(
+    let (joints, links) = (&info.joint_names, &info.link_names);
+    let per_joint: [(&str, &str, bool, f32); 8] = [
+        (paths::JOINT_Q, "q (rad)", false, 1.5),
+        (paths::JOINT_QD, "qd (rad)", true, 1.0),
+        (paths::JOINT_QDOT, "q̇ (rad/s)", false, 1.0),
+        (paths::JOINT_QD_DOT, "q̇d (rad/s)", true, 1.0),
+        (paths::JOINT_QD_DDOT, "q̈d (rad/s²)", true, 1.0),
+        (paths::JOINT_Q_TWIN, "q twin (rad)", true, 1.0),
+        (paths::JOINT_ERROR, "error (rad)", false, 1.0),
+        (paths::JOINT_TAU, "τ (N·m)", false, 1.0),
+    ];
+    for (path, what, reference, width) in per_joint {
+        multi_series(
             rec,
-            &paths::joint_q(joint),
-            format!("{joint} q (rad)"),
-            c,
-            1.5,
-        )?;
-        series(
-            rec,
-            &paths::joint_qd(joint),
-            format!("{joint} qd (rad)"),
-            c_ref,
-            1.0,
-        )?;
-        series(
-            rec,
-            &paths::joint_qdot(joint),
-            format!("{joint} q̇ (rad/s)"),
-            c,
-            1.0,
-        )?;
-        series(
-            rec,
-            &paths::joint_qd_dot(joint),
-            format!("{joint} q̇d (rad/s)"),
-            c_ref,
-            1.0,
-        )?;
-        series(
-            rec,
-            &paths::joint_qd_ddot(joint),
-            format!("{joint} q̈d (rad/s²)"),
-            c_ref,
-            1.0,
-        )?;
-        series(
-            rec,
-            &paths::joint_q_twin(joint),
-            format!("{joint} q twin (rad)"),
-            c_ref,
-            1.0,
-        )?;
-        series(
-            rec,
-            &paths::joint_error(joint),
-            format!("{joint} error (rad)"),
-            c,
-            1.0,
-        )?;
-        series(
-            rec,
-            &paths::joint_tau(joint),
-            format!("{joint} τ (N·m)"),
-            c,
-            1.0,
+            path,
+            joints,
+            |j| format!("{j} {what}"),
+            reference,
+            width,
         )?;
     }
-    for (i, link) in info.link_names.iter().enumerate() {
-        let (c, c_ref) = (paths::series_colour(i), paths::reference_colour(i));
-        series(rec, &paths::m_hat(link), format!("{link} m̂ (kg)"), c, 1.5)?;
-        series(
-            rec,
-            &paths::m_true(link),
-            format!("{link} m true (kg)"),
-            c_ref,
-            1.0,
-        )?;
-        series(rec, &paths::adapt_r(i), format!("R{}", i + 1), c, 1.0)?;
-        series(
-            rec,
-            &paths::adapt_wtheta_n(i),
-            format!("(WΘ̂−N){}", i + 1),
-            c,
-            1.0,
-        )?;
-    }
+    multi_series(
+        rec,
+        paths::M_HAT,
+        links,
+        |l| format!("{l} m̂ (kg)"),
+        false,
+        1.5,
+    )?;
+    multi_series(
+        rec,
+        paths::M_TRUE,
+        links,
+        |l| format!("{l} m true (kg)"),
+        true,
+        1.0,
+    )?;
+    let elements = numbered(links.len());
+    multi_series(
+        rec,
+        paths::ADAPT_R,
+        &elements,
+        |i| format!("R{i}"),
+        false,
+        1.0,
+    )?;
+    multi_series(
+        rec,
+        paths::ADAPT_WTHETA_N,
+        &elements,
+        |i| format!("(WΘ̂−N){i}"),
+        false,
+        1.0,
+    )?;
     series(rec, paths::COND_W, "cond(W)".into(), [230, 85, 13], 1.5)?;
     series(
         rec,

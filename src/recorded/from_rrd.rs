@@ -1,5 +1,6 @@
 //! A session from an adaptune `.rrd` recording: the per-sample series aligned into
-//! samples, epochs from `session/epoch` with `session/epoch_scenario`, gain changes from
+//! samples (format 2's multi-series entities, `joint/q` with a scalar per joint, or format
+//! 1's one entity per joint, `joint/<name>/q`), epochs from `session/epoch` with `session/epoch_scenario`, gain changes from
 //! `gains/<key>` and law changes from `session/algorithm`, each at the first sample it
 //! applied to.
 
@@ -13,80 +14,138 @@ use crate::sample::{Sample, flags};
 use crate::scenario::Scenario;
 use std::path::Path;
 
+/// One joint's (or link's) values of a quantity: a series and its column in the rows
+/// (0 in a format 1 recording's one-series entities, the joint's index in a multi-series
+/// one).
+#[derive(Clone, Copy)]
+struct Column<'a> {
+    series: &'a Series,
+    col: usize,
+}
+
+impl Column<'_> {
+    fn at(&self, i: usize) -> f64 {
+        self.series.scalars[i * self.series.width.max(1) + self.col]
+    }
+}
+
 /// The per-sample series of one recording, by quantity and joint (or link).
 struct Columns<'a> {
-    q: Vec<&'a Series>,
-    qd: Vec<&'a Series>,
-    tau: Vec<&'a Series>,
-    m_hat: Vec<&'a Series>,
-    big_r: Vec<&'a Series>,
-    w_err: Vec<&'a Series>,
-    cond_w: &'a Series,
-    lambda_min_w: &'a Series,
+    q: Vec<Column<'a>>,
+    qd: Vec<Column<'a>>,
+    tau: Vec<Column<'a>>,
+    m_hat: Vec<Column<'a>>,
+    big_r: Vec<Column<'a>>,
+    w_err: Vec<Column<'a>>,
+    cond_w: Column<'a>,
+    lambda_min_w: Column<'a>,
     /// Present in recordings made since replay exists.
-    qdot: Option<Vec<&'a Series>>,
-    qd_dot: Option<Vec<&'a Series>>,
-    qd_ddot: Option<Vec<&'a Series>>,
+    qdot: Option<Vec<Column<'a>>>,
+    qd_dot: Option<Vec<Column<'a>>>,
+    qd_ddot: Option<Vec<Column<'a>>>,
 }
 
 fn entity(path: &str) -> String {
     format!("/{path}")
 }
 
+fn get<'a>(d: &'a Decoded, path: &str) -> Result<&'a Series, String> {
+    d.temporal
+        .get(&entity(path))
+        .ok_or_else(|| format!("it has no /{path} series"))
+}
+
+/// A multi-series entity's columns, one per joint or link (format 2).
+fn wide<'a>(d: &'a Decoded, path: &str, n: usize) -> Result<Vec<Column<'a>>, String> {
+    let series = get(d, path)?;
+    if series.width < n {
+        return Err(format!(
+            "its /{path} series has {} scalars a row, not {n}",
+            series.width
+        ));
+    }
+    Ok((0..n).map(|col| Column { series, col }).collect())
+}
+
+/// One-series entities, one per joint or link (format 1).
+fn narrow<'a>(d: &'a Decoded, paths: Vec<String>) -> Result<Vec<Column<'a>>, String> {
+    paths
+        .iter()
+        .map(|p| get(d, p).map(|series| Column { series, col: 0 }))
+        .collect()
+}
+
+fn single<'a>(d: &'a Decoded, path: &str) -> Result<Column<'a>, String> {
+    get(d, path).map(|series| Column { series, col: 0 })
+}
+
 impl<'a> Columns<'a> {
     fn find(d: &'a Decoded, joints: &[String], links: &[String]) -> Result<Self, String> {
-        let get = |path: String| -> Result<&'a Series, String> {
-            d.temporal
-                .get(&entity(&path))
-                .ok_or_else(|| format!("it has no /{path} series"))
-        };
-        let all = |names: &[String], f: fn(&str) -> String| -> Result<Vec<&'a Series>, String> {
-            names.iter().map(|n| get(f(n))).collect()
-        };
-        let numbered = |f: fn(usize) -> String| -> Result<Vec<&'a Series>, String> {
-            (0..links.len()).map(|i| get(f(i))).collect()
-        };
+        let (cond_w, lambda_min_w) = (single(d, paths::COND_W)?, single(d, paths::LAMBDA_MIN_W)?);
+        if d.temporal.contains_key(&entity(paths::JOINT_Q)) {
+            let (nj, nl) = (joints.len(), links.len());
+            return Ok(Self {
+                q: wide(d, paths::JOINT_Q, nj)?,
+                qd: wide(d, paths::JOINT_QD, nj)?,
+                tau: wide(d, paths::JOINT_TAU, nj)?,
+                m_hat: wide(d, paths::M_HAT, nl)?,
+                big_r: wide(d, paths::ADAPT_R, nl)?,
+                w_err: wide(d, paths::ADAPT_WTHETA_N, nl)?,
+                cond_w,
+                lambda_min_w,
+                qdot: Some(wide(d, paths::JOINT_QDOT, nj)?),
+                qd_dot: Some(wide(d, paths::JOINT_QD_DOT, nj)?),
+                qd_ddot: Some(wide(d, paths::JOINT_QD_DDOT, nj)?),
+            });
+        }
+        use paths::v1;
+        let all = |names: &[String], f: fn(&str) -> String| names.iter().map(|n| f(n)).collect();
+        let numbered = |f: fn(usize) -> String| (0..links.len()).map(f).collect();
         Ok(Self {
-            q: all(joints, paths::joint_q)?,
-            qd: all(joints, paths::joint_qd)?,
-            tau: all(joints, paths::joint_tau)?,
-            m_hat: all(links, paths::m_hat)?,
-            big_r: numbered(paths::adapt_r)?,
-            w_err: numbered(paths::adapt_wtheta_n)?,
-            cond_w: get(paths::COND_W.into())?,
-            lambda_min_w: get(paths::LAMBDA_MIN_W.into())?,
-            qdot: all(joints, paths::joint_qdot).ok(),
-            qd_dot: all(joints, paths::joint_qd_dot).ok(),
-            qd_ddot: all(joints, paths::joint_qd_ddot).ok(),
+            q: narrow(d, all(joints, v1::joint_q))?,
+            qd: narrow(d, all(joints, v1::joint_qd))?,
+            tau: narrow(d, all(joints, v1::joint_tau))?,
+            m_hat: narrow(d, all(links, v1::m_hat))?,
+            big_r: narrow(d, numbered(v1::adapt_r))?,
+            w_err: narrow(d, numbered(v1::adapt_wtheta_n))?,
+            cond_w,
+            lambda_min_w,
+            qdot: narrow(d, all(joints, v1::joint_qdot)).ok(),
+            qd_dot: narrow(d, all(joints, v1::joint_qd_dot)).ok(),
+            qd_ddot: narrow(d, all(joints, v1::joint_qd_ddot)).ok(),
         })
     }
 
+    /// Every series the samples are read from (a multi-series entity once).
     fn every(&self) -> Vec<&'a Series> {
         let mut v: Vec<&Series> = Vec::new();
-        for group in [
-            &self.q,
-            &self.qd,
-            &self.tau,
-            &self.m_hat,
-            &self.big_r,
-            &self.w_err,
-        ] {
-            v.extend(group.iter().copied());
-        }
-        v.push(self.cond_w);
-        v.push(self.lambda_min_w);
-        for group in [&self.qdot, &self.qd_dot, &self.qd_ddot]
+        let groups = [
+            Some(&self.q),
+            Some(&self.qd),
+            Some(&self.tau),
+            Some(&self.m_hat),
+            Some(&self.big_r),
+            Some(&self.w_err),
+            self.qdot.as_ref(),
+            self.qd_dot.as_ref(),
+            self.qd_ddot.as_ref(),
+        ];
+        let columns = groups
             .into_iter()
             .flatten()
-        {
-            v.extend(group.iter().copied());
+            .flatten()
+            .chain([&self.cond_w, &self.lambda_min_w]);
+        for c in columns {
+            if !v.iter().any(|s| std::ptr::eq(*s, c.series)) {
+                v.push(c.series);
+            }
         }
         v
     }
 }
 
-fn vector<const N: usize>(series: &[&Series], i: usize) -> VecN<N> {
-    VecN::<N>::from_fn(|j, _| series[j].scalars[i])
+fn vector<const N: usize>(columns: &[Column], i: usize) -> VecN<N> {
+    VecN::<N>::from_fn(|j, _| columns[j].at(i))
 }
 
 fn parse_scenario(toml: &str, origin: &str) -> Result<Scenario<2>, String> {
@@ -138,10 +197,10 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
     let every = cols.every();
     let n = every
         .iter()
-        .map(|s| s.t_ns.len().min(s.scalars.len()))
+        .map(|s| s.t_ns.len().min(s.scalars.len() / s.width.max(1)))
         .min()
         .unwrap_or(0);
-    let times = &cols.q[0].t_ns[..n];
+    let times = &cols.q[0].series.t_ns[..n];
     if let Some(bad) = every.iter().find(|s| s.t_ns[..n] != *times) {
         let at = bad
             .t_ns
@@ -218,7 +277,7 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
     // The samples, with k counted within their epoch.
     let mut samples = Vec::with_capacity(n);
     let zero = VecN::<2>::zeros();
-    let optional = |group: &Option<Vec<&Series>>, i: usize| match group {
+    let optional = |group: &Option<Vec<Column>>, i: usize| match group {
         Some(g) => vector::<2>(g, i),
         None => zero,
     };
@@ -238,8 +297,8 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
             tau_nm: vector(&cols.tau, i),
             td_nm: zero,
             theta_hat_kg: vector(&cols.m_hat, i),
-            cond_w: cols.cond_w.scalars[i],
-            lambda_min_w: cols.lambda_min_w.scalars[i],
+            cond_w: cols.cond_w.at(i),
+            lambda_min_w: cols.lambda_min_w.at(i),
             big_r: vector(&cols.big_r, i),
             w_err: vector(&cols.w_err, i),
             r: zero,
@@ -273,10 +332,19 @@ pub fn read_rrd(path: &Path) -> Result<Recorded<2>, ReadError> {
     let changes = super::without_no_ops(changes, &epochs);
 
     let theta_true_kg = VecN::<2>::from_fn(|j, _| {
-        d.temporal
-            .get(&entity(&paths::m_true(&links[j])))
-            .and_then(|s| s.scalars.last().copied())
-            .unwrap_or(session.arm.masses_kg[j])
+        let last = |s: &Series, col: usize| {
+            let w = s.width.max(1);
+            let rows = s.scalars.len() / w;
+            (col < w && rows > 0).then(|| s.scalars[(rows - 1) * w + col])
+        };
+        match d.temporal.get(&entity(paths::M_TRUE)) {
+            Some(s) => last(s, j),
+            None => d
+                .temporal
+                .get(&entity(&paths::v1::m_true(&links[j])))
+                .and_then(|s| last(s, 0)),
+        }
+        .unwrap_or(session.arm.masses_kg[j])
     });
     read_controller_states(&d, times, &mut epochs, &mut notes);
     if let Some(first) = samples.first()

@@ -20,8 +20,12 @@ use std::path::Path;
 pub struct Series {
     /// `t` of each row (ns).
     pub t_ns: Vec<i64>,
-    /// The first scalar of each row (scalar series).
+    /// The scalars of each row, `width` a row, row-major (scalar series). A row with fewer
+    /// is padded with NaN, one with more cut to `width`.
     pub scalars: Vec<f64>,
+    /// Scalars per row: 1 for a one-series entity, N for a multi-series one (the first
+    /// row's count; 0 until a scalar row is read).
+    pub width: usize,
     /// The text of each row (text logs and documents).
     pub texts: Vec<String>,
 }
@@ -81,9 +85,19 @@ fn absorb(out: &mut Decoded, chunk: &Chunk) {
     let series = out.temporal.entry(path).or_default();
     series.t_ns.extend_from_slice(t.times_raw());
     for row in chunk.iter_slices::<f64>(scalars_id) {
-        series
-            .scalars
-            .push(row.first().copied().unwrap_or(f64::NAN));
+        if series.width == 0 {
+            series.width = row.len().max(1);
+        }
+        let w = series.width;
+        if row.len() == w {
+            series.scalars.extend_from_slice(row);
+        } else {
+            let kept = row.len().min(w);
+            series.scalars.extend_from_slice(&row[..kept]);
+            series
+                .scalars
+                .extend(std::iter::repeat_n(f64::NAN, w - kept));
+        }
     }
     for id in [text_log_id, doc_id] {
         for row in chunk.iter_slices::<String>(id) {
@@ -100,9 +114,12 @@ fn sort(series: &mut Series) {
     }
     let mut order: Vec<usize> = (0..series.t_ns.len()).collect();
     order.sort_by_key(|&i| series.t_ns[i]);
+    let w = series.width.max(1);
     series.scalars = order
         .iter()
-        .filter_map(|&i| series.scalars.get(i).copied())
+        .filter_map(|&i| series.scalars.get(i * w..(i + 1) * w))
+        .flatten()
+        .copied()
         .collect();
     series.texts = order
         .iter()

@@ -38,11 +38,50 @@ pub struct Recording {
     pub decode_error: Option<String>,
 }
 
+/// Where a one-joint path of format 1 (`/joint/elbow/q`, `/adapt/R/2/mean`) lives in a
+/// format 2 recording: the multi-series entity (`/joint/q`) and the column.
+pub fn wide_path(path: &str) -> Option<(String, usize)> {
+    let (path, mean) = match path.strip_suffix("/mean") {
+        Some(p) => (p, "/mean"),
+        None => (path, ""),
+    };
+    let parts: Vec<&str> = path.trim_start_matches('/').split('/').collect();
+    let joint = |j: &str| ["shoulder", "elbow"].iter().position(|x| *x == j);
+    let link = |l: &str| ["upper_arm", "forearm"].iter().position(|x| *x == l);
+    let (entity, col) = match parts.as_slice() {
+        ["joint", j, s] => (format!("/joint/{s}"), joint(j)?),
+        ["estimate", m, l] => (format!("/estimate/{m}"), link(l)?),
+        ["adapt", a @ ("R" | "WthetaN"), i] => {
+            (format!("/adapt/{a}"), i.parse::<usize>().ok()? - 1)
+        }
+        _ => return None,
+    };
+    Some((format!("{entity}{mean}"), col))
+}
+
 impl Recording {
-    pub fn series(&self, path: &str) -> &Series {
-        self.temporal
-            .get(path)
-            .unwrap_or_else(|| panic!("no entity {path}; have {:?}", self.temporal.keys()))
+    /// An entity's rows; a format 1 one-joint path (`/joint/elbow/q`) gives that joint's
+    /// column of the multi-series entity (`/joint/q`).
+    pub fn series(&self, path: &str) -> Series {
+        if let Some(s) = self.temporal.get(path) {
+            return s.clone();
+        }
+        let (entity, col) = wide_path(path)
+            .unwrap_or_else(|| panic!("no entity {path}; have {:?}", self.temporal.keys()));
+        let wide = self
+            .temporal
+            .get(&entity)
+            .unwrap_or_else(|| panic!("no entity {entity}; have {:?}", self.temporal.keys()));
+        Series {
+            scalars: wide.scalars.iter().map(|row| vec![row[col]]).collect(),
+            ..wide.clone()
+        }
+    }
+
+    /// Whether the recording has this entity (or the multi-series one holding it).
+    pub fn has(&self, path: &str) -> bool {
+        self.temporal.contains_key(path)
+            || wide_path(path).is_some_and(|(e, _)| self.temporal.contains_key(&e))
     }
 
     /// Every scalar of a one-scalar-per-row series.
@@ -146,21 +185,23 @@ pub fn temp_dir(name: &str) -> std::path::PathBuf {
     dir
 }
 
-/// The entity paths every BERT II recording has.
+/// The entity paths every BERT II recording has (format 2: one entity per quantity).
 pub fn expected_paths() -> Vec<String> {
     let mut v = Vec::new();
-    for j in ["shoulder", "elbow"] {
-        for s in ["q", "qd", "error", "tau"] {
-            v.push(format!("/joint/{j}/{s}"));
-        }
-    }
-    for l in ["upper_arm", "forearm"] {
-        v.push(format!("/estimate/m_hat/{l}"));
-        v.push(format!("/estimate/m_true/{l}"));
-    }
-    for i in 1..=2 {
-        v.push(format!("/adapt/R/{i}"));
-        v.push(format!("/adapt/WthetaN/{i}"));
+    for p in [
+        "/joint/q",
+        "/joint/qd",
+        "/joint/qdot",
+        "/joint/qd_dot",
+        "/joint/qd_ddot",
+        "/joint/error",
+        "/joint/tau",
+        "/estimate/m_hat",
+        "/estimate/m_true",
+        "/adapt/R",
+        "/adapt/WthetaN",
+    ] {
+        v.push(p.to_string());
     }
     for p in [
         "/adapt/cond_w",

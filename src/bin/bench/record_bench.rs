@@ -124,13 +124,14 @@ pub fn bench_record() -> anyhow::Result<()> {
             bytes as f64 / 1e6
         );
     }
-    // Chunk size decides the file size: real time batches by time (40 ms with a viewer,
-    // 250 ms without), which at 1 kHz is 40 or 250 rows a chunk.
+    // Chunk size decides the file size: real time sends a batch at every 150 ms flush
+    // (file only; 40 ms with a viewer), which at 1 kHz is 150 or 40 rows a chunk; as fast
+    // as possible sends 1024-row chunks.
     let mut scenario = load_scenario("table4")?;
     scenario.rate_hz = 1000.0;
     scenario.duration_s = 60.0;
     let mut sizes = Vec::new();
-    for rows in [40usize, 250, 8192] {
+    for rows in [40usize, 150, 1024, 8192] {
         let options = RecordOptions {
             max_batch_samples: rows,
             ..RecordOptions::to_file(&file)
@@ -138,7 +139,11 @@ pub fn bench_record() -> anyhow::Result<()> {
         let (_, recording) =
             adaptune::run::run_scenario_recorded(&scenario, Some(options), |_| Ok(()))?;
         let bytes = recording.map_or(Ok(0), |r| r.map(|s| s.file_bytes))?;
-        sizes.push(format!("{rows} rows: {:.1} MB", bytes as f64 / 1e6));
+        sizes.push(format!(
+            "{rows} rows: {:.1} MB ({:.0} B a sample)",
+            bytes as f64 / 1e6,
+            bytes as f64 / 60_000.0
+        ));
     }
     println!(
         ".rrd per minute at 1 kHz by rows per chunk: {}",
