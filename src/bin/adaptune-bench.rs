@@ -28,6 +28,10 @@
 //!   (where the bounds of `control/stability.rs` come from).
 //! - `gui-window`: the same in a real window (needs a display, e.g. Xvfb), repainting
 //!   continuously, timing frame to frame including the renderer (Mesa llvmpipe here).
+//! - `gui-window --soak [--minutes M]`: issue 19 §3's memory soak of the real window (M
+//!   minutes, default 20, of the app in real time with a scripted user: Reset, a 1 MB paste
+//!   into every gain field, a sweep, a 10-minute recording opened and closed in the replay
+//!   view, every minute), resident memory every minute and the verdict against the goal.
 //! - `sweep`: a 64-point sweep of the bench preset (60 s at 1 kHz per point) on 1 thread
 //!   and on all cores (points/s, scaling), and the whole `adaptune sweep` process.
 //! - `tune [--budget N] [--rng-seeds K] [--four-seeds-rng-seeds K] [--jobs N]`: issue 24's
@@ -232,6 +236,8 @@ fn bench_process(args: &[String]) -> anyhow::Result<()> {
 mod can_bench;
 #[path = "bench/gui_bench.rs"]
 mod gui_bench;
+#[path = "bench/gui_soak.rs"]
+mod gui_soak;
 #[path = "bench/identify_bench.rs"]
 mod identify_bench;
 #[path = "bench/record_bench.rs"]
@@ -254,7 +260,13 @@ fn main() -> anyhow::Result<()> {
         "can" => can_bench::bench(),
         "record" => record_bench::bench_record(),
         "gui" => gui_bench::bench_gui(),
-        "gui-window" => gui_bench::bench_gui_window(),
+        "gui-window" => match args.get(1).map(String::as_str) {
+            Some("--soak") => gui_soak::bench_soak(&args[2..]),
+            None => gui_bench::bench_gui_window(),
+            Some(other) => anyhow::bail!(
+                "unknown gui-window option '{other}'; usage: adaptune-bench gui-window [--soak [--minutes M]]"
+            ),
+        },
         "process" => bench_process(&args[1..]),
         "sweep" => sweep_bench::bench_sweep(),
         "tune" => tune_bench::bench_tune(&args[1..]),

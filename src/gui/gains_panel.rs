@@ -128,6 +128,8 @@ struct FieldState {
     /// Enter or Tab was pressed while the field had focus: the focus it loses next sends
     /// the text. Any other way of leaving (a click elsewhere) keeps the edit unsent.
     send_on_leave: bool,
+    /// The field's widget id, once drawn (to find it, e.g. to focus it from a script).
+    edit_id: Option<egui::Id>,
 }
 
 impl FieldState {
@@ -315,6 +317,16 @@ impl GainsPanel {
     /// The typed-field error shown for a gain, if any.
     pub fn error(&self, id: GainId) -> Option<&str> {
         self.field(id).and_then(|f| f.error.as_deref())
+    }
+
+    /// The text a gain's typed field holds now (edited or not).
+    pub fn field_text(&self, id: GainId) -> Option<&str> {
+        self.field(id).map(|f| f.text.as_str())
+    }
+
+    /// The widget id of a gain's typed field, once the panel has drawn it.
+    pub fn field_edit_id(&self, id: GainId) -> Option<egui::Id> {
+        self.field(id).and_then(|f| f.edit_id)
     }
 
     fn field(&self, id: GainId) -> Option<&FieldState> {
@@ -549,6 +561,7 @@ impl GainsPanel {
         let Some(field) = self.field_mut(id) else {
             return;
         };
+        field.edit_id = Some(edit_id);
         let focused_id = ui.memory(|m| m.focused());
         if focused_id != Some(edit_id) && field.shown != Some(desired) {
             field.text = fmt_num(desired);

@@ -17,7 +17,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 /// Resident memory of this process (MB), from /proc (Linux).
-fn resident_mb() -> Option<f64> {
+pub(crate) fn resident_mb() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
@@ -25,7 +25,7 @@ fn resident_mb() -> Option<f64> {
 }
 
 /// The window size (points) from `ADAPTUNE_BENCH_SIZE=WxH`, default 1600×1000.
-fn window_size() -> egui::Vec2 {
+pub(crate) fn window_size() -> egui::Vec2 {
     std::env::var("ADAPTUNE_BENCH_SIZE")
         .ok()
         .and_then(|s| {

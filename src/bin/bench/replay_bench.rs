@@ -41,7 +41,7 @@ pub(super) fn session_file(
     }
 }
 
-fn record_ten_minutes(path: &Path) -> anyhow::Result<()> {
+pub(super) fn record_ten_minutes(path: &Path) -> anyhow::Result<()> {
     let mut s = adaptune::config::load_scenario("table4")?;
     s.rate_hz = 1000.0;
     s.duration_s = 600.0;
