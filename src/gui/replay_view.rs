@@ -290,6 +290,18 @@ impl ReplayView {
         }
     }
 
+    /// The view closed: nothing it read stays in memory (a 10-minute session is some
+    /// 300 MB with its replay and reference), and a read in flight is let go. The path
+    /// stays, to open it again.
+    fn release(&mut self) {
+        if self.loaded.is_some() || self.loading.is_some() {
+            self.loaded = None;
+            self.loading = None;
+            self.confirm = false;
+            self.message = None;
+        }
+    }
+
     /// Whether a file is being read.
     pub fn is_loading(&self) -> bool {
         self.loading.is_some()
@@ -404,6 +416,9 @@ impl ReplayView {
     }
 
     pub fn show(&mut self, ctx: &egui::Context, session: &mut Session, can_arm: bool) {
+        if !self.open {
+            self.release();
+        }
         self.poll();
         self.identify.show(ctx, session, can_arm);
         if !self.open {
