@@ -6,15 +6,21 @@
 
 use crate::identify::{Identified, IdentifyOptions, identify};
 use crate::recorded::Recorded;
+use crate::scenario::Scenario;
 use crate::sweep::{idle_this_thread, nice_this_thread};
 use crossbeam_channel::{Receiver, bounded};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-/// A finished fit and the session it came from.
+/// A finished fit and what it needs of the session it came from: not the session itself
+/// (a 10-minute one is hundreds of MB, given back when the replay view closes).
 #[derive(Debug, Clone)]
 pub struct IdentifyOutcome {
-    pub rec: Arc<Recorded<2>>,
+    /// The session's file.
+    pub path: PathBuf,
+    /// The session's first epoch's scenario, which the identified arm is written over.
+    pub scenario: Scenario<2>,
     pub ident: Identified,
     /// How long the fit took (ms).
     pub compute_ms: f64,
@@ -42,12 +48,17 @@ impl IdentifyJob {
                 idle_this_thread();
                 let started = Instant::now();
                 let out = identify(&rec, &opts)
-                    .map(|ident| IdentifyOutcome {
-                        rec: Arc::clone(&rec),
-                        ident,
-                        compute_ms: started.elapsed().as_secs_f64() * 1e3,
-                    })
-                    .map_err(|e| e.to_string());
+                    .map_err(|e| e.to_string())
+                    .and_then(|ident| {
+                        let first = rec.epochs.first().ok_or("the session has no epoch")?;
+                        Ok(IdentifyOutcome {
+                            path: rec.path.clone(),
+                            scenario: first.scenario.clone(),
+                            ident,
+                            compute_ms: started.elapsed().as_secs_f64() * 1e3,
+                        })
+                    });
+                drop(rec);
                 // The receiver may be gone (the view closed); nothing to tell then.
                 let _ = tx.send(out);
                 if let Some(r) = &repaint {

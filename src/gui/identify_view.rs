@@ -14,6 +14,7 @@ use crate::config::arm_file::{ArmFileDoc, arm_file_doc};
 use crate::identify::{Identified, IdentifyOptions, MAX_CONDITION};
 use crate::numfmt::num;
 use crate::recorded::Recorded;
+use crate::scenario::Scenario;
 use eframe::egui;
 use egui::RichText;
 use std::path::{Path, PathBuf};
@@ -34,9 +35,9 @@ pub struct Fitted {
     pub label: String,
 }
 
-/// The identified arm of `rec` as an arm file's contents (what `--out` writes).
-pub fn arm_doc(rec: &Recorded<2>, ident: &Identified) -> ArmFileDoc {
-    let s = &rec.epochs[0].scenario;
+/// The identified arm of a session whose first epoch ran `s`, as an arm file's contents
+/// (what `--out` writes).
+pub fn arm_doc(s: &Scenario<2>, ident: &Identified) -> ArmFileDoc {
     arm_file_doc(
         &s.arm_preset,
         &ident.arm(&s.arm),
@@ -99,7 +100,7 @@ impl IdentifyView {
         self.result = Some(match out {
             Ok(outcome) => Ok(Fitted {
                 curves: IdentifyCurves::of(&outcome.ident),
-                doc: arm_doc(&outcome.rec, &outcome.ident),
+                doc: arm_doc(&outcome.scenario, &outcome.ident),
                 label: format!("identified from {name}"),
                 outcome,
             }),
@@ -214,7 +215,7 @@ fn report(ui: &mut egui::Ui, f: &Fitted) {
     let id = &f.outcome.ident;
     ui.label(format!(
         "{}: fitted over t = {} s to {} s, {} windows of {} s, in {} ms",
-        file_name(&f.outcome.rec.path),
+        file_name(&f.outcome.path),
         num(id.fit_from_s),
         num(id.fit_to_s),
         id.windows,
