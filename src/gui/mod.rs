@@ -20,6 +20,7 @@ pub mod files;
 pub mod gain_history;
 pub mod gain_slider;
 pub mod gains_panel;
+pub mod give_back;
 pub mod help;
 pub mod history;
 pub mod identify_job;

@@ -299,6 +299,7 @@ impl ReplayView {
             self.loading = None;
             self.confirm = false;
             self.message = None;
+            super::give_back::freed_memory();
         }
     }
 
