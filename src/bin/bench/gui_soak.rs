@@ -40,6 +40,9 @@ struct Minute {
     /// minute's cycle ran over it.
     at_s: f64,
     rss_mb: f64,
+    /// The plot history's fill (its ring is allocated whole but touched as it fills, so
+    /// resident memory grows with it until it is full): samples held and its capacity.
+    history: (usize, usize),
     dropped: u64,
     frames: u64,
     /// Fields pasted into and cleared, and the most characters one held after its paste.
@@ -139,6 +142,8 @@ impl Soak {
             self.minute.at_s = self.started.elapsed().as_secs_f64();
             self.minute.rss_mb = resident_mb().unwrap_or(f64::NAN);
             self.minute.dropped = self.app.session.dropped_samples_total;
+            let history = &self.app.session.history;
+            self.minute.history = (history.len(), history.capacity());
             print_minute(&self.minute);
             if let Ok(mut r) = self.report.lock() {
                 r.push(self.minute.clone());
@@ -327,11 +332,13 @@ impl eframe::App for Soak {
 fn print_minute(m: &Minute) {
     let opt = |v: Option<f64>| v.map_or("-".into(), |s| format!("{s:.1}"));
     println!(
-        "minute {:2} (at {:6.1} s): RSS {:6.1} MB, telemetry dropped {}, {} frames; fields \
-         pasted and cleared {} (max {} chars held); sweep {} s; replay read+replayed {} s{}",
+        "minute {:2} (at {:6.1} s): RSS {:6.1} MB, history {:3.0}% full, telemetry dropped {}, \
+         {} frames; fields pasted and cleared {} (max {} chars held); sweep {} s; replay \
+         read+replayed {} s{}",
         m.minute,
         m.at_s,
         m.rss_mb,
+        100.0 * m.history.0 as f64 / m.history.1.max(1) as f64,
         m.dropped,
         m.frames,
         m.fields_ok,
@@ -389,6 +396,15 @@ fn verdict(report: &[Minute]) {
             } else {
                 "NOT met"
             }
+        );
+        let full = |m: &Minute| 100.0 * m.history.0 as f64 / m.history.1.max(1) as f64;
+        println!(
+            "  the plot history was {:.0}% full at minute {} and {:.0}% at minute {} (it is \
+             resident as it fills: about 80 bytes per stored sample)",
+            full(from),
+            from.minute,
+            full(last),
+            last.minute
         );
     } else {
         println!("(the flatness goal needs more than {GOAL_FLAT_MINUTES} minutes)");
