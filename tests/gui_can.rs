@@ -194,12 +194,6 @@ fn drives_enabled(bench: &Bench) -> [bool; 2] {
     [0, 1].map(|j| b.drive(j).is_some_and(|d| d.enabled()))
 }
 
-fn syncs(bench: &Bench) -> u64 {
-    let held = bench.borrow();
-    let (_, thread) = held.as_ref().expect("the bench runs");
-    thread.bench().lock().expect("the bench lock").syncs()
-}
-
 #[test]
 fn connect_brings_the_drives_up_start_enables_estop_stops_and_back_to_sim_disconnects() {
     let mut h = harness(app());

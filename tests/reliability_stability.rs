@@ -10,7 +10,6 @@ use reliability_support::{TABLE2, preset_with, s, stderr, temp_dir};
 use adaptune::control::{Algorithm, Gain, GainId, LS_P_MAX_FACTOR};
 use adaptune::engine::{Outcome, run_direct};
 use adaptune::scenario::Scenario;
-use std::io::BufRead;
 use std::ops::ControlFlow;
 
 // ---- 3. Divergence is a fault, not a number ----

@@ -112,6 +112,16 @@ pub struct HistoryRow {
     pub values: [f32; SERIES_COUNT],
 }
 
+/// `n` zeros written out, so their pages are resident from the start: `vec![0.0; n]`
+/// maps zero pages lazily, and the window's memory would then grow for 10 minutes as the
+/// history fills (about 50 MB), which reads as a leak. Written, it is flat from the start.
+fn resident<T: Copy + Default>(n: usize) -> Vec<T> {
+    let mut v = Vec::with_capacity(n);
+    // An opaque fill value: a zero fill could be turned back into a lazy zeroed map.
+    v.resize(n, std::hint::black_box(T::default()));
+    v
+}
+
 /// The ring buffers. Logical index 0 is the oldest stored sample.
 pub struct History {
     t_s: Vec<f64>,
@@ -143,11 +153,11 @@ impl History {
         let cap = capacity.div_ceil(CHUNK).max(1) * CHUNK;
         let chunks = cap / CHUNK;
         Self {
-            t_s: vec![0.0; cap],
-            values: (0..SERIES_COUNT).map(|_| vec![0.0; cap]).collect(),
-            chunk_min: (0..SERIES_COUNT).map(|_| vec![0.0; chunks]).collect(),
-            chunk_max: (0..SERIES_COUNT).map(|_| vec![0.0; chunks]).collect(),
-            chunk_sum: (0..SERIES_COUNT).map(|_| vec![0.0; chunks]).collect(),
+            t_s: resident(cap),
+            values: (0..SERIES_COUNT).map(|_| resident(cap)).collect(),
+            chunk_min: (0..SERIES_COUNT).map(|_| resident(chunks)).collect(),
+            chunk_max: (0..SERIES_COUNT).map(|_| resident(chunks)).collect(),
+            chunk_sum: (0..SERIES_COUNT).map(|_| resident(chunks)).collect(),
             head: 0,
             len: 0,
             seq: 0,
