@@ -11,42 +11,10 @@
 # Needs xvfb, xdotool and imagemagick (`apt-get install -y xvfb xdotool imagemagick`).
 # Usage: tests/gui/staged-xdotool.sh   (after `cargo build --release`)
 set -euo pipefail
-cd "$(dirname "$0")/../.."
-bin=target/release/adaptune
-[ -x "$bin" ] || cargo build --release --bin adaptune
-out=target/tmp
-mkdir -p "$out"
-work=$(mktemp -d)
-display=":${ADAPTUNE_XVFB_DISPLAY:-96}"
-Xvfb "$display" -screen 0 1280x800x24 -nolisten tcp &
-xvfb_pid=$!
-app_pid=
-cleanup() {
-  [ -n "$app_pid" ] && kill "$app_pid" 2>/dev/null || true
-  kill "$xvfb_pid" 2>/dev/null || true
-  rm -rf "$work"
-}
-trap cleanup EXIT
-export DISPLAY="$display"
-for _ in $(seq 1 50); do xdpyinfo >/dev/null 2>&1 && break; sleep 0.1; done
-XDG_CONFIG_HOME="$work/config" "$bin" --log-events 2>"$work/events.log" &
-app_pid=$!
-log="$work/events.log"
-
-fail() {
-  echo "FAIL: $*" >&2
-  echo "--- the window's event log:" >&2
-  cat "$log" >&2
-  exit 1
-}
-title() { xdotool search --pid "$app_pid" --name . getwindowname 2>/dev/null | head -1; }
-wait_title() { # wait_title TEXT SECONDS
-  for _ in $(seq 1 $(( $2 * 10 ))); do
-    title | grep -q "$1" && return 0
-    sleep 0.1
-  done
-  fail "the title never showed '$1' (it reads '$(title)')"
-}
+WINDOW_SIZE=1280x800
+WINDOW_DISPLAY=":${ADAPTUNE_XVFB_DISPLAY:-96}"
+# shellcheck source=tests/gui/window-lib.sh
+. "$(dirname "$0")/window-lib.sh"
 shot() { import -window root "$out/staged-$1.png"; }
 applied() { grep -c "applied: " "$log" || true; }
 # Where things are at 1280x800 with "apply together" on (its bar is one line high).
