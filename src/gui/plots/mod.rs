@@ -288,7 +288,7 @@ impl PlotsPanel {
             .and_then(|at| tracker::readout(session, &self.hidden, at, end));
         if let Some(readout) = &self.last_readout {
             let frames: Vec<_> = hovered.iter().map(|(t, _)| *t).collect();
-            tracker::paint(ui, &frames, readout);
+            tracker::paint(ui, &frames, &labels, readout);
         }
         let all = Rect::from_min_size(
             top_left,

@@ -116,13 +116,24 @@ fn plot_values(
         .collect()
 }
 
-/// Draws the line, the dots and the box on each plot (`frames` in the order of
-/// [`PLOTS`]).
-pub(super) fn paint(ui: &egui::Ui, frames: &[PlotTransform], readout: &Readout) {
+/// Draws the line, the dots and the box on each plot (`frames` and the marker labels
+/// drawn on each, `labels`, in the order of [`PLOTS`]).
+pub(super) fn paint(
+    ui: &egui::Ui,
+    frames: &[PlotTransform],
+    labels: &[(Rect, Vec<(String, Rect)>)],
+    readout: &Readout,
+) {
     let line = Stroke::new(1.0, ui.visuals().weak_text_color());
     let font = FontId::proportional(11.0);
-    for (transform, plot) in frames.iter().zip(&readout.plots) {
+    for (i, (transform, plot)) in frames.iter().zip(&readout.plots).enumerate() {
         let frame = *transform.frame();
+        let below_labels = labels.get(i).map_or(frame.top(), |(_, drawn)| {
+            drawn
+                .iter()
+                .map(|(_, r)| r.bottom())
+                .fold(frame.top(), f32::max)
+        }) + 4.0;
         let x = transform.position_from_point_x(readout.t_s);
         if !(frame.left()..=frame.right()).contains(&x) {
             continue;
@@ -139,14 +150,21 @@ pub(super) fn paint(ui: &egui::Ui, frames: &[PlotTransform], readout: &Readout) 
         let lines: Vec<(String, Color32)> = std::iter::once((time, ui.visuals().text_color()))
             .chain(plot.values.iter().map(|v| (v.text.clone(), v.colour)))
             .collect();
-        paint_box(&painter, frame, x, &lines, &font, ui.visuals());
+        paint_box(
+            &painter,
+            (frame, below_labels),
+            x,
+            &lines,
+            &font,
+            ui.visuals(),
+        );
     }
 }
 
-/// The box beside the line, on the side with more room, at the top of the frame.
+/// The box beside the line, on the side with more room, near the top of the frame.
 fn paint_box(
     painter: &egui::Painter,
-    frame: Rect,
+    (frame, below_labels): (Rect, f32),
     x: f32,
     lines: &[(String, Color32)],
     font: &FontId,
@@ -165,7 +183,13 @@ fn paint_box(
     let size = egui::vec2(width + 8.0, row_h * lines.len() as f32 + 4.0);
     let left_side = x > frame.center().x;
     let min_x = if left_side { x - 6.0 - size.x } else { x + 6.0 };
-    let rect = Rect::from_min_size(Pos2::new(min_x, frame.top() + 4.0), size);
+    // Below the change markers' labels along the top, where it fits.
+    let top = if below_labels + size.y < frame.bottom() {
+        below_labels
+    } else {
+        frame.top() + 4.0
+    };
+    let rect = Rect::from_min_size(Pos2::new(min_x, top), size);
     let bg = visuals.extreme_bg_color.gamma_multiply(0.9);
     painter.rect_filled(rect, 3.0, bg);
     painter.rect_stroke(
