@@ -399,8 +399,8 @@ fn verdict(report: &[Minute]) {
         );
         let full = |m: &Minute| 100.0 * m.history.0 as f64 / m.history.1.max(1) as f64;
         println!(
-            "  the plot history was {:.0}% full at minute {} and {:.0}% at minute {} (it is \
-             resident as it fills: about 80 bytes per stored sample)",
+            "  the plot history was {:.0}% full at minute {} and {:.0}% at minute {} (its ring, \
+             about 80 bytes per stored sample, is resident from the start)",
             full(from),
             from.minute,
             full(last),
