@@ -20,7 +20,7 @@ use adaptune::plant::can::virtual_bench::BenchThread;
 use adaptune::plant::can::{CanBus, DriveFaults, VirtualBench, VirtualDrive, spawn_bench};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
-use gui_support::{SYNC, harness, table2};
+use gui_support::{SYNC, frames_until, harness, table2};
 use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
@@ -30,25 +30,6 @@ fn app() -> AdaptuneApp {
     let mut app = gui_support::app(true);
     app.plant.sim_pacing = Pacing::Stepped;
     app
-}
-
-/// Frames (with the backend's events drained in each) until `done` or `wait` has passed.
-fn frames_until(
-    h: &mut Harness<'static, AdaptuneApp>,
-    wait: Duration,
-    mut done: impl FnMut(&AdaptuneApp) -> bool,
-) -> bool {
-    let end = Instant::now() + wait;
-    loop {
-        h.run_steps(1);
-        if done(h.state()) {
-            return true;
-        }
-        if Instant::now() > end {
-            return false;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
 }
 
 /// The bench's settings with lenient timing: this host is shared and not real-time (see

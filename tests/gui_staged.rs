@@ -20,8 +20,8 @@ use eframe::egui;
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
-use gui_support::{SYNC, app};
-use std::time::{Duration, Instant};
+use gui_support::{SYNC, app, frames_until};
+use std::time::Duration;
 
 /// Frames 1/120 s apart, as a fast window draws them.
 const FRAME_S: f32 = 1.0 / 120.0;
@@ -251,25 +251,6 @@ fn a_sent_gain_is_amber_until_its_confirmation_arrives() {
     assert!(h.query_by_label(&pending_dot_label(id)).is_none());
     let _ = h.get_by_label(&applied_dot_label(id));
     let _ = h.get_by_label("confirmed");
-}
-
-/// Frames until `done` or `wait` has passed (the CAN backend runs in real time).
-fn frames_until(
-    h: &mut Harness<'static, AdaptuneApp>,
-    wait: Duration,
-    mut done: impl FnMut(&AdaptuneApp) -> bool,
-) -> bool {
-    let end = Instant::now() + wait;
-    loop {
-        h.run_steps(1);
-        if done(h.state()) {
-            return true;
-        }
-        if Instant::now() > end {
-            return false;
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
 }
 
 /// Whether these gains have a stability warning on Kr2, as the panel checks them.

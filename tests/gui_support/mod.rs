@@ -10,7 +10,7 @@ use adaptune::gui::gains_panel::slider_range;
 use adaptune::gui::session::TABLE2_PRESET;
 use adaptune::gui::{AdaptuneApp, Session};
 use egui_kittest::Harness;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// How long a test waits for the backend to answer.
 pub const SYNC: Duration = Duration::from_secs(20);
@@ -62,5 +62,25 @@ pub fn another_value(id: GainId, current: f64) -> f64 {
         current + 1.0
     } else {
         (lo + hi) / 2.0
+    }
+}
+
+/// Frames (with the backend's events drained in each) until `done` or `wait` has passed,
+/// for a backend in real time (the CAN arm).
+pub fn frames_until(
+    h: &mut Harness<'static, AdaptuneApp>,
+    wait: Duration,
+    mut done: impl FnMut(&AdaptuneApp) -> bool,
+) -> bool {
+    let end = Instant::now() + wait;
+    loop {
+        h.run_steps(1);
+        if done(h.state()) {
+            return true;
+        }
+        if Instant::now() > end {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(20));
     }
 }
