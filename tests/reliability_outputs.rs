@@ -4,8 +4,8 @@
 
 mod cli_support;
 mod reliability_support;
-use cli_support::{adaptune, assert_fails_naming};
-use reliability_support::{TABLE2, preset_with, s, stderr, temp_dir};
+use cli_support::{adaptune, assert_fails_naming, s, stderr, temp_dir};
+use reliability_support::{TABLE2, preset_with};
 
 // ---- 1. Outputs never destroy inputs ----
 

@@ -3,36 +3,15 @@
 //! at most half a second of the recording. `.ci/run` verifies the recordings these tests
 //! keep in the target's tmp dir with `rerun rrd verify`.
 
-mod reliability_support;
-use reliability_support::{s, stderr, temp_dir};
+mod cli_support;
+use cli_support::{s, send, stderr, temp_dir, wait_for_bytes};
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 // ---- 2. Signals ----
-
-fn send(child: &Child, signal: &str) {
-    let status = Command::new("kill")
-        .args([&format!("-{signal}"), &child.id().to_string()])
-        .status()
-        .expect("kill runs");
-    assert!(status.success(), "kill -{signal} failed");
-}
-
-/// Waits (up to 60 s) until `path` holds at least `bytes`.
-fn wait_for_bytes(path: &Path, bytes: u64) {
-    let start = Instant::now();
-    while std::fs::metadata(path).map_or(0, |m| m.len()) < bytes {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "{} never reached {bytes} bytes",
-            path.display()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
 
 fn csv_is_whole(path: &Path) -> usize {
     let text = std::fs::read_to_string(path).expect("csv");

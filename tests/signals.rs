@@ -3,44 +3,15 @@
 //! 129; a sweep stopped by Ctrl-C, SIGTERM or SIGHUP exits with the signal's status (130,
 //! 143, 129) after writing the rows that finished, like `adaptune run`.
 
+mod cli_support;
+use cli_support::{s, send, temp_dir, wait_for_bytes};
+
 use std::io::{BufRead, BufReader};
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::Duration;
 
 const BENCH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/presets/table2.toml");
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("adaptune-sig-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
-
-fn send(child: &Child, signal: &str) {
-    let status = Command::new("kill")
-        .args([&format!("-{signal}"), &child.id().to_string()])
-        .status()
-        .expect("kill runs");
-    assert!(status.success(), "kill -{signal} failed");
-}
-
-/// Waits (up to 60 s) until `path` holds at least `bytes`.
-fn wait_for_bytes(path: &Path, bytes: u64) {
-    let start = Instant::now();
-    while std::fs::metadata(path).map_or(0, |m| m.len()) < bytes {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "{} never reached {bytes} bytes",
-            path.display()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
 
 /// The CSV's rows, each checked to be whole (as many cells as the header).
 fn whole_rows(path: &Path) -> usize {

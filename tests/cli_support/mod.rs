@@ -86,3 +86,25 @@ pub fn session_csv(dir: &std::path::Path, name: &str, secs: &str) -> std::path::
     assert!(out.status.success(), "the run fails: {}", stderr(&out));
     path
 }
+
+/// Sends `signal` (e.g. "INT", "TERM") to a child process with `kill`.
+pub fn send(child: &std::process::Child, signal: &str) {
+    let status = Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(status.success(), "kill -{signal} failed");
+}
+
+/// Waits (up to 60 s) until `path` holds at least `bytes`.
+pub fn wait_for_bytes(path: &std::path::Path, bytes: u64) {
+    let start = std::time::Instant::now();
+    while std::fs::metadata(path).map_or(0, |m| m.len()) < bytes {
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(60),
+            "{} never reached {bytes} bytes",
+            path.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}

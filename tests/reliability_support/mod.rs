@@ -1,25 +1,9 @@
-//! Shared fixtures of the reliability tests (`tests/reliability_*.rs`): a fresh temporary
-//! directory, the bench preset with lines replaced, and output helpers.
+//! Shared fixtures of the reliability tests (`tests/reliability_*.rs`): the bench preset
+//! with lines replaced (the temporary directory and output helpers are `cli_support`'s).
 
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::Output;
-
-pub fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("adaptune-rel-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
-
-pub fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
-
-pub fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
 
 pub const TABLE2: &str = include_str!("../../assets/presets/table2.toml");
 
